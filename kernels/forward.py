@@ -1,0 +1,276 @@
+"""The forward projection kernel: for each 3D point, every valid reflection point on a quadric mirror.
+
+Host wrapper: ``quadproj.forward.forward_project``. Lengths inside the kernel are normalised by the mirror
+size (the host passes the mirror and COP already divided by it, and ``inv_scale`` for the points).
+"""
+import warp as wp
+
+from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forward_polynomial, normalise,
+                         plane_coefficients, poly_eval)
+from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_residual,
+                         seeds_on_circle, segment_blocked)
+from .roots import companion_qr_roots
+from .types import mat83d, vec8d, vec11d
+
+MAX_SOLUTIONS = wp.constant(8)
+
+# status codes, one per point (quadproj.Status mirrors them)
+STATUS_VALID = wp.constant(0)
+STATUS_INVALID_POINT = wp.constant(1)
+STATUS_NO_REAL_ROOT = wp.constant(2)
+STATUS_OFF_MIRROR = wp.constant(3)
+STATUS_NOT_A_REFLECTION = wp.constant(4)
+STATUS_CAMERA_RAY_BLOCKED = wp.constant(5)
+STATUS_POINT_RAY_BLOCKED = wp.constant(6)
+STATUS_DEGENERATE = wp.constant(7)
+STATUS_SOLVER_FAILED = wp.constant(8)
+
+SOLVER_COMPANION_QR = wp.constant(0)
+SOLVER_ABERTH = wp.constant(1)
+
+POLISH_ITERATIONS = wp.constant(30)
+SURFACE_TOL = wp.constant(wp.float64(1e-10))
+REFLECTION_TOL = wp.constant(wp.float64(1e-8))
+CLIP_TOL = wp.constant(wp.float64(1e-12))
+DUPLICATE_TOL = wp.constant(wp.float64(1e-8))
+IMAG_TOL = wp.constant(wp.float64(1e-3))
+PAIR_WINDOW = wp.constant(wp.float64(1e-2))
+CLIP_MARGIN = wp.constant(wp.float64(1e-2))
+DEGREE_TOL = wp.constant(wp.float64(1e-12))
+
+
+@wp.func
+def check_and_insert(m0: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
+                     C: wp.float64, z_min: wp.float64, z_max: wp.float64,
+                     sols: mat83d, lens: vec8d, count: int, fail: int):
+    """Polish a seed, apply every validity rule, and insert a new valid M into the list sorted by path length.
+
+    ``fail`` is the largest status code among rejected seeds (how far the best candidate got).
+    """
+    m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
+    # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
+    if not (wp.length(m) < wp.float64(1e6)):
+        return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
+    grad = mirror_gradient(m, A, B)
+    if wp.abs(mirror_value(m, A, B, C)) > SURFACE_TOL * wp.length(grad):
+        return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
+    if m[2] < z_min - CLIP_TOL or m[2] > z_max + CLIP_TOL:
+        return sols, lens, count, wp.max(fail, STATUS_OFF_MIRROR)
+    side_cop = wp.dot(grad, cop - m)
+    side_point = wp.dot(grad, point - m)
+    if side_cop * side_point <= wp.float64(0.0) or reflection_residual(m, cop, point, A, B) > REFLECTION_TOL:
+        return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
+    if segment_blocked(m, cop, A, B, z_min, z_max) != 0:
+        return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)
+    if segment_blocked(m, point, A, B, z_min, z_max) != 0:
+        return sols, lens, count, wp.max(fail, STATUS_POINT_RAY_BLOCKED)
+    for j in range(count):
+        if wp.length(m - wp.vec3d(sols[j, 0], sols[j, 1], sols[j, 2])) <= DUPLICATE_TOL:
+            return sols, lens, count, fail
+    path = wp.length(m - cop) + wp.length(point - m)
+    if count == MAX_SOLUTIONS and path >= lens[MAX_SOLUTIONS - 1]:
+        return sols, lens, count, fail
+    # insertion: shift longer paths one slot down
+    slot = wp.min(count, MAX_SOLUTIONS - 1)
+    while slot > 0 and lens[slot - 1] > path:
+        lens[slot] = lens[slot - 1]
+        for c in range(3):
+            sols[slot, c] = sols[slot - 1, c]
+        slot -= 1
+    lens[slot] = path
+    for c2 in range(3):
+        sols[slot, c2] = m[c2]
+    return sols, lens, wp.min(count + 1, MAX_SOLUTIONS), fail
+
+
+@wp.func
+def seeds_from_e3(z: wp.float64, A: wp.float64, B: wp.float64, C: wp.float64, d_y: wp.float64,
+                  d_z: wp.float64, v: wp.float64, w: wp.float64, cop: wp.vec3d, point: wp.vec3d,
+                  z_min: wp.float64, z_max: wp.float64, sols: mat83d, lens: vec8d, count: int, fail: int):
+    """Seeds at height z when the plane of reflection is undetermined: y from E3, x = +-sqrt(rho2 - y^2)."""
+    k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
+    qa, _da = poly_eval(k31, 1, z)
+    qb, _db = poly_eval(k32, 3, z)
+    qc, _dc = poly_eval(k33, 3, z)
+    rho2 = C - A * z * z - B * z
+    disc = qb * qb - wp.float64(4.0) * qa * qc
+    if wp.abs(qa) <= wp.float64(1e-14) or disc < wp.float64(0.0):
+        return sols, lens, count, fail
+    root_disc = wp.sqrt(disc)
+    for k in range(2):
+        y = (-qb + wp.float64(2 * k - 1) * root_disc) / (wp.float64(2.0) * qa)
+        x2 = rho2 - y * y
+        if x2 >= wp.float64(-1e-9):
+            x = wp.sqrt(wp.max(x2, wp.float64(0.0)))
+            sols, lens, count, fail = check_and_insert(wp.vec3d(x, y, z), cop, point, A, B, C, z_min, z_max,
+                                                       sols, lens, count, fail)
+            sols, lens, count, fail = check_and_insert(wp.vec3d(-x, y, z), cop, point, A, B, C, z_min, z_max,
+                                                       sols, lens, count, fail)
+    return sols, lens, count, fail
+
+
+@wp.func
+def rotate_z(p: wp.vec3d, cos_a: wp.float64, sin_a: wp.float64):
+    """Rotation about z taking (sin_a, cos_a, .) * r to (0, r, .)."""
+    return wp.vec3d(p[0] * cos_a - p[1] * sin_a, p[0] * sin_a + p[1] * cos_a, p[2])
+
+
+@wp.func
+def unrotate_z(p: wp.vec3d, cos_a: wp.float64, sin_a: wp.float64):
+    """Inverse of rotate_z."""
+    return wp.vec3d(p[0] * cos_a + p[1] * sin_a, -p[0] * sin_a + p[1] * cos_a, p[2])
+
+
+@wp.kernel(enable_backward=False)
+def forward_project_kernel(
+    points: wp.array(dtype=wp.vec3d),
+    cop: wp.vec3d,
+    A: wp.float64,
+    B: wp.float64,
+    C: wp.float64,
+    z_min: wp.float64,
+    z_max: wp.float64,
+    inv_scale: wp.float64,
+    is_cone: int,
+    apex_z: wp.float64,
+    axial_tol: wp.float64,
+    plane_tol: wp.float64,
+    solver: int,
+    all_solutions: int,
+    # outputs
+    mirror_points: wp.array(dtype=wp.vec3d),
+    valid: wp.array(dtype=wp.uint8),
+    status: wp.array(dtype=wp.int32),
+    all_points: wp.array2d(dtype=wp.vec3d),
+    all_valid: wp.array2d(dtype=wp.uint8),
+):
+    """points: (N,) mirror frame, any length unit; cop, mirror, z range already divided by the mirror size.
+
+    Writes the valid reflection with the shortest path |COP - M| + |M - P| (NaN when none), its flag and a
+    status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first).
+    """
+    i = wp.tid()
+    nan = wp.float64(wp.nan)
+    nan3 = wp.vec3d(nan, nan, nan)
+    mirror_points[i] = nan3
+    valid[i] = wp.uint8(0)
+    if all_solutions != 0:
+        for s0 in range(MAX_SOLUTIONS):
+            all_points[i, s0] = nan3
+            all_valid[i, s0] = wp.uint8(0)
+    p_in = points[i]
+    if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
+        status[i] = STATUS_INVALID_POINT
+        return
+    p = p_in * inv_scale
+
+    # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
+    d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
+    axial = d_y <= axial_tol
+    cos_a = wp.float64(1.0)
+    sin_a = wp.float64(0.0)
+    if not axial:
+        cos_a = cop[1] / d_y
+        sin_a = cop[0] / d_y
+    else:
+        r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
+        if r_point <= axial_tol:
+            status[i] = STATUS_DEGENERATE  # camera and point on the axis: a whole ring reflects
+            return
+        cos_a = p[1] / r_point
+        sin_a = p[0] / r_point
+    cop_r = rotate_z(cop, cos_a, sin_a)
+    p_r = rotate_z(p, cos_a, sin_a)
+    d_y_poly = cop_r[1]
+    u_poly = p_r[0]
+    in_plane = (not axial) and wp.abs(u_poly) <= plane_tol
+    if axial:
+        d_y_poly = wp.float64(0.0)
+        u_poly = wp.float64(0.0)
+    if in_plane:
+        u_poly = wp.float64(0.0)
+    d_z = cop_r[2]
+    v = p_r[1]
+    w = p_r[2]
+
+    fp, c1 = forward_polynomial(A, B, C, d_y_poly, d_z, u_poly, v, w)
+    poly = normalise(fp, 10)
+    degree = int(10)
+    deflations = int(2)
+    if axial or in_plane:
+        deflations = 4  # FP = c1^4 F6 there
+    for k_def in range(deflations):
+        poly = deflate_linear(poly, degree, c1[1], c1[0])
+        degree -= 1
+    if is_cone != 0:
+        for k_apex in range(4):
+            poly = deflate_linear(poly, degree, wp.float64(1.0), -apex_z)
+            degree -= 1
+    poly = normalise(poly, degree)
+    degree = effective_degree(poly, degree, DEGREE_TOL)
+
+    sols = mat83d()
+    lens = vec8d()
+    count = int(0)
+    fail = int(STATUS_NO_REAL_ROOT)
+    solver_ok = int(1)
+    if degree >= 1:
+        roots_re = vec8d()
+        roots_im = vec8d()
+        roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
+        if solver_ok != 0:
+            for k in range(degree):
+                z = roots_re[k]
+                if wp.abs(roots_im[k]) <= IMAG_TOL * (wp.float64(1.0) + wp.abs(z)):
+                    # Newton on the polynomial, kept only where it lowers |F|
+                    for it in range(2):
+                        value, slope = poly_eval(poly, degree, z)
+                        if slope != wp.float64(0.0):
+                            z_new = z - value / slope
+                            value_new, slope_new = poly_eval(poly, degree, z_new)
+                            if wp.abs(value_new) < wp.abs(value):
+                                z = z_new
+                    rho2 = C - A * z * z - B * z
+                    off_rim = z < z_min - CLIP_MARGIN or z > z_max + CLIP_MARGIN
+                    if rho2 >= wp.float64(-1e-9) and off_rim:
+                        fail = wp.max(fail, STATUS_OFF_MIRROR)  # far outside the rim: not worth a polish
+                    if rho2 >= wp.float64(-1e-9) and not off_rim:
+                        pc1, pc2, pc3 = plane_coefficients(A, B, d_y_poly, d_z, u_poly, v, w)
+                        e1, _s1 = poly_eval(pc1, 1, z)
+                        e2, _s2 = poly_eval(pc2, 1, z)
+                        e3, _s3 = poly_eval(pc3, 1, z)
+                        best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop_r, p_r, A, B)
+                        if seed_ok != 0:
+                            sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
+                                                                       sols, lens, count, fail)
+                            if roots_im[k] != wp.float64(0.0):
+                                # a nearly real pair may be two close real roots on either side of the circle
+                                sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
+                                                                           z_max, sols, lens, count, fail)
+                        # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
+                        near_pair = c1[1] != wp.float64(0.0) and wp.abs(z + c1[0] / c1[1]) <= PAIR_WINDOW
+                        if seed_ok == 0 or near_pair:
+                            sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
+                                                                    z_min, z_max, sols, lens, count, fail)
+    if in_plane and c1[1] != wp.float64(0.0):
+        # the deflated factor c1^2 holds the mirror-symmetric pair of reflections off the plane
+        z_pair = -c1[0] / c1[1]
+        sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
+                                                z_min, z_max, sols, lens, count, fail)
+
+    if count == 0:
+        if solver_ok == 0:
+            status[i] = STATUS_SOLVER_FAILED
+        else:
+            status[i] = fail
+        return
+    status[i] = STATUS_VALID
+    scale = wp.float64(1.0) / inv_scale
+    best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
+    mirror_points[i] = unrotate_z(best, cos_a, sin_a) * scale
+    valid[i] = wp.uint8(1)
+    if all_solutions != 0:
+        for s1 in range(count):
+            m = wp.vec3d(sols[s1, 0], sols[s1, 1], sols[s1, 2])
+            all_points[i, s1] = unrotate_z(m, cos_a, sin_a) * scale
+            all_valid[i, s1] = wp.uint8(1)

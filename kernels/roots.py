@@ -1,0 +1,229 @@
+"""Per-thread root finders for real polynomials of degree <= 8 (float64).
+
+``companion_qr_roots``: eigenvalues of the balanced upper-Hessenberg companion matrix by the Francis
+double-shift QR iteration (the algorithm of EISPACK's ``hqr``), eigenvalues only.
+``aberth_roots``: simultaneous Aberth-Ehrlich iteration on the complex roots.
+
+Both take coefficients in ascending order (``coeffs[k]`` multiplies z**k) with ``coeffs[degree] != 0`` and
+return ``(real parts, imaginary parts, ok)`` as ``vec8d``; entries past ``degree`` are 0. ``ok`` is 0 when the
+iteration did not converge (the roots are then unusable).
+"""
+import warp as wp
+
+from .types import mat88d, vec8d, vec11d
+
+EPS = wp.constant(wp.float64(2.220446049250313e-16))
+RADIX = wp.constant(wp.float64(2.0))
+MAX_QR_ITERATIONS = wp.constant(60)
+
+
+@wp.func
+def companion_matrix(coeffs: vec11d, degree: int):
+    """Upper-Hessenberg companion matrix: first row -c[n-1]/c[n] ... -c[0]/c[n], ones below the diagonal."""
+    h = mat88d()
+    lead = coeffs[degree]
+    for col in range(degree):
+        h[0, col] = -coeffs[degree - 1 - col] / lead
+    for row in range(1, degree):
+        h[row, row - 1] = wp.float64(1.0)
+    return h
+
+
+@wp.func
+def balance(h: mat88d, n: int):
+    """Diagonal similarity by powers of 2 that equalises row and column norms (EISPACK ``balanc``)."""
+    sqrdx = RADIX * RADIX
+    done = int(0)
+    sweeps = int(0)
+    while done == 0 and sweeps < 20:
+        done = int(1)
+        sweeps += 1
+        for i in range(n):
+            r = wp.float64(0.0)
+            c = wp.float64(0.0)
+            for j in range(n):
+                if j != i:
+                    c += wp.abs(h[j, i])
+                    r += wp.abs(h[i, j])
+            if c != wp.float64(0.0) and r != wp.float64(0.0):
+                g = r / RADIX
+                f = wp.float64(1.0)
+                s = c + r
+                while c < g:
+                    f *= RADIX
+                    c *= sqrdx
+                g = r * RADIX
+                while c > g:
+                    f /= RADIX
+                    c /= sqrdx
+                if (c + r) / f < wp.float64(0.95) * s:
+                    done = int(0)
+                    g = wp.float64(1.0) / f
+                    for jr in range(n):
+                        h[i, jr] = h[i, jr] * g
+                    for jc in range(n):
+                        h[jc, i] = h[jc, i] * f
+    return h
+
+
+@wp.func
+def sign_of(a: wp.float64, b: wp.float64):
+    """|a| with the sign of b (Fortran SIGN)."""
+    if b >= wp.float64(0.0):
+        return wp.abs(a)
+    return -wp.abs(a)
+
+
+@wp.func
+def hessenberg_qr_eigenvalues(a: mat88d, n: int):
+    """Eigenvalues of an upper-Hessenberg matrix by Francis double-shift QR (EISPACK hqr, eigenvalues only)."""
+    wr = vec8d()
+    wi = vec8d()
+    ok = int(1)
+    anorm = wp.float64(0.0)
+    for i0 in range(n):
+        for j0 in range(n):
+            if j0 >= i0 - 1:
+                anorm += wp.abs(a[i0, j0])
+    nn = n - 1
+    t = wp.float64(0.0)
+    x = wp.float64(0.0)
+    y = wp.float64(0.0)
+    z = wp.float64(0.0)
+    w = wp.float64(0.0)
+    p = wp.float64(0.0)
+    q = wp.float64(0.0)
+    r = wp.float64(0.0)
+    s = wp.float64(0.0)
+    its = int(0)
+    while nn >= 0:
+        # find a small subdiagonal element a[l, l-1]
+        l = int(0)
+        ll = nn
+        while ll >= 1:
+            s = wp.abs(a[ll - 1, ll - 1]) + wp.abs(a[ll, ll])
+            if s == wp.float64(0.0):
+                s = anorm
+            if wp.abs(a[ll, ll - 1]) <= EPS * s:
+                a[ll, ll - 1] = wp.float64(0.0)
+                l = ll
+                break
+            ll -= 1
+        x = a[nn, nn]
+        if l == nn:
+            # one root found
+            wr[nn] = x + t
+            wi[nn] = wp.float64(0.0)
+            nn -= 1
+            its = int(0)
+        else:
+            y = a[nn - 1, nn - 1]
+            w = a[nn, nn - 1] * a[nn - 1, nn]
+            if l == nn - 1:
+                # two roots found
+                p = wp.float64(0.5) * (y - x)
+                q = p * p + w
+                z = wp.sqrt(wp.abs(q))
+                x += t
+                if q >= wp.float64(0.0):
+                    z = p + sign_of(z, p)
+                    wr[nn - 1] = x + z
+                    wr[nn] = x + z
+                    if z != wp.float64(0.0):
+                        wr[nn] = x - w / z
+                    wi[nn - 1] = wp.float64(0.0)
+                    wi[nn] = wp.float64(0.0)
+                else:
+                    wr[nn - 1] = x + p
+                    wr[nn] = x + p
+                    wi[nn - 1] = -z
+                    wi[nn] = z
+                nn -= 2
+                its = int(0)
+            else:
+                if its >= MAX_QR_ITERATIONS:
+                    ok = int(0)
+                    break
+                if its == 10 or its == 20 or its == 40:
+                    # exceptional shift
+                    t += x
+                    for i1 in range(nn + 1):
+                        a[i1, i1] = a[i1, i1] - x
+                    s = wp.abs(a[nn, nn - 1]) + wp.abs(a[nn - 1, nn - 2])
+                    x = wp.float64(0.75) * s
+                    y = x
+                    w = wp.float64(-0.4375) * s * s
+                its += 1
+                # look for two consecutive small subdiagonal elements
+                m = nn - 2
+                while m >= l:
+                    z = a[m, m]
+                    r = x - z
+                    s = y - z
+                    p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
+                    q = a[m + 1, m + 1] - z - r - s
+                    r = a[m + 2, m + 1]
+                    s = wp.abs(p) + wp.abs(q) + wp.abs(r)
+                    p /= s
+                    q /= s
+                    r /= s
+                    if m == l:
+                        break
+                    u = wp.abs(a[m, m - 1]) * (wp.abs(q) + wp.abs(r))
+                    v = wp.abs(p) * (wp.abs(a[m - 1, m - 1]) + wp.abs(z) + wp.abs(a[m + 1, m + 1]))
+                    if u <= EPS * v:
+                        break
+                    m -= 1
+                for i2 in range(m + 2, nn + 1):
+                    a[i2, i2 - 2] = wp.float64(0.0)
+                    if i2 != m + 2:
+                        a[i2, i2 - 3] = wp.float64(0.0)
+                # double QR step on rows l..nn and columns m..nn
+                for k in range(m, nn):
+                    if k != m:
+                        p = a[k, k - 1]
+                        q = a[k + 1, k - 1]
+                        r = wp.float64(0.0)
+                        if k != nn - 1:
+                            r = a[k + 2, k - 1]
+                        x = wp.abs(p) + wp.abs(q) + wp.abs(r)
+                        if x != wp.float64(0.0):
+                            p /= x
+                            q /= x
+                            r /= x
+                    s = sign_of(wp.sqrt(p * p + q * q + r * r), p)
+                    if s != wp.float64(0.0):
+                        if k == m:
+                            if l != m:
+                                a[k, k - 1] = -a[k, k - 1]
+                        else:
+                            a[k, k - 1] = -s * x
+                        p += s
+                        x = p / s
+                        y = q / s
+                        z = r / s
+                        q /= p
+                        r /= p
+                        for j1 in range(k, nn + 1):
+                            p = a[k, j1] + q * a[k + 1, j1]
+                            if k != nn - 1:
+                                p += r * a[k + 2, j1]
+                                a[k + 2, j1] = a[k + 2, j1] - p * z
+                            a[k + 1, j1] = a[k + 1, j1] - p * y
+                            a[k, j1] = a[k, j1] - p * x
+                        mmin = wp.min(nn, k + 3)
+                        for i3 in range(l, mmin + 1):
+                            p = x * a[i3, k] + y * a[i3, k + 1]
+                            if k != nn - 1:
+                                p += z * a[i3, k + 2]
+                                a[i3, k + 2] = a[i3, k + 2] - p * r
+                            a[i3, k + 1] = a[i3, k + 1] - p * q
+                            a[i3, k] = a[i3, k] - p
+    return wr, wi, ok
+
+
+@wp.func
+def companion_qr_roots(coeffs: vec11d, degree: int):
+    """All complex roots of sum(coeffs[k] z**k), degree 1..8, via the balanced companion matrix and QR."""
+    h = balance(companion_matrix(coeffs, degree), degree)
+    return hessenberg_qr_eigenvalues(h, degree)

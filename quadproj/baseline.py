@@ -1,0 +1,371 @@
+"""The numpy baseline: the same mathematics as the Warp kernel, vectorised over points with numpy.
+
+Coefficients of FP(z) = c1^2 F8(z) by batched polynomial products, deflation of the known factors,
+``numpy.linalg.eigvals`` on stacked companion matrices (grouped by degree), then vectorised seeds, the same
+geometric polish and the same validity rules. It is the correctness reference of the tests and the speed
+baseline of bench/. Mirror frame, float64; lengths normalised by ``mirror.size`` internally.
+"""
+import numpy as np
+
+from .errors import as_finite_vector3, as_points
+from .forward import AXIAL_TOLERANCE, MAX_SOLUTIONS, PLANE_TOLERANCE, ForwardProjection
+from .mirror import Mirror
+from .status import Status
+
+_IMAG_TOL, _DEGREE_TOL, _PAIR_WINDOW, _CLIP_MARGIN = 1e-3, 1e-12, 1e-2, 1e-2
+_SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL, _DUPLICATE_TOL = 1e-10, 1e-8, 1e-12, 1e-8
+_POLISH_ITERATIONS = 30
+
+
+# batched polynomials: arrays (N, degree + 1), ascending powers of z --------------------------------------------
+def _mul(a, b):
+    out = np.zeros((a.shape[0], a.shape[1] + b.shape[1] - 1))
+    for j in range(b.shape[1]):
+        out[:, j:j + a.shape[1]] += a * b[:, j:j + 1]
+    return out
+
+
+def _add(*polys):
+    width = max(p.shape[1] for p in polys)
+    out = np.zeros((polys[0].shape[0], width))
+    for p in polys:
+        out[:, :p.shape[1]] += p
+    return out
+
+
+def _lin(c0, c1):
+    return np.stack(np.broadcast_arrays(c0, c1), axis=1).astype(np.float64)
+
+
+def _evaluate(poly, z):
+    """Horner on (N, d+1) coefficients at (N,) or (N, K) z; returns value and derivative."""
+    z = np.asarray(z)
+    shape = (-1,) + (1,) * (z.ndim - 1)
+    value = np.broadcast_to(poly[:, -1].reshape(shape), z.shape).copy()
+    slope = np.zeros_like(value)
+    for k in range(poly.shape[1] - 2, -1, -1):
+        slope = slope * z + value
+        value = value * z + poly[:, k].reshape(shape)
+    return value, slope
+
+
+def plane_coefficients(A, B, d_y, d_z, u, v, w):
+    """c1, c2, c3 as (N, 2) polynomials (see kernels/polynomial.py)."""
+    c1 = _lin(B * (d_y - v) + 2 * d_y * w - 2 * v * d_z, 2 * A * (d_y - v) - 2 * d_y + 2 * v)
+    c2 = _lin(u * (B + 2 * d_z), 2 * u * (A - 1.0))
+    c3 = _lin(-u * d_y * B, -2 * u * d_y * A)
+    return c1, c2, c3
+
+
+def e3_coefficients(A, B, C, d_y, d_z, v, w):
+    """k31 (N, 2), k32 (N, 3), k33 (N, 4) of E3: k31 y^2 + k32 y + k33 = 0."""
+    n = len(v)
+    one = np.ones(n)
+    h = _lin(B / 2 * one, A * one)
+    rho2 = np.stack([C * one, -B * one, -A * one], axis=1)
+    z_minus_dz = _lin(-d_z * one, one)
+    w_minus_z = _lin(w, -one)
+    h2 = _mul(h, h)
+    g = _add(_mul(z_minus_dz, rho2 - h2), -2 * _mul(h, rho2))
+    k31 = 2 * d_y[:, None] * (w_minus_z + h)
+    k32 = _add(_mul(w_minus_z, _add(h2 - rho2, -2 * _mul(z_minus_dz, h))), -2 * (v * d_y)[:, None] * h, g)[:, :3]
+    k33 = _add(-d_y[:, None] * _mul(w_minus_z, rho2 + h2), -v[:, None] * g)
+    return k31, k32, k33
+
+
+def forward_polynomial(A, B, C, d_y, d_z, u, v, w):
+    """FP(z) (N, 11) and c1(z) (N, 2): the resultant in y of IE1 and E3."""
+    c1, c2, c3 = plane_coefficients(A, B, d_y, d_z, u, v, w)
+    n = len(v)
+    k41 = _mul(c1, c1) + _mul(c2, c2)
+    k42 = 2 * _mul(c2, c3)
+    k43 = _add(_mul(c3, c3), _mul(_mul(c1, c1), np.tile([-C, B, A], (n, 1))))
+    k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
+    t1 = _add(_mul(k41, k33), -_mul(k43, k31))
+    t2 = _add(_mul(k41, k32), -_mul(k42, k31))
+    t3 = _add(_mul(k42, k33), -_mul(k43, k32))
+    return _add(_mul(t1, t1), -_mul(t2, t3)), c1
+
+
+def deflate_linear(poly, alpha, beta):
+    """Divide each row of poly (N, d+1) by alpha z + beta (stable direction per row); returns (N, d)."""
+    n, width = poly.shape
+    top = np.abs(beta) <= np.abs(alpha)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.where(top, -beta / alpha, 0.0)
+        s = np.where(top, 0.0, -alpha / beta)
+    s = np.where((alpha == 0) & (beta == 0), 0.0, s)
+    q = np.zeros((n, width - 1))
+    carry = np.zeros(n)
+    for k in range(width - 1, 0, -1):
+        carry = poly[:, k] + r * carry
+        q[:, k - 1] = np.where(top, carry, 0.0)
+    carry = np.zeros(n)
+    for k in range(width - 1):
+        carry = poly[:, k] + s * carry
+        q[:, k] = np.where(top, q[:, k], carry)
+    return q
+
+
+def _normalise(poly):
+    big = np.abs(poly).max(axis=1, keepdims=True)
+    return poly / np.where(big > 0, big, 1.0)
+
+
+def polynomial_roots(poly):
+    """Roots (N, 8) complex (NaN padding) of rows of poly (N, <= 9 coefficients), by eigvals per degree group."""
+    n = poly.shape[0]
+    big = np.abs(poly).max(axis=1)
+    significant = np.abs(poly) > _DEGREE_TOL * big[:, None]
+    degree = np.where(significant.any(axis=1), poly.shape[1] - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
+    roots = np.full((n, MAX_SOLUTIONS), np.nan + 0j)
+    for d in range(1, poly.shape[1]):
+        rows = np.nonzero(degree == d)[0]
+        if len(rows) == 0:
+            continue
+        companion = np.zeros((len(rows), d, d))
+        companion[:, 0, :] = -poly[rows, d - 1::-1] / poly[rows, d:d + 1]
+        companion[:, np.arange(1, d), np.arange(d - 1)] = 1.0
+        roots[rows, :d] = np.linalg.eigvals(companion)
+    return roots
+
+
+# geometry ------------------------------------------------------------------------------------------------------
+def _gradient(m, A, B):
+    return np.stack([2 * m[..., 0], 2 * m[..., 1], 2 * A * m[..., 2] + B], axis=-1)
+
+
+def _unit(x):
+    return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+
+def _dot(a, b):
+    return np.einsum("...i,...i->...", a, b)
+
+
+def reflection_residual(m, cop, point, A, B):
+    """|(unit(COP - M) + unit(P - M)) x unit(n)|, broadcasting over leading axes."""
+    return np.linalg.norm(np.cross(_unit(cop - m) + _unit(point - m), _unit(_gradient(m, A, B))), axis=-1)
+
+
+def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
+    """Newton on the Fermat (path length) stationarity with a least-squares multiplier; (M, 3) arrays."""
+    eye = np.eye(3)
+    hess_f = np.diag([2.0, 2.0, 2.0 * A])
+    active = np.ones(len(m), bool)
+    for _ in range(iterations):
+        if not active.any():
+            break
+        idx = np.nonzero(active)[0]
+        mm, cc, pp = m[idx], cop[idx], point[idx]
+        d_cop, d_point = mm - cc, mm - pp
+        len_cop = np.linalg.norm(d_cop, axis=1)[:, None, None]
+        len_point = np.linalg.norm(d_point, axis=1)[:, None, None]
+        a, b = _unit(d_cop), _unit(d_point)
+        g = _gradient(mm, A, B)
+        grad_l = a + b
+        lam = -_dot(grad_l, g) / _dot(g, g)
+        hess = (eye - a[:, :, None] * a[:, None, :]) / len_cop + (eye - b[:, :, None] * b[:, None, :]) / len_point
+        hess = hess + lam[:, None, None] * hess_f
+        kkt = np.zeros((len(idx), 4, 4))
+        kkt[:, :3, :3], kkt[:, :3, 3], kkt[:, 3, :3] = hess, g, g
+        rhs = np.concatenate([-(grad_l + lam[:, None] * g), -_mirror_value(mm, A, B, C)[:, None]], axis=1)
+        with np.errstate(all="ignore"):
+            singular = ~(np.abs(np.linalg.det(kkt)) > 1e-300)
+            kkt[singular] = np.eye(4)
+            step = np.linalg.solve(kkt, rhs[..., None])[..., 0]
+            step[singular] = np.nan
+        dm = step[:, :3]
+        m[idx] = mm + dm
+        active[idx] = np.linalg.norm(dm, axis=1) > 1e-15
+    return m
+
+
+def _mirror_value(m, A, B, C):
+    return m[..., 0] ** 2 + m[..., 1] ** 2 + A * m[..., 2] ** 2 + B * m[..., 2] - C
+
+
+def segment_blocked(m, target, A, B, z_min, z_max):
+    """True where the open segment M -> target meets the clipped mirror again."""
+    d = target - m
+    q = d[..., 0] ** 2 + d[..., 1] ** 2 + A * d[..., 2] ** 2
+    lin = _dot(_gradient(m, A, B), d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(np.abs(q) <= 1e-14 * _dot(d, d), 0.0, -lin / q)
+    z = m[..., 2] + t * d[..., 2]
+    return (t > 1e-10) & (t < 1 - 1e-12) & (z >= z_min) & (z <= z_max)
+
+
+def _seeds_on_circle(z, rho2, c1, c2, c3, cop, point, A, B):
+    norm = np.sqrt(c1 * c1 + c2 * c2)
+    ok = norm > 1e-12 * (np.abs(c3) + 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n1, n2, offset = c1 / norm, c2 / norm, -c3 / norm
+    chord2 = rho2 - offset * offset
+    ok &= chord2 >= -1e-9
+    half = np.sqrt(np.maximum(chord2, 0.0))
+    plus = np.stack([offset * n1 - half * n2, offset * n2 + half * n1, z], axis=-1)
+    minus = np.stack([offset * n1 + half * n2, offset * n2 - half * n1, z], axis=-1)
+    with np.errstate(invalid="ignore"):
+        pick = (reflection_residual(plus, cop, point, A, B) <= reflection_residual(minus, cop, point, A, B))[..., None]
+    return np.where(pick, plus, minus), np.where(pick, minus, plus), ok
+
+
+def _seeds_from_e3(z, A, B, C, d_y, d_z, v, w):
+    """Up to 4 seeds (N, 4, 3) at height z (N,) from E3's roots y and x = +-sqrt(rho2 - y^2)."""
+    k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
+    qa, qb, qc = _evaluate(k31, z)[0], _evaluate(k32, z)[0], _evaluate(k33, z)[0]
+    disc = qb * qb - 4 * qa * qc
+    ok = (np.abs(qa) > 1e-14) & (disc >= 0)
+    rho2 = C - A * z * z - B * z
+    seeds = np.full((len(z), 4, 3), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for k, sign in enumerate((-1.0, 1.0)):
+            y = (-qb + sign * np.sqrt(disc)) / (2 * qa)
+            x2 = rho2 - y * y
+            good = ok & (x2 >= -1e-9)
+            x = np.sqrt(np.maximum(x2, 0.0))
+            seeds[good, 2 * k] = np.stack([x, y, z], axis=1)[good]
+            seeds[good, 2 * k + 1] = np.stack([-x, y, z], axis=1)[good]
+    return seeds
+
+
+def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
+    """Same contract as ``quadproj.forward_project`` (CPU, numpy only); returns a ForwardProjection."""
+    if not isinstance(mirror, Mirror):
+        raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
+    points = as_points(points)
+    cop = as_finite_vector3(cop, "cop")
+    n = len(points)
+    size = mirror.size
+    A, B, C = mirror.A, mirror.B / size, mirror.C / size ** 2
+    z_min, z_max = mirror.z_min / size, mirror.z_max / size
+    status = np.full(n, int(Status.NO_REAL_ROOT), dtype=np.int32)
+    finite = np.all(np.isfinite(points), axis=1)
+    status[~finite] = Status.INVALID_POINT
+    p = np.where(finite[:, None], points, 0.0) / size
+    c = cop / size
+
+    # rotate about z: COP to x = 0 (or, for a camera on the axis, each point to x = 0)
+    d_y = np.hypot(c[0], c[1])
+    axial = d_y <= AXIAL_TOLERANCE
+    if axial:
+        r_point = np.hypot(p[:, 0], p[:, 1])
+        degenerate = finite & (r_point <= AXIAL_TOLERANCE)
+        status[degenerate] = Status.DEGENERATE
+        safe = np.where(r_point > 0, r_point, 1.0)
+        cos_a, sin_a = np.where(r_point > 0, p[:, 1] / safe, 1.0), np.where(r_point > 0, p[:, 0] / safe, 0.0)
+    else:
+        degenerate = np.zeros(n, bool)
+        cos_a, sin_a = np.full(n, c[1] / d_y), np.full(n, c[0] / d_y)
+    rotate = lambda q: np.stack([q[..., 0] * cos_a - q[..., 1] * sin_a, q[..., 0] * sin_a + q[..., 1] * cos_a,
+                                 q[..., 2]], axis=-1)
+    p_r = rotate(p)
+    cop_r = rotate(np.broadcast_to(c, p.shape))
+    u, v, w = p_r[:, 0], p_r[:, 1], p_r[:, 2]
+    d_y_poly = np.zeros(n) if axial else cop_r[:, 1]
+    d_z = c[2]
+    in_plane = np.zeros(n, bool) if axial else np.abs(u) <= PLANE_TOLERANCE
+    u_poly = np.where(in_plane | axial, 0.0, u)
+
+    fp, c1 = forward_polynomial(A, B, C, d_y_poly, d_z, u_poly, v, w)
+    poly = _normalise(fp)
+    for _ in range(2):
+        poly = deflate_linear(poly, c1[:, 1], c1[:, 0])
+    reduced = in_plane | axial
+    if reduced.any():
+        extra = deflate_linear(deflate_linear(poly, c1[:, 1], c1[:, 0]), c1[:, 1], c1[:, 0])
+        poly = np.where(reduced[:, None], np.pad(extra, ((0, 0), (0, 2))), poly)
+    if mirror.is_cone:
+        apex = mirror.apex_z / size
+        for _ in range(4):
+            poly = deflate_linear(poly, np.ones(n), np.full(n, -apex))
+    poly = _normalise(poly)
+    roots = polynomial_roots(poly)
+
+    # real roots -> polished z -> one seed each
+    z = roots.real
+    real = np.abs(roots.imag) <= _IMAG_TOL * (1 + np.abs(z))
+    for _ in range(2):
+        value, slope = _evaluate(poly, z)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z_new = z - value / slope
+        better = np.abs(_evaluate(poly, z_new)[0]) < np.abs(value)
+        z = np.where(better & np.isfinite(z_new), z_new, z)
+    rho2 = C - A * z * z - B * z
+    real &= rho2 >= -1e-9
+    off_rim = real & ((z < z_min - _CLIP_MARGIN) | (z > z_max + _CLIP_MARGIN))
+    real &= ~off_rim
+    pc1, pc2, pc3 = plane_coefficients(A, B, d_y_poly, d_z, u_poly, v, w)
+    e = [_evaluate(pc, z)[0] for pc in (pc1, pc2, pc3)]
+    best, other, seed_ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
+    complex_pair = roots.imag != 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        near_pair = (c1[:, 1:2] != 0) & (np.abs(z + c1[:, 0:1] / c1[:, 1:2]) <= _PAIR_WINDOW)
+    groups = [np.where((real & seed_ok)[..., None], best, np.nan),
+              np.where((real & seed_ok & complex_pair)[..., None], other, np.nan)]
+    fallback = real & (~seed_ok | near_pair)
+    if fallback.any():
+        rows, cols = np.nonzero(fallback)
+        e3 = np.full((n, MAX_SOLUTIONS * 4, 3), np.nan)
+        sub = _seeds_from_e3(z[rows, cols], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
+        for j in range(4):
+            e3[rows, cols * 4 + j] = sub[:, j]
+        groups.append(e3)
+    pair = in_plane & (c1[:, 1] != 0)
+    if pair.any():
+        rows = np.nonzero(pair)[0]
+        extra = np.full((n, 4, 3), np.nan)
+        extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
+        groups.append(extra)
+    seeds = np.concatenate(groups, axis=1)  # (n, S, 3)
+    seeds[~finite | degenerate] = np.nan
+
+    # polish every seed, then the validity rules
+    s = seeds.shape[1]
+    has_seed = np.all(np.isfinite(seeds), axis=2)
+    rows, cols = np.nonzero(has_seed)
+    m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)
+    code = np.full(len(rows), int(Status.VALID))
+    with np.errstate(invalid="ignore"):
+        grad = _gradient(m, A, B)
+        on_surface = (np.linalg.norm(m, axis=1) < 1e6) & (
+            np.abs(_mirror_value(m, A, B, C)) <= _SURFACE_TOL * np.linalg.norm(grad, axis=1))
+        clipped = (m[:, 2] >= z_min - _CLIP_TOL) & (m[:, 2] <= z_max + _CLIP_TOL)
+        same_side = _dot(grad, cop_r[rows] - m) * _dot(grad, p_r[rows] - m) > 0
+        law = same_side & (reflection_residual(m, cop_r[rows], p_r[rows], A, B) <= _REFLECTION_TOL)
+        cam_blocked = segment_blocked(m, cop_r[rows], A, B, z_min, z_max)
+        pt_blocked = segment_blocked(m, p_r[rows], A, B, z_min, z_max)
+    code = np.select([~on_surface, ~clipped, ~law, cam_blocked, pt_blocked],
+                     [Status.NO_REAL_ROOT, Status.OFF_MIRROR, Status.NOT_A_REFLECTION,
+                      Status.CAMERA_RAY_BLOCKED, Status.POINT_RAY_BLOCKED], Status.VALID)
+    fail = np.full((n, s), -1)
+    fail[rows, cols] = np.where(code == Status.VALID, -1, code)
+    fail_any = np.maximum(fail.max(axis=1), np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
+    status = np.where(status == Status.NO_REAL_ROOT, np.maximum(status, fail_any), status)
+
+    # keep distinct valid points, shortest path first
+    accepted = np.full((n, s, 3), np.nan)
+    good = code == Status.VALID
+    accepted[rows[good], cols[good]] = m[good]
+    path = np.linalg.norm(accepted - cop_r[:, None], axis=2) + np.linalg.norm(p_r[:, None] - accepted, axis=2)
+    order = np.argsort(np.where(np.isfinite(path), path, np.inf), axis=1, kind="stable")
+    accepted = np.take_along_axis(accepted, order[..., None], axis=1)
+    for j in range(1, s):
+        near = np.linalg.norm(accepted[:, :j] - accepted[:, j:j + 1], axis=2) <= _DUPLICATE_TOL
+        accepted[near.any(axis=1), j] = np.nan
+    keep = np.all(np.isfinite(accepted), axis=2)
+    order = np.argsort(~keep, axis=1, kind="stable")
+    accepted = np.take_along_axis(accepted, order[..., None], axis=1)[:, :MAX_SOLUTIONS]
+    if accepted.shape[1] < MAX_SOLUTIONS:
+        accepted = np.pad(accepted, ((0, 0), (0, MAX_SOLUTIONS - accepted.shape[1]), (0, 0)),
+                          constant_values=np.nan)
+    valid = np.all(np.isfinite(accepted), axis=2)
+    status[valid[:, 0]] = Status.VALID
+    status = np.where(status < 0, int(Status.NO_REAL_ROOT), status).astype(np.int32)
+    unrotated = np.stack([accepted[..., 0] * cos_a[:, None] + accepted[..., 1] * sin_a[:, None],
+                          -accepted[..., 0] * sin_a[:, None] + accepted[..., 1] * cos_a[:, None],
+                          accepted[..., 2]], axis=-1) * size
+    if all_solutions:
+        return ForwardProjection(unrotated, valid, status)
+    return ForwardProjection(unrotated[:, 0], valid[:, 0], status)

@@ -1,0 +1,133 @@
+"""Host side of the forward projection: checks, device choice, CPU threading; kernel in kernels/forward.py."""
+import math
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from .device import cpu_threads, resolve_device, warp
+from .errors import as_finite_vector3, as_points
+from .mirror import Mirror
+
+MAX_SOLUTIONS = 8
+"""K of ``all_solutions=True``: the most reflections returned per point (a quadric gives at most 8)."""
+
+SOLVERS = {"qr": 0, "aberth": 1}
+AXIAL_TOLERANCE = 1e-7
+"""A COP closer than this (x mirror size) to the axis uses the axial (degree 6) equation."""
+PLANE_TOLERANCE = 1e-7
+"""A point closer than this (x mirror size) to the plane of COP and axis uses the degree 6 equation."""
+_MIN_POINTS_PER_THREAD = 4096
+
+
+@dataclass
+class ForwardProjection:
+    """Result of ``forward_project``.
+
+    mirror_points: (N, 3) float64, mirror frame, the caller's unit; NaN rows where ``valid`` is False.
+        With ``all_solutions=True``: (N, K, 3), every valid reflection, shortest path first, NaN padding.
+    valid: (N,) bool, or (N, K) with ``all_solutions=True``.
+    status: (N,) int32, a ``quadproj.Status`` code per point (0 = valid).
+    """
+
+    mirror_points: np.ndarray
+    valid: np.ndarray
+    status: np.ndarray
+
+    @property
+    def count(self):
+        """(N,) number of valid reflections per point (0 or 1 unless all_solutions was set)."""
+        return self.valid.reshape(len(self.status), -1).sum(axis=1)
+
+
+def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="qr", threads=None):
+    """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
+
+    For a point P, M is valid when it lies on the clipped mirror, obeys the law of reflection with COP and P
+    on the same side of the tangent plane, is the first mirror point on the ray from COP, and the segment
+    M -> P does not cross the mirror. Among several valid M (concave mirrors) the one with the shortest path
+    |COP - M| + |M - P| is returned, or all of them with ``all_solutions=True``.
+
+    points: (N, 3) array-like, mirror frame. NaN/inf rows come back invalid (Status.INVALID_POINT).
+    cop: (3,) centre of projection, mirror frame; must be finite and off the mirror surface.
+    mirror: a ``quadproj.Mirror``.
+    device: None (CUDA when present, else "cpu"), "cpu", "cuda" or "cuda:N".
+    solver: "qr" (companion matrix, Francis QR).
+    threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
+    Returns a ``ForwardProjection``.
+    """
+    if not isinstance(mirror, Mirror):
+        raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
+    points = as_points(points)
+    cop = as_finite_vector3(cop, "cop")
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    size = mirror.size
+    surface = cop[0] ** 2 + cop[1] ** 2 + mirror.A * cop[2] ** 2 + mirror.B * cop[2] - mirror.C
+    gradient = math.hypot(2 * cop[0], 2 * cop[1], 2 * mirror.A * cop[2] + mirror.B)
+    if abs(surface) <= 1e-9 * size * max(gradient, 1e-300) and mirror.contains_height(cop[2]):
+        raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
+    device = resolve_device(device)
+    count = len(points)
+    k = MAX_SOLUTIONS if all_solutions else 1
+    out_points = np.full((count, k, 3), np.nan)
+    out_valid = np.zeros((count, k), dtype=bool)
+    status = np.zeros(count, dtype=np.int32)
+    if count:
+        _launch(points, cop, mirror, device, all_solutions, SOLVERS[solver], threads, out_points, out_valid, status)
+    if not all_solutions:
+        return ForwardProjection(out_points[:, 0], out_valid[:, 0], status)
+    return ForwardProjection(out_points, out_valid, status)
+
+
+def kernel_arguments(cop, mirror):
+    """The scalar kernel inputs (after ``points``): everything normalised by ``mirror.size``."""
+    wp = warp()
+    size = mirror.size
+    apex = mirror.apex_z if mirror.is_cone else 0.0
+    return [
+        wp.vec3d(*(np.asarray(cop, dtype=np.float64) / size)),
+        mirror.A, mirror.B / size, mirror.C / size ** 2,
+        mirror.z_min / size, mirror.z_max / size,
+        1.0 / size, int(mirror.is_cone), apex / size,
+        AXIAL_TOLERANCE, PLANE_TOLERANCE,
+    ]
+
+
+def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status):
+    wp = warp()
+    from .kernels.forward import forward_project_kernel
+
+    scalars = kernel_arguments(cop, mirror) + [solver, int(all_solutions)]
+    count = len(points)
+
+    def run(start, stop, dev):
+        pts = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
+        best = wp.empty(stop - start, dtype=wp.vec3d, device=dev)
+        flag = wp.empty(stop - start, dtype=wp.uint8, device=dev)
+        code = wp.empty(stop - start, dtype=wp.int32, device=dev)
+        many = wp.empty((stop - start, 8) if all_solutions else (1, 8), dtype=wp.vec3d, device=dev)
+        many_flag = wp.empty((stop - start, 8) if all_solutions else (1, 8), dtype=wp.uint8, device=dev)
+        wp.launch(forward_project_kernel, dim=stop - start, inputs=[pts] + scalars,
+                  outputs=[best, flag, code, many, many_flag], device=dev)
+        status[start:stop] = code.numpy()
+        if all_solutions:
+            out_points[start:stop] = many.numpy()
+            out_valid[start:stop] = many_flag.numpy().astype(bool)
+        else:
+            out_points[start:stop, 0] = best.numpy()
+            out_valid[start:stop, 0] = flag.numpy().astype(bool)
+
+    if device != "cpu":
+        run(0, count, device)
+        return
+    workers = threads or cpu_threads()
+    workers = max(1, min(workers, count // _MIN_POINTS_PER_THREAD))
+    if workers == 1:
+        run(0, count, "cpu")
+        return
+    # load the module once before threads launch (compiling from several threads is untested)
+    run(0, 1, "cpu")
+    bounds = [int(b) for b in np.linspace(0, count, workers + 1)]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        list(pool.map(lambda b: run(b[0], b[1], "cpu"), zip(bounds[:-1], bounds[1:])))
