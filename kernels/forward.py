@@ -36,6 +36,8 @@ DUPLICATE_TOL = wp.constant(wp.float64(1e-8))
 IMAG_TOL = wp.constant(wp.float64(1e-3))
 PAIR_WINDOW = wp.constant(wp.float64(1e-2))
 CLIP_MARGIN = wp.constant(wp.float64(1e-2))
+SIDE_TOL = wp.constant(wp.float64(1e-6))
+SEED_TOL = wp.constant(wp.float64(1e-2))
 DEGREE_TOL = wp.constant(wp.float64(1e-12))
 
 
@@ -47,6 +49,12 @@ def check_and_insert(m0: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64
 
     ``fail`` is the largest status code among rejected seeds (how far the best candidate got).
     """
+    # refraction-like roots (COP and P on opposite sides) and roots of the reflected ray pointing away from P
+    # (residual O(1)) are no reflections; no polish repairs them
+    g0 = mirror_gradient(m0, A, B)
+    side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
+    if side0 < -SIDE_TOL or reflection_residual(m0, cop, point, A, B) > SEED_TOL:
+        return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
     m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
     # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
     if not (wp.length(m) < wp.float64(1e6)):

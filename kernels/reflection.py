@@ -58,7 +58,7 @@ def polish_reflection(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64
     """Newton on the stationarity of the path length |M - COP| + |M - P| on the mirror (Fermat).
 
     Unknowns M and a Lagrange multiplier (re-estimated by least squares each step); equations
-    grad L + lambda grad F = 0, F = 0. Stops early once the step is below 1e-15. Returns M.
+    grad L + lambda grad F = 0, F = 0. Stops early once the step is below 1e-14 (1 + |M|). Returns M.
     """
     two = wp.float64(2.0)
     for it in range(iterations):
@@ -85,7 +85,7 @@ def polish_reflection(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64
         step = wp.inverse(kkt) * rhs
         dm = wp.vec3d(step[0], step[1], step[2])
         m = m + dm
-        if wp.length(dm) <= wp.float64(1e-15):
+        if wp.length(dm) <= wp.float64(1e-14) * (wp.float64(1.0) + wp.length(m)):
             break
     return m
 

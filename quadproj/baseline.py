@@ -13,7 +13,8 @@ from .mirror import Mirror
 from .status import Status
 
 _IMAG_TOL, _DEGREE_TOL, _PAIR_WINDOW, _CLIP_MARGIN = 1e-3, 1e-12, 1e-2, 1e-2
-_SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL, _DUPLICATE_TOL = 1e-10, 1e-8, 1e-12, 1e-8
+_SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL, _DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = (
+    1e-10, 1e-8, 1e-12, 1e-8, 1e-6, 1e-2)
 _POLISH_ITERATIONS = 30
 
 
@@ -177,7 +178,7 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
             step[singular] = np.nan
         dm = step[:, :3]
         m[idx] = mm + dm
-        active[idx] = np.linalg.norm(dm, axis=1) > 1e-15
+        active[idx] = np.linalg.norm(dm, axis=1) > 1e-14 * (1 + np.linalg.norm(m[idx], axis=1))
     return m
 
 
@@ -319,11 +320,19 @@ def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
         groups.append(extra)
     seeds = np.concatenate(groups, axis=1)  # (n, S, 3)
+    seeds = seeds[:, np.any(np.isfinite(seeds[..., 0]), axis=0)]  # drop seed slots no point uses
     seeds[~finite | degenerate] = np.nan
 
     # polish every seed, then the validity rules
     s = seeds.shape[1]
     has_seed = np.all(np.isfinite(seeds), axis=2)
+    g0 = _gradient(seeds, A, B)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        side0 = _dot(g0, _unit(cop_r[:, None] - seeds)) * _dot(g0, _unit(p_r[:, None] - seeds)) / _dot(g0, g0)
+        residual0 = reflection_residual(seeds, cop_r[:, None], p_r[:, None], A, B)
+    # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
+    refraction_like = has_seed & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
+    has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
     m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)
     code = np.full(len(rows), int(Status.VALID))
@@ -341,17 +350,24 @@ def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
                       Status.CAMERA_RAY_BLOCKED, Status.POINT_RAY_BLOCKED], Status.VALID)
     fail = np.full((n, s), -1)
     fail[rows, cols] = np.where(code == Status.VALID, -1, code)
+    fail[refraction_like] = Status.NOT_A_REFLECTION
     fail_any = np.maximum(fail.max(axis=1), np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
     status = np.where(status == Status.NO_REAL_ROOT, np.maximum(status, fail_any), status)
 
     # keep distinct valid points, shortest path first
-    accepted = np.full((n, s, 3), np.nan)
     good = code == Status.VALID
-    accepted[rows[good], cols[good]] = m[good]
+    width = max(1, int(np.bincount(rows[good], minlength=n).max(initial=0)))
+    order = np.argsort(~good, kind="stable")  # valid first, then by point
+    rows_g, m_g = rows[order][:good.sum()], m[order][:good.sum()]
+    order = np.argsort(rows_g, kind="stable")
+    rows_g, m_g = rows_g[order], m_g[order]
+    slot = np.arange(len(rows_g)) - np.searchsorted(rows_g, rows_g)
+    accepted = np.full((n, width, 3), np.nan)
+    accepted[rows_g, slot] = m_g
     path = np.linalg.norm(accepted - cop_r[:, None], axis=2) + np.linalg.norm(p_r[:, None] - accepted, axis=2)
     order = np.argsort(np.where(np.isfinite(path), path, np.inf), axis=1, kind="stable")
     accepted = np.take_along_axis(accepted, order[..., None], axis=1)
-    for j in range(1, s):
+    for j in range(1, width):
         near = np.linalg.norm(accepted[:, :j] - accepted[:, j:j + 1], axis=2) <= _DUPLICATE_TOL
         accepted[near.any(axis=1), j] = np.nan
     keep = np.all(np.isfinite(accepted), axis=2)

@@ -47,14 +47,15 @@ def mirror_normals(mirror_points, mirror):
 
 
 def trace_backward(mirror, cop, count, *, seed=0, distance=(0.5, 5.0), z_range=None, max_incidence_deg=None,
-                   min_incidence_deg=None):
+                   min_incidence_deg=None, azimuths=None):
     """``count`` ground-truth pairs: points P and their reflection points M (both (n, 3), n <= count).
 
     Camera rays from ``cop`` aim at random points of the clipped mirror (z uniform in ``z_range``, default the
     clip range limited to +-2 mirror sizes); the first hit M reflects the ray, and P lies on the reflected ray
     at a distance drawn uniformly from ``distance`` (x mirror size). Pairs whose reflected segment M -> P
     crosses the mirror are dropped. ``min/max_incidence_deg`` keep only rays with that angle to the normal
-    (near 90 degrees: grazing).
+    (near 90 degrees: grazing). ``azimuths`` (radians) replaces the random azimuths of the aimed points, e.g.
+    the COP's own azimuth for rays in the plane of COP and axis.
     """
     if not isinstance(mirror, Mirror):
         raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
@@ -67,6 +68,8 @@ def trace_backward(mirror, cop, count, *, seed=0, distance=(0.5, 5.0), z_range=N
     z = z[mirror.radius_squared(z) > 0.0][:count]  # heights where the surface has a circle
     rho = np.sqrt(mirror.radius_squared(z))
     phi = rng.uniform(0, 2 * np.pi, len(z))
+    if azimuths is not None:
+        phi = rng.choice(np.atleast_1d(np.asarray(azimuths, dtype=float)), len(z))
     targets = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], axis=1)
     directions = targets - cop
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)

@@ -73,11 +73,11 @@ class Mirror:
         return cls(0.0, -4.0 * f, -4.0 * f * z0, z_min, z_max)
 
     @classmethod
-    def hyperboloid(cls, a, b, center_z=0.0, sheet="upper", z_max=None):
+    def hyperboloid(cls, a, b, center_z=0.0, sheet="upper", z_rim=None):
         """Two-sheet hyperboloid (z - center_z)^2 / a^2 - (x^2 + y^2) / b^2 = 1, one sheet kept.
 
         Vertices at center_z +- a, foci at center_z +- sqrt(a^2 + b^2). ``sheet`` "upper" keeps z >= center_z + a
-        up to ``z_max`` (the rim; default unbounded), "lower" keeps z <= center_z - a down to ``z_max``.
+        up to ``z_rim`` (default unbounded), "lower" keeps z <= center_z - a down to ``z_rim``.
         """
         a = _positive(a, "a")
         b = _positive(b, "b")
@@ -86,9 +86,9 @@ class Mirror:
         B = -2.0 * A * z0
         C = -(A * z0 * z0 + b * b)
         if sheet == "upper":
-            return cls(A, B, C, z0, math.inf if z_max is None else z_max)
+            return cls(A, B, C, z0, math.inf if z_rim is None else z_rim)
         if sheet == "lower":
-            return cls(A, B, C, -math.inf if z_max is None else z_max, z0)
+            return cls(A, B, C, -math.inf if z_rim is None else z_rim, z0)
         raise ValueError(f"sheet must be 'upper' or 'lower'; got {sheet!r}")
 
     @classmethod

@@ -1,0 +1,51 @@
+"""Shared test configurations and an independent check of reflection points (no solver code involved)."""
+import numpy as np
+import pytest
+
+import quadproj
+from quadproj.groundtruth import first_hit, mirror_normals
+
+# (name, mirror, off-axis COP, convex as seen from that COP); axial tests move the COP to (0, 0, AXIAL_Z[name])
+CONFIGURATIONS = [
+    ("sphere", quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0), True),
+    ("sphere_shifted", quadproj.Mirror.sphere(0.7, center_z=0.4), (1.9, -0.5, 1.0), True),
+    ("ellipsoid", quadproj.Mirror.ellipsoid(1.0, 0.6), (0.4, -0.3, 2.5), True),
+    ("paraboloid_convex", quadproj.Mirror.paraboloid(-0.5, z_min=-2.0), (0.3, 0.1, 3.0), True),
+    ("paraboloid_concave", quadproj.Mirror.paraboloid(0.5, z_max=2.0), (0.3, 0.1, 4.0), False),
+    ("hyperboloid_convex", quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0), True),
+    ("hyperboloid_concave", quadproj.Mirror.hyperboloid(1.0, 0.8, z_rim=3.0), (0.2, 0.3, 5.0), False),
+    ("cone_convex", quadproj.Mirror.cone(0.5, nappe="lower", z_rim=-2.0), (0.3, 0.2, 1.5), True),
+    ("cone_concave", quadproj.Mirror.cone(0.5, z_rim=2.0), (0.2, 0.1, 4.0), False),
+]
+IDS = [c[0] for c in CONFIGURATIONS]
+GRAZING_COP = {"hyperboloid_convex": (3.0, 0.5, -1.0)}  # from above, the lower sheet shows no silhouette
+AXIAL_Z = {"sphere_shifted": 2.0}  # its off-axis COP is level with the sphere: on the axis it would be inside
+
+
+def check_reflections(mirror_points, points, cop, mirror, tol=1e-8):
+    """Boolean (N,) : M on the clipped mirror, law of reflection with both rays on one side, first hit of the
+    camera ray, and M -> P not blocked. Every test re-derives these from the definitions."""
+    m, p, cop = np.asarray(mirror_points), np.asarray(points), np.asarray(cop, float)
+    size = mirror.size
+    f = m[:, 0] ** 2 + m[:, 1] ** 2 + mirror.A * m[:, 2] ** 2 + mirror.B * m[:, 2] - mirror.C
+    grad = np.linalg.norm(np.stack([2 * m[:, 0], 2 * m[:, 1], 2 * mirror.A * m[:, 2] + mirror.B], 1), axis=1)
+    on_surface = np.abs(f) <= tol * size * grad
+    in_clip = (m[:, 2] >= mirror.z_min - tol * size) & (m[:, 2] <= mirror.z_max + tol * size)
+    n = mirror_normals(m, mirror)
+    to_cop = (cop - m) / np.linalg.norm(cop - m, axis=1, keepdims=True)
+    to_p = (p - m) / np.linalg.norm(p - m, axis=1, keepdims=True)
+    cos_in, cos_out = np.einsum("ij,ij->i", to_cop, n), np.einsum("ij,ij->i", to_p, n)
+    equal_angles = np.abs(cos_in - cos_out) <= 1e-7
+    coplanar = np.abs(np.einsum("ij,ij->i", np.cross(to_cop, to_p), n)) <= 1e-7
+    same_side = cos_in * cos_out > 0
+    d = m - cop
+    t = first_hit(np.broadcast_to(cop, m.shape), d, mirror)
+    first = np.abs(t - 1.0) <= 1e-7
+    reflected_t = first_hit(m + 1e-7 * size * to_p, to_p, mirror)
+    unblocked = ~(reflected_t < np.linalg.norm(p - m, axis=1) - 2e-7 * size)
+    return on_surface & in_clip & equal_angles & coplanar & same_side & first & unblocked
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _quiet_warp():
+    quadproj.device.warp()
