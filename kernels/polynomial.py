@@ -155,3 +155,18 @@ def poly_eval(p: vec11d, degree: int, z: wp.float64):
         value = value * z + p[k]
         k -= 1
     return value, slope
+
+
+@wp.kernel(enable_backward=False)
+def forward_polynomial_kernel(
+    params: wp.array2d(dtype=wp.float64),
+    # outputs
+    fp_out: wp.array(dtype=vec11d),
+    c1_out: wp.array(dtype=vec11d),
+):
+    """FP(z) and c1(z) for rows (A, B, C, d_y, d_z, u, v, w) of ``params``."""
+    i = wp.tid()
+    fp, c1 = forward_polynomial(params[i, 0], params[i, 1], params[i, 2], params[i, 3], params[i, 4],
+                                params[i, 5], params[i, 6], params[i, 7])
+    fp_out[i] = fp
+    c1_out[i] = c1

@@ -227,3 +227,20 @@ def companion_qr_roots(coeffs: vec11d, degree: int):
     """All complex roots of sum(coeffs[k] z**k), degree 1..8, via the balanced companion matrix and QR."""
     h = balance(companion_matrix(coeffs, degree), degree)
     return hessenberg_qr_eigenvalues(h, degree)
+
+
+@wp.kernel(enable_backward=False)
+def polynomial_roots_kernel(
+    coeffs: wp.array(dtype=vec11d),
+    degrees: wp.array(dtype=wp.int32),
+    # outputs
+    roots_re: wp.array(dtype=vec8d),
+    roots_im: wp.array(dtype=vec8d),
+    converged: wp.array(dtype=wp.int32),
+):
+    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each) by companion QR."""
+    i = wp.tid()
+    re, im, ok = companion_qr_roots(coeffs[i], int(degrees[i]))
+    roots_re[i] = re
+    roots_im[i] = im
+    converged[i] = ok

@@ -80,7 +80,8 @@ def forward_polynomial(A, B, C, d_y, d_z, u, v, w):
     n = len(v)
     k41 = _mul(c1, c1) + _mul(c2, c2)
     k42 = 2 * _mul(c2, c3)
-    k43 = _add(_mul(c3, c3), _mul(_mul(c1, c1), np.tile([-C, B, A], (n, 1))))
+    one = np.ones(n)
+    k43 = _add(_mul(c3, c3), _mul(_mul(c1, c1), np.stack([-C * one, B * one, A * one], axis=1)))
     k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
     t1 = _add(_mul(k41, k33), -_mul(k43, k31))
     t2 = _add(_mul(k41, k32), -_mul(k42, k31))
@@ -238,6 +239,9 @@ def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     points = as_points(points)
     cop = as_finite_vector3(cop, "cop")
     n = len(points)
+    if n == 0:
+        shape = (0, MAX_SOLUTIONS) if all_solutions else (0,)
+        return ForwardProjection(np.zeros(shape + (3,)), np.zeros(shape, bool), np.zeros(0, np.int32))
     size = mirror.size
     A, B, C = mirror.A, mirror.B / size, mirror.C / size ** 2
     z_min, z_max = mirror.z_min / size, mirror.z_max / size

@@ -1,0 +1,101 @@
+"""The forward projection polynomial (kernel and numpy baseline) and the companion-QR root finder."""
+import importlib.util
+
+import numpy as np
+import pytest
+
+from quadproj import baseline
+from quadproj.groundtruth import trace_backward
+from quadproj.polynomial import forward_polynomial, polynomial_roots
+
+from .conftest import CONFIGURATIONS, IDS
+
+
+def rotated_instances(mirror, cop, n, seed):
+    """Ground truth in the rotated frame (COP = (0, d_y, d_z)): parameters (n, 8) and the true z of M."""
+    points, m = trace_backward(mirror, cop, n, seed=seed)
+    d_y = np.hypot(cop[0], cop[1])
+    cos_a, sin_a = cop[1] / d_y, cop[0] / d_y
+    u = points[:, 0] * cos_a - points[:, 1] * sin_a
+    v = points[:, 0] * sin_a + points[:, 1] * cos_a
+    params = np.column_stack([np.full(len(u), mirror.A), np.full(len(u), mirror.B), np.full(len(u), mirror.C),
+                              np.full(len(u), d_y), np.full(len(u), cop[2]), u, v, points[:, 2]])
+    return params, m[:, 2]
+
+
+@pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
+def test_kernel_polynomial_equals_numpy_and_vanishes_at_the_true_z(name, mirror, cop, convex):
+    params, true_z = rotated_instances(mirror, cop, 500, seed=11)
+    if mirror.is_cone:  # next to the apex's fourfold root the relative test means little (see recovered_fraction)
+        away = np.abs(true_z - mirror.apex_z) > 1e-3 * mirror.size
+        params, true_z = params[away], true_z[away]
+    fp, c1 = forward_polynomial(*params.T)
+    fp_np, c1_np = baseline.forward_polynomial(*params.T)
+    scale = np.abs(fp).max(axis=1, keepdims=True)
+    np.testing.assert_allclose(fp / scale, fp_np / scale, atol=1e-12)
+    np.testing.assert_allclose(c1, c1_np, rtol=1e-14, atol=1e-14)
+    # FP(z_true) = 0 relative to the size of its terms (plus rounding of the largest coefficient)
+    powers = true_z[:, None] ** np.arange(11)
+    value = np.sum(fp * powers, axis=1)
+    magnitude = np.sum(np.abs(fp * powers), axis=1)
+    assert np.all(np.abs(value) <= 1e-9 * magnitude + 1e-12 * scale[:, 0])
+    # c1(z)^2 divides FP: deflating twice leaves F8 with the same root
+    f8 = baseline.deflate_linear(baseline.deflate_linear(fp / scale, c1[:, 1], c1[:, 0]), c1[:, 1], c1[:, 0])
+    value8 = np.sum(f8 * powers[:, :9], axis=1)
+    magnitude8 = np.sum(np.abs(f8 * powers[:, :9]), axis=1)
+    assert np.all(np.abs(value8) <= 1e-8 * magnitude8 + 1e-12 * np.abs(f8).max(axis=1))
+
+
+def test_cone_polynomial_has_the_apex_factor():
+    name, mirror, cop, convex = CONFIGURATIONS[7]
+    params, _ = rotated_instances(mirror, cop, 200, seed=12)
+    fp, c1 = forward_polynomial(*params.T)
+    fp /= np.abs(fp).max(axis=1, keepdims=True)
+    # apex at z = 0: the four lowest coefficients of FP vanish
+    assert np.abs(fp[:, :4]).max() <= 1e-12
+
+
+@pytest.mark.parametrize("degree", range(1, 9))
+def test_companion_qr_roots_match_numpy(degree):
+    rng = np.random.default_rng(degree)
+    coeffs = rng.normal(size=(2000, degree + 1))
+    roots = polynomial_roots(coeffs)
+    assert np.all(np.isfinite(roots[:, :degree])) and np.all(np.isnan(roots[:, degree:]))
+    for row, found in zip(coeffs[:200], roots[:200]):
+        reference = np.roots(row[::-1])
+        distance = np.abs(found[:degree, None] - reference[None, :]).min(axis=1)
+        assert distance.max() <= 1e-8 * (1 + np.abs(reference).max())
+
+
+def test_companion_qr_on_clustered_and_wide_roots():
+    rng = np.random.default_rng(3)
+    cases = []
+    for _ in range(300):
+        base = rng.uniform(-1, 1)
+        chosen = np.concatenate([[base, base + 1e-7, base - 1e-7], rng.uniform(-3, 3, 3), [50.0, -1e-3]])
+        cases.append(np.polynomial.polynomial.polyfromroots(chosen))
+    roots = polynomial_roots(np.array(cases))
+    assert np.all(np.isfinite(roots))
+    # clusters: each true root has a computed root within sqrt(eps)-ish; isolated roots to 1e-9
+    for case, found in zip(cases, roots):
+        true = np.polynomial.polynomial.polyroots(case)
+        err = np.abs(true[:, None] - found[None, :]).min(axis=1)
+        assert err.max() <= 1e-4
+
+
+def test_roots_reject_bad_shapes_and_constant_rows():
+    with pytest.raises(ValueError, match="coeffs must have shape"):
+        polynomial_roots(np.zeros((3, 12)))
+    roots = polynomial_roots(np.array([[1.0, 0.0, 0.0], [2.0, -1.0, 0.0]]))
+    assert np.all(np.isnan(roots[0]))
+    assert roots[1, 0] == pytest.approx(2.0)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("sympy") is None, reason="needs the dev extra (sympy)")
+def test_derivation_script_checks_pass():
+    import runpy
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "docs" / "derive_forward_polynomial.py"
+    namespace = runpy.run_path(str(script))
+    namespace["run_checks"](instances=3, verbose=False)
