@@ -9,7 +9,7 @@ from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forw
                          plane_coefficients, poly_eval)
 from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_residual,
                          seeds_on_circle, segment_blocked)
-from .roots import companion_qr_roots
+from .roots import aberth_roots, companion_qr_roots
 from .types import mat83d, vec8d, vec11d
 
 MAX_SOLUTIONS = wp.constant(8)
@@ -225,7 +225,10 @@ def forward_project_kernel(
     if degree >= 1:
         roots_re = vec8d()
         roots_im = vec8d()
-        roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
+        if solver == SOLVER_ABERTH:
+            roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
+        if solver != SOLVER_ABERTH or solver_ok == 0:  # QR is also the fallback when Aberth did not converge
+            roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
         if solver_ok != 0:
             for k in range(degree):
                 z = roots_re[k]

@@ -2,7 +2,7 @@
 
 ``companion_qr_roots``: eigenvalues of the balanced upper-Hessenberg companion matrix by the Francis
 double-shift QR iteration (the algorithm of EISPACK's ``hqr``), eigenvalues only.
-``aberth_roots``: simultaneous Aberth-Ehrlich iteration on the complex roots.
+``aberth_roots``: simultaneous Aberth-Ehrlich iteration on the complex roots (complex numbers as wp.vec2d).
 
 Both take coefficients in ascending order (``coeffs[k]`` multiplies z**k) with ``coeffs[degree] != 0`` and
 return ``(real parts, imaginary parts, ok)`` as ``vec8d``; entries past ``degree`` are 0. ``ok`` is 0 when the
@@ -229,18 +229,109 @@ def companion_qr_roots(coeffs: vec11d, degree: int):
     return hessenberg_qr_eigenvalues(h, degree)
 
 
+MAX_ABERTH_ITERATIONS = wp.constant(80)
+TWO_PI = wp.constant(wp.float64(6.283185307179586))
+
+
+@wp.func
+def complex_mul(a: wp.vec2d, b: wp.vec2d):
+    """(a0 + i a1)(b0 + i b1)."""
+    return wp.vec2d(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+
+@wp.func
+def complex_div(a: wp.vec2d, b: wp.vec2d):
+    """a / b with one reciprocal."""
+    inv = wp.float64(1.0) / (b[0] * b[0] + b[1] * b[1])
+    return wp.vec2d((a[0] * b[0] + a[1] * b[1]) * inv, (a[1] * b[0] - a[0] * b[1]) * inv)
+
+
+@wp.func
+def newton_ratio(coeffs: vec11d, degree: int, z: wp.vec2d):
+    """p(z) / p'(z) at complex z (Horner), |p(z)|, and the rounding bound sum |c_k| |z|^k of p(z)."""
+    p = wp.vec2d(coeffs[degree], wp.float64(0.0))
+    dp = wp.vec2d(wp.float64(0.0), wp.float64(0.0))
+    bound = wp.abs(coeffs[degree])
+    modulus = wp.length(z)
+    k = degree - 1
+    while k >= 0:
+        dp = complex_mul(dp, z) + p
+        p = complex_mul(p, z) + wp.vec2d(coeffs[k], wp.float64(0.0))
+        bound = bound * modulus + wp.abs(coeffs[k])
+        k -= 1
+    return complex_div(p, dp), wp.length(p), bound
+
+
+@wp.func
+def aberth_roots(coeffs: vec11d, degree: int):
+    """All complex roots by the Aberth-Ehrlich iteration (Gauss-Seidel updates), real/complex decided at the end.
+
+    Starts on a circle of radius |c0/cn|^(1/n); a root is final once its correction is below 4 eps |z| or p(z) is
+    zero to rounding (|p(z)| <= 4 eps sum |c_k| |z|^k, which multiple roots reach before the first). A root
+    whose Newton inclusion disc (radius n |p/p'|) reaches the real axis is made real. ``ok`` is 0 when some root
+    did not converge in MAX_ABERTH_ITERATIONS (the caller then falls back to companion QR).
+    """
+    n = degree
+    re = vec8d()
+    im = vec8d()
+    radius = wp.float64(1.0)
+    if coeffs[0] != wp.float64(0.0):
+        radius = wp.pow(wp.abs(coeffs[0] / coeffs[n]), wp.float64(1.0) / wp.float64(n))
+    for k in range(n):
+        angle = TWO_PI * wp.float64(k) / wp.float64(n) + wp.float64(0.4)
+        re[k] = radius * wp.cos(angle)
+        im[k] = radius * wp.sin(angle)
+    done = int(0)
+    full = (1 << n) - 1
+    it = int(0)
+    while done != full and it < MAX_ABERTH_ITERATIONS:
+        it += 1
+        for i in range(n):
+            if (done >> i) & 1 == 0:
+                z = wp.vec2d(re[i], im[i])
+                ratio, size, bound = newton_ratio(coeffs, n, z)
+                if size <= wp.float64(4.0) * EPS * bound:  # p(z) is zero to rounding: as good as it gets
+                    done = done | (1 << i)
+                else:
+                    pull = wp.vec2d(wp.float64(0.0), wp.float64(0.0))
+                    for j in range(n):
+                        if j != i:
+                            pull = pull + complex_div(wp.vec2d(wp.float64(1.0), wp.float64(0.0)),
+                                                      z - wp.vec2d(re[j], im[j]))
+                    step = complex_div(ratio, wp.vec2d(wp.float64(1.0), wp.float64(0.0)) - complex_mul(ratio, pull))
+                    re[i] = z[0] - step[0]
+                    im[i] = z[1] - step[1]
+                    if wp.length(step) <= wp.float64(4.0) * EPS * wp.length(z):
+                        done = done | (1 << i)
+    ok = int(1)
+    if done != full:
+        ok = int(0)
+    for i2 in range(n):
+        ratio2, size2, bound2 = newton_ratio(coeffs, n, wp.vec2d(re[i2], im[i2]))
+        if wp.abs(im[i2]) <= wp.float64(n) * wp.length(ratio2) + wp.float64(4.0) * EPS * wp.abs(re[i2]):
+            im[i2] = wp.float64(0.0)
+    return re, im, ok
+
+
 @wp.kernel(enable_backward=False)
 def polynomial_roots_kernel(
     coeffs: wp.array(dtype=vec11d),
     degrees: wp.array(dtype=wp.int32),
+    solver: int,
     # outputs
     roots_re: wp.array(dtype=vec8d),
     roots_im: wp.array(dtype=vec8d),
     converged: wp.array(dtype=wp.int32),
 ):
-    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each) by companion QR."""
+    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each); solver 0: QR, 1: Aberth."""
     i = wp.tid()
-    re, im, ok = companion_qr_roots(coeffs[i], int(degrees[i]))
+    re = vec8d()
+    im = vec8d()
+    ok = int(0)
+    if solver == 1:
+        re, im, ok = aberth_roots(coeffs[i], int(degrees[i]))
+    else:
+        re, im, ok = companion_qr_roots(coeffs[i], int(degrees[i]))
     roots_re[i] = re
     roots_im[i] = im
     converged[i] = ok

@@ -40,7 +40,7 @@ class ForwardProjection:
         return self.valid.reshape(len(self.status), -1).sum(axis=1)
 
 
-def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="qr", threads=None):
+def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None):
     """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
 
     For a point P, M is valid when it lies on the clipped mirror, obeys the law of reflection with COP and P
@@ -52,7 +52,8 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     cop: (3,) centre of projection, mirror frame; must be finite and off the mirror surface.
     mirror: a ``quadproj.Mirror``.
     device: None (CUDA when present, else "cpu"), "cpu", "cuda" or "cuda:N".
-    solver: "qr" (companion matrix, Francis QR).
+    solver: "aberth" (Aberth-Ehrlich, default: 1.1-1.3x faster here, falls back to QR where it does not
+        converge) or "qr" (balanced companion matrix, Francis double-shift QR). Both give the same points.
     threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
     Returns a ``ForwardProjection``.
     """

@@ -164,6 +164,16 @@ class Mirror:
         size = max(parts)
         return size if size > 0.0 else 1.0
 
+    def equation(self):
+        """The surface and its clip range as text, e.g. 'x^2 + y^2 - 0.64 z^2 + 0.64 = 0, -3 <= z <= 0'."""
+        terms = "x^2 + y^2"
+        for value, unit in ((self.A, " z^2"), (self.B, " z"), (-self.C, "")):
+            if value != 0.0:
+                terms += f" {'-' if value < 0 else '+'} {abs(value):g}{unit}"
+        lo = "" if self.z_min == -math.inf else f"{self.z_min:g} <= "
+        hi = "" if self.z_max == math.inf else f" <= {self.z_max:g}"
+        return f"{terms} = 0" + (f", {lo}z{hi}" if lo or hi else "")
+
     def contains_height(self, z):
         """True where z_min <= z <= z_max."""
         return self.z_min <= z <= self.z_max

@@ -30,8 +30,13 @@ def forward_polynomial(A, B, C, d_y, d_z, u, v, w, *, device="cpu"):
     return fp.numpy().reshape(n, 11), c1.numpy().reshape(n, 11)[:, :2]
 
 
-def polynomial_roots(coeffs, *, device="cpu"):
-    """All complex roots of each row of ``coeffs`` ((N, d+1), ascending, d <= 8) by the kernels' companion QR.
+ROOT_SOLVERS = {"qr": 0, "aberth": 1}
+
+
+def polynomial_roots(coeffs, *, solver="qr", device="cpu"):
+    """All complex roots of each row of ``coeffs`` ((N, d+1), ascending, d <= 8) by a per-thread solver.
+
+    solver: "qr" (balanced companion matrix, Francis double-shift QR) or "aberth" (Aberth-Ehrlich).
 
     Leading zero coefficients lower a row's degree. Returns (N, 8) complex with NaN past each degree (and for
     rows whose iteration failed, or constant rows).
@@ -40,6 +45,8 @@ def polynomial_roots(coeffs, *, device="cpu"):
     from .kernels.roots import polynomial_roots_kernel
     from .kernels.types import vec8d, vec11d
 
+    if solver not in ROOT_SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(ROOT_SOLVERS)}; got {solver!r}")
     coeffs = np.asarray(coeffs, dtype=np.float64)
     if coeffs.ndim != 2 or not 2 <= coeffs.shape[1] <= 9:
         raise ValueError(f"coeffs must have shape (N, d + 1) with 1 <= d <= 8; got {coeffs.shape}")
@@ -58,7 +65,7 @@ def polynomial_roots(coeffs, *, device="cpu"):
         safe_coeffs = np.where(solvable[:, None], padded, np.eye(1, 11, 1))
         wp.launch(polynomial_roots_kernel, dim=n,
                   inputs=[wp.array(safe_coeffs, dtype=vec11d, device=device),
-                          wp.array(safe_degrees, dtype=wp.int32, device=device)],
+                          wp.array(safe_degrees, dtype=wp.int32, device=device), ROOT_SOLVERS[solver]],
                   outputs=[re, im, ok], device=device)
     roots = re.numpy().reshape(n, 8) + 1j * im.numpy().reshape(n, 8)
     roots[np.arange(8)[None, :] >= degrees[:, None]] = np.nan

@@ -31,12 +31,12 @@ def recovered_fraction(result, true_m, mirror, all_solutions):
     return np.mean(err[counted] <= 1e-9 * mirror.size)
 
 
-def assert_recovers(mirror, cop, convex, seed, **trace):
+def assert_recovers(mirror, cop, convex, seed, solver="aberth", **trace):
     # inside a concave mirror most reflected rays hit the mirror again: keep P close to M there
     trace.setdefault("distance", (0.5, 5.0) if convex else (0.02, 0.5))
     points, true_m = trace_backward(mirror, cop, N_POINTS, seed=seed, **trace)
     assert len(points) > N_POINTS // 20, "ground truth generator produced too few points"
-    result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=not convex)
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=not convex, solver=solver)
     assert recovered_fraction(result, true_m, mirror, not convex) >= TARGET_RECOVERED
     # no valid output breaks the law of reflection (or any other rule)
     flat_m = result.mirror_points.reshape(-1, 3)
@@ -51,8 +51,9 @@ def assert_recovers(mirror, cop, convex, seed, **trace):
 
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
-def test_off_axis_camera(name, mirror, cop, convex):
-    assert_recovers(mirror, cop, convex, seed=1)
+@pytest.mark.parametrize("solver", ["aberth", "qr"])
+def test_off_axis_camera(name, mirror, cop, convex, solver):
+    assert_recovers(mirror, cop, convex, seed=1, solver=solver)
 
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
@@ -64,9 +65,10 @@ def test_camera_on_or_near_the_axis(name, mirror, cop, convex, offset):
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
 @pytest.mark.parametrize("twist", [0.0, 1e-9, 1e-6])
-def test_points_in_or_near_the_plane_of_cop_and_axis(name, mirror, cop, convex, twist):
+@pytest.mark.parametrize("solver", ["aberth", "qr"])
+def test_points_in_or_near_the_plane_of_cop_and_axis(name, mirror, cop, convex, twist, solver):
     phi = math.atan2(cop[1], cop[0])  # aim at the COP's azimuth and the opposite one (then twisted)
-    assert_recovers(mirror, cop, convex, seed=3, azimuths=[phi + twist, phi + math.pi + twist])
+    assert_recovers(mirror, cop, convex, seed=3, solver=solver, azimuths=[phi + twist, phi + math.pi + twist])
 
 
 @pytest.mark.parametrize("name, mirror, cop, convex", [c for c in CONFIGURATIONS if c[3]], ids=[c[0] for c in CONFIGURATIONS if c[3]])

@@ -56,25 +56,30 @@ def test_cone_polynomial_has_the_apex_factor():
 
 
 @pytest.mark.parametrize("degree", range(1, 9))
-def test_companion_qr_roots_match_numpy(degree):
+@pytest.mark.parametrize("solver", ["qr", "aberth"])
+def test_roots_match_numpy(degree, solver):
     rng = np.random.default_rng(degree)
     coeffs = rng.normal(size=(2000, degree + 1))
-    roots = polynomial_roots(coeffs)
+    roots = polynomial_roots(coeffs, solver=solver)
     assert np.all(np.isfinite(roots[:, :degree])) and np.all(np.isnan(roots[:, degree:]))
+    # real roots are reported as exactly real, as many as numpy finds
+    real_counts = [(np.abs(np.roots(row[::-1]).imag) < 1e-9).sum() for row in coeffs[:200]]
+    np.testing.assert_array_equal((np.isfinite(roots[:200]) & (roots[:200].imag == 0)).sum(axis=1), real_counts)
     for row, found in zip(coeffs[:200], roots[:200]):
         reference = np.roots(row[::-1])
         distance = np.abs(found[:degree, None] - reference[None, :]).min(axis=1)
         assert distance.max() <= 1e-8 * (1 + np.abs(reference).max())
 
 
-def test_companion_qr_on_clustered_and_wide_roots():
+@pytest.mark.parametrize("solver", ["qr", "aberth"])
+def test_roots_on_clustered_and_wide_roots(solver):
     rng = np.random.default_rng(3)
     cases = []
     for _ in range(300):
         base = rng.uniform(-1, 1)
         chosen = np.concatenate([[base, base + 1e-7, base - 1e-7], rng.uniform(-3, 3, 3), [50.0, -1e-3]])
         cases.append(np.polynomial.polynomial.polyfromroots(chosen))
-    roots = polynomial_roots(np.array(cases))
+    roots = polynomial_roots(np.array(cases), solver=solver)
     assert np.all(np.isfinite(roots))
     # clusters: each true root has a computed root within sqrt(eps)-ish; isolated roots to 1e-9
     for case, found in zip(cases, roots):
@@ -86,6 +91,8 @@ def test_companion_qr_on_clustered_and_wide_roots():
 def test_roots_reject_bad_shapes_and_constant_rows():
     with pytest.raises(ValueError, match="coeffs must have shape"):
         polynomial_roots(np.zeros((3, 12)))
+    with pytest.raises(ValueError, match="solver must be one of"):
+        polynomial_roots(np.zeros((3, 3)), solver="eig")
     roots = polynomial_roots(np.array([[1.0, 0.0, 0.0], [2.0, -1.0, 0.0]]))
     assert np.all(np.isnan(roots[0]))
     assert roots[1, 0] == pytest.approx(2.0)

@@ -1,0 +1,1 @@
+"""Benchmarks of quadproj (run as scripts or ``python -m bench.bench_forward``)."""

@@ -1,0 +1,124 @@
+"""Points/s of the Warp forward projection on the CPU against the numpy baseline, on the same points.
+
+    python bench/bench_forward.py                  # N = 1e4, 1e5, 1e6 on the default mirrors
+    python bench/bench_forward.py --sizes 1e4 1e5 --mirrors hyperboloid --json out.json
+
+For each mirror and N: ground-truth points traced backwards (every point has a reflection), then Warp with
+the Aberth solver on 1 thread and on all cores, with companion QR on all cores (median of warm runs), and numpy
+(quadproj.baseline) on the same points. "recovered": fraction of ground-truth mirror points found within
+1e-9 mirror sizes (all solutions considered, since a concave mirror can show a point several times).
+Kernel compile time is measured apart, in a fresh process with an empty kernel cache. Timing is wall time.
+"""
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+MIRRORS = {
+    # name: (constructor call, COP) -- general off-axis cameras, degree-8 and reduced cases
+    "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
+    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
+    "paraboloid": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0)),
+    "ellipsoid": ("Mirror.ellipsoid(1.0, 0.6)", (0.4, -0.3, 2.5)),
+}
+
+COMPILE_SNIPPET = """
+import time, quadproj
+t0 = time.perf_counter()
+quadproj.forward_project([[3.0, 0.5, 0.2]], (0.0, 0.5, 4.0), quadproj.Mirror.sphere(1.0), device="cpu")
+print(time.perf_counter() - t0)
+"""
+
+
+def compile_seconds():
+    """First call in a fresh process with an empty kernel cache: import, codegen, C++ compile, load."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, WARP_CACHE_PATH=cache)
+        out = subprocess.run([sys.executable, "-c", COMPILE_SNIPPET], env=env, capture_output=True, text=True,
+                             check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def timed(fn, repeats):
+    """Median wall seconds of ``repeats`` calls (after the caller's warm-up)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", nargs="+", type=float, default=[1e4, 1e5, 1e6], help="numbers of points")
+    parser.add_argument("--mirrors", nargs="+", default=["hyperboloid", "sphere"], choices=sorted(MIRRORS))
+    parser.add_argument("--repeats", type=int, default=3, help="warm runs per measurement (median)")
+    parser.add_argument("--numpy-max", type=float, default=1e6, help="largest N run through numpy")
+    parser.add_argument("--json", help="write the records here")
+    args = parser.parse_args(argv)
+
+    import numpy as np
+
+    import quadproj
+    from quadproj.baseline import forward_project_numpy
+    from quadproj.device import cpu_threads
+    from quadproj.groundtruth import trace_backward
+
+    cold = compile_seconds()
+    threads = cpu_threads()
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; numpy {np.__version__}; "
+          f"warp {quadproj.device.warp().__version__}; {time.strftime('%Y-%m-%d')}")
+    print(f"kernel compile (fresh process, empty cache): {cold:.1f} s")
+    records = []
+    header = (f"{'mirror':12s} {'N':>9s} {'aberth 1 thr':>12s} {f'aberth {threads} thr':>12s} "
+              f"{f'qr {threads} thr':>10s} {'numpy':>9s} {'ratio 1 thr':>11s} {f'ratio {threads} thr':>11s} "
+              f"{'recovered':>9s}")
+    print(header)
+    fmt = lambda v: f"{v:.3g}" if v is not None else "-"
+    for name in args.mirrors:
+        expression, cop = MIRRORS[name]
+        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        for size in args.sizes:
+            n = int(size)
+            points, true_m = trace_backward(mirror, cop, int(n * 3), seed=0)  # some rays are blocked
+            points, true_m = points[:n], true_m[:n]
+            n = len(points)
+            speeds = {}
+            for solver, workers in (("aberth", 1), ("aberth", threads), ("qr", threads)):
+                run = lambda: quadproj.forward_project(points, cop, mirror, device="cpu", threads=workers,
+                                                       solver=solver)
+                quadproj.forward_project(points[:1000], cop, mirror, device="cpu", solver=solver)  # warm-up
+                speeds[solver, workers] = n / timed(run, args.repeats)
+            many = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
+            err = np.nanmin(np.where(many.valid, np.linalg.norm(many.mirror_points - true_m[:, None], axis=2),
+                                     np.inf), axis=1)
+            recovered = float(np.mean(err <= 1e-9 * mirror.size))
+            numpy_pts_s = None
+            if n <= args.numpy_max:
+                forward_project_numpy(points[:1000], cop, mirror)
+                numpy_pts_s = n / timed(lambda: forward_project_numpy(points, cop, mirror),
+                                        1 if n >= 1e6 else args.repeats)
+            ratio = lambda speed: speed / numpy_pts_s if numpy_pts_s else None
+            record = dict(mirror=name, n=n, threads=threads, numpy_pts_s=numpy_pts_s, recovered_1e9=recovered,
+                          aberth_1_thread_pts_s=speeds["aberth", 1], aberth_all_threads_pts_s=speeds["aberth", threads],
+                          qr_all_threads_pts_s=speeds["qr", threads], ratio_1_thread=ratio(speeds["aberth", 1]),
+                          ratio_all_threads=ratio(speeds["aberth", threads]), compile_s=cold)
+            records.append(record)
+            print(f"{name:12s} {n:9d} {speeds['aberth', 1]:12.3g} {speeds['aberth', threads]:12.3g} "
+                  f"{speeds['qr', threads]:10.3g} {fmt(numpy_pts_s):>9s} {fmt(record['ratio_1_thread']):>11s} "
+                  f"{fmt(record['ratio_all_threads']):>11s} {recovered:9.5f}", flush=True)
+    if args.json:
+        with open(args.json, "w") as handle:
+            json.dump(dict(date=time.strftime("%Y-%m-%d"), machine=platform.machine(), cores=os.cpu_count(),
+                           records=records), handle, indent=1)
+    return records
+
+
+if __name__ == "__main__":
+    main()

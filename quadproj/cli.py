@@ -1,0 +1,87 @@
+"""quadproj: exact forward projection through quadric mirrors (non-central catadioptric cameras).
+
+Commands:
+  quadproj demo     project a built-in scene through a built-in mirror camera and print a summary
+  quadproj info     versions and the devices Warp sees
+
+Run `quadproj COMMAND --help` for the options of each command. Exit code 2 means bad input.
+"""
+import argparse
+import sys
+import time
+
+
+def _demo(args):
+    import numpy as np
+
+    import quadproj
+    from quadproj.demo import DEMO_COP, DEMO_MIRROR, demo_scene, reflection_angle_error
+
+    device = quadproj.device.resolve_device(args.device)
+    points = demo_scene(args.points)
+    mirror = quadproj.Mirror(**DEMO_MIRROR)
+    print(f"quadproj demo: {mirror.kind} mirror {mirror.equation()}; camera centre {DEMO_COP} (metres)")
+    print(f"scene: {len(points):,} points on the floor, walls and ceiling of a 10 x 10 x 4 room around the mirror")
+    t0 = time.perf_counter()
+    quadproj.forward_project(points[:16], DEMO_COP, mirror, device=device)
+    load = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result = quadproj.forward_project(points, DEMO_COP, mirror, device=device)
+    seconds = time.perf_counter() - t0
+    print(f"projected on {device} in {seconds:.2f} s ({len(points) / seconds:,.0f} points/s); "
+          f"first call (kernel compile or cache load) {load:.2f} s")
+    counts = np.bincount(result.status, minlength=len(quadproj.Status))
+    print(f"valid: {result.valid.mean():.1%}; the others:")
+    for status in quadproj.Status:
+        if status != quadproj.Status.VALID and counts[status]:
+            print(f"  {status.name:20s} {counts[status] / len(points):6.1%}")
+    error = reflection_angle_error(result.mirror_points[result.valid], points[result.valid], DEMO_COP, mirror)
+    print(f"law of reflection on the valid points: max |angle in - angle out| = {error:.1e} rad")
+    return 0
+
+
+def _info(args):
+    import numpy as np
+
+    import quadproj
+
+    wp = quadproj.device.warp()
+    print(f"quadproj {quadproj.__version__}, warp {wp.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
+    print("devices: " + ", ".join(str(d) for d in wp.get_devices()))
+    print(f"default device: {quadproj.device.resolve_device(None)}; CPU threads: {quadproj.device.cpu_threads()}")
+    return 0
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog="quadproj", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    demo = commands.add_parser("demo", help="project a built-in scene and print a summary",
+                               description="Project a procedurally generated room through the built-in hyperbolic "
+                                           "mirror camera and print what came out.")
+    demo.add_argument("--points", type=int, default=1_000_000, help="number of scene points (default 1,000,000)")
+    demo.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
+    demo.set_defaults(run=_demo)
+    info = commands.add_parser("info", help="versions and devices")
+    info.set_defaults(run=_info)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    if getattr(args, "points", 1) is not None and getattr(args, "points", 1) < 1:
+        print("quadproj: error: --points must be at least 1", file=sys.stderr)
+        return 2
+    try:
+        return args.run(args)
+    except ValueError as exc:  # user errors: one line, exit code 2
+        print(f"quadproj: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
