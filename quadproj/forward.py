@@ -95,22 +95,43 @@ def kernel_arguments(cop, mirror):
     ]
 
 
-def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status):
+def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth"):
+    """The kernel on a Warp array of points (dtype wp.vec3d, on any device), results left on that device.
+
+    No host copies: for GPU pipelines and for timing the kernel alone. ``cop`` and ``mirror`` are checked as in
+    ``forward_project``. Returns Warp arrays (mirror_points (N,) vec3d, valid (N,) uint8, status (N,) int32,
+    all_points (N, 8) vec3d, all_valid (N, 8) uint8); the last two are (1, 8) dummies unless all_solutions.
+    """
     wp = warp()
     from .kernels.forward import forward_project_kernel
 
-    scalars = kernel_arguments(cop, mirror) + [solver, int(all_solutions)]
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    cop = as_finite_vector3(cop, "cop")
+    dev = points.device
+    n = points.shape[0]
+    best = wp.empty(n, dtype=wp.vec3d, device=dev)
+    flag = wp.empty(n, dtype=wp.uint8, device=dev)
+    code = wp.empty(n, dtype=wp.int32, device=dev)
+    shape = (n, MAX_SOLUTIONS) if all_solutions else (1, MAX_SOLUTIONS)
+    many = wp.empty(shape, dtype=wp.vec3d, device=dev)
+    many_flag = wp.empty(shape, dtype=wp.uint8, device=dev)
+    if n:
+        scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions)]
+        wp.launch(forward_project_kernel, dim=n, inputs=[points] + scalars,
+                  outputs=[best, flag, code, many, many_flag], device=dev)
+    return best, flag, code, many, many_flag
+
+
+def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status):
+    wp = warp()
+    solver_name = next(name for name, value in SOLVERS.items() if value == solver)
     count = len(points)
 
     def run(start, stop, dev):
         pts = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
-        best = wp.empty(stop - start, dtype=wp.vec3d, device=dev)
-        flag = wp.empty(stop - start, dtype=wp.uint8, device=dev)
-        code = wp.empty(stop - start, dtype=wp.int32, device=dev)
-        many = wp.empty((stop - start, 8) if all_solutions else (1, 8), dtype=wp.vec3d, device=dev)
-        many_flag = wp.empty((stop - start, 8) if all_solutions else (1, 8), dtype=wp.uint8, device=dev)
-        wp.launch(forward_project_kernel, dim=stop - start, inputs=[pts] + scalars,
-                  outputs=[best, flag, code, many, many_flag], device=dev)
+        best, flag, code, many, many_flag = forward_project_warp(pts, cop, mirror, all_solutions=all_solutions,
+                                                                 solver=solver_name)
         status[start:stop] = code.numpy()
         if all_solutions:
             out_points[start:stop] = many.numpy()

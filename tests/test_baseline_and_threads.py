@@ -50,3 +50,19 @@ def test_numpy_baseline_input_checks():
         forward_project_numpy(np.zeros((2, 2)), (0, 0, 3.0), quadproj.Mirror.sphere(1.0))
     result = forward_project_numpy(np.zeros((0, 3)), (0, 0, 3.0), quadproj.Mirror.sphere(1.0))
     assert result.mirror_points.shape == (0, 3)
+
+
+def test_warp_array_entry_point_equals_numpy_entry_point():
+    import warp as wp
+
+    from quadproj.forward import forward_project_warp
+
+    name, mirror, cop, convex = CONFIGURATIONS[0]
+    points = random_points(mirror, cop, 2000, seed=9)
+    best, flag, code, many, many_flag = forward_project_warp(wp.array(points, dtype=wp.vec3d, device="cpu"),
+                                                             cop, mirror, all_solutions=True)
+    reference = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
+    np.testing.assert_array_equal(many.numpy(), reference.mirror_points)
+    np.testing.assert_array_equal(code.numpy(), reference.status)
+    np.testing.assert_array_equal(flag.numpy().astype(bool), reference.valid[:, 0])
+    assert best.shape == (2000,) and many_flag.shape == (2000, quadproj.MAX_SOLUTIONS)

@@ -1,0 +1,89 @@
+"""GPU run of the forward projection: kernel-only and end-to-end points/s, and agreement with the CPU.
+
+    python bench/bench_gpu.py [--sizes 1e6 4e6] [--out DIR]
+
+Needs a CUDA device. Kernel-only: points already on the device, wp.synchronize() around each launch, median
+of 5 warm launches (the first launch, which compiles, is timed apart). End-to-end: forward_project from numpy
+and back. Agreement: the GPU's answers on the first 20,000 points against the CPU kernel's.
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+MIRRORS = {
+    "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
+    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
+    "paraboloid": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0)),
+}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", nargs="+", type=float, default=[1e6, 4e6])
+    parser.add_argument("--mirrors", nargs="+", default=sorted(MIRRORS), choices=sorted(MIRRORS))
+    parser.add_argument("--out", default=".")
+    args = parser.parse_args(argv)
+
+    import numpy as np
+
+    import quadproj
+    from quadproj.forward import forward_project_warp
+    from quadproj.groundtruth import trace_backward
+
+    wp = quadproj.device.warp()
+    device = quadproj.device.resolve_device("cuda")
+    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    records = []
+    for name in args.mirrors:
+        expression, cop = MIRRORS[name]
+        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        pool, pool_m = trace_backward(mirror, cop, int(3 * max(args.sizes)), seed=0)
+        for size in args.sizes:
+            n = min(int(size), len(pool))
+            points, true_m = pool[:n], pool_m[:n]
+            on_device = wp.array(points, dtype=wp.vec3d, device=device)
+            for solver in ("aberth", "qr"):
+                t0 = time.perf_counter()
+                forward_project_warp(on_device[:1000], cop, mirror, solver=solver)
+                wp.synchronize()
+                first = time.perf_counter() - t0
+                times = []
+                for _ in range(5):
+                    wp.synchronize()
+                    t0 = time.perf_counter()
+                    best, flag, code, _, _ = forward_project_warp(on_device, cop, mirror, solver=solver)
+                    wp.synchronize()
+                    times.append(time.perf_counter() - t0)
+                kernel_s = statistics.median(times)
+                t0 = time.perf_counter()
+                result = quadproj.forward_project(points, cop, mirror, device=device, solver=solver)
+                end_to_end_s = time.perf_counter() - t0
+                many = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, all_solutions=True)
+                err = np.nanmin(np.where(many.valid, np.linalg.norm(many.mirror_points - true_m[:, None], axis=2),
+                                         np.inf), axis=1)
+                cpu = quadproj.forward_project(points[:20000], cop, mirror, device="cpu", solver=solver)
+                same_valid = float(np.mean(cpu.valid == result.valid[:20000]))
+                both = cpu.valid & result.valid[:20000]
+                max_diff = float(np.max(np.abs(cpu.mirror_points[both] - result.mirror_points[:20000][both]), initial=0))
+                record = dict(mirror=name, n=n, solver=solver, kernel_pts_s=n / kernel_s,
+                              end_to_end_pts_s=n / end_to_end_s, first_launch_s=first,
+                              recovered_1e9=float(np.mean(err <= 1e-9 * mirror.size)),
+                              cpu_valid_agreement=same_valid, cpu_max_abs_diff=max_diff)
+                records.append(record)
+                print(json.dumps(record), flush=True)
+                with open(os.path.join(args.out, "gpu_records.json"), "w") as handle:
+                    json.dump(records, handle, indent=1)
+    print(f"{'mirror':12s} {'N':>9s} {'solver':7s} {'kernel pts/s':>13s} {'end-to-end':>11s} {'recovered':>9s} "
+          f"{'cpu agree':>9s} {'max diff':>9s}")
+    for r in records:
+        print(f"{r['mirror']:12s} {r['n']:9d} {r['solver']:7s} {r['kernel_pts_s']:13.3g} {r['end_to_end_pts_s']:11.3g} "
+              f"{r['recovered_1e9']:9.5f} {r['cpu_valid_agreement']:9.5f} {r['cpu_max_abs_diff']:9.1e}")
+
+
+if __name__ == "__main__":
+    main()
