@@ -16,10 +16,15 @@ CONFIGURATIONS = [
     ("hyperboloid_concave", quadproj.Mirror.hyperboloid(1.0, 0.8, z_rim=3.0), (0.2, 0.3, 5.0), False),
     ("cone_convex", quadproj.Mirror.cone(0.5, nappe="lower", z_rim=-2.0), (0.3, 0.2, 1.5), True),
     ("cone_concave", quadproj.Mirror.cone(0.5, z_rim=2.0), (0.2, 0.1, 4.0), False),
+    ("cylinder", quadproj.Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0), (2.5, 0.4, 0.3), True),
+    # within 1e-9 of the special cases: the leading coefficients are tiny but not zero
+    ("near_sphere", quadproj.Mirror(1.0 + 1e-9, 0.0, 1.0), (0.3, 0.2, 3.0), True),
+    ("near_paraboloid", quadproj.Mirror(1e-9, 1.0, 0.0, z_min=-2.0), (0.3, 0.1, 3.0), True),
 ]
 IDS = [c[0] for c in CONFIGURATIONS]
 GRAZING_COP = {"hyperboloid_convex": (3.0, 0.5, -1.0)}  # from above, the lower sheet shows no silhouette
 AXIAL_Z = {"sphere_shifted": 2.0}  # its off-axis COP is level with the sphere: on the axis it would be inside
+AXIAL_CONCAVE = {"cylinder"}  # the axis runs inside the cylinder: seen from there it is concave
 
 
 def check_reflections(mirror_points, points, cop, mirror, tol=1e-8):

@@ -7,7 +7,7 @@ import pytest
 import quadproj
 from quadproj.groundtruth import trace_backward
 
-from .conftest import AXIAL_Z, CONFIGURATIONS, GRAZING_COP, IDS, check_reflections
+from .conftest import AXIAL_CONCAVE, AXIAL_Z, CONFIGURATIONS, GRAZING_COP, IDS, check_reflections
 
 TARGET_RECOVERED = 0.9999
 N_POINTS = 12000
@@ -60,7 +60,7 @@ def test_off_axis_camera(name, mirror, cop, convex, solver):
 @pytest.mark.parametrize("offset", [0.0, 1e-9, 1e-6])
 def test_camera_on_or_near_the_axis(name, mirror, cop, convex, offset):
     cop_axial = (offset * mirror.size, 0.0, AXIAL_Z.get(name, cop[2]))
-    assert_recovers(mirror, cop_axial, convex, seed=2)
+    assert_recovers(mirror, cop_axial, convex and name not in AXIAL_CONCAVE, seed=2)
 
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
