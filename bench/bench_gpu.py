@@ -4,7 +4,8 @@
 
 Needs a CUDA device. Kernel-only: points already on the device, wp.synchronize() around each launch, median
 of 5 warm launches (the first launch, which compiles, is timed apart). End-to-end: forward_project from numpy
-and back. Agreement: the GPU's answers on the first 20,000 points against the CPU kernel's.
+and back. Agreement: the GPU's answers on the first 20,000 points against the numpy baseline's (the GPU
+machine's Warp may lack the CPU compiler).
 """
 import argparse
 import json
@@ -32,6 +33,7 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
+    from quadproj.baseline import forward_project_numpy
     from quadproj.forward import forward_project_warp
     from quadproj.groundtruth import trace_backward
 
@@ -66,23 +68,23 @@ def main(argv=None):
                 many = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, all_solutions=True)
                 err = np.nanmin(np.where(many.valid, np.linalg.norm(many.mirror_points - true_m[:, None], axis=2),
                                          np.inf), axis=1)
-                cpu = quadproj.forward_project(points[:20000], cop, mirror, device="cpu", solver=solver)
+                cpu = forward_project_numpy(points[:20000], cop, mirror)
                 same_valid = float(np.mean(cpu.valid == result.valid[:20000]))
                 both = cpu.valid & result.valid[:20000]
                 max_diff = float(np.max(np.abs(cpu.mirror_points[both] - result.mirror_points[:20000][both]), initial=0))
                 record = dict(mirror=name, n=n, solver=solver, kernel_pts_s=n / kernel_s,
                               end_to_end_pts_s=n / end_to_end_s, first_launch_s=first,
                               recovered_1e9=float(np.mean(err <= 1e-9 * mirror.size)),
-                              cpu_valid_agreement=same_valid, cpu_max_abs_diff=max_diff)
+                              numpy_valid_agreement=same_valid, numpy_max_abs_diff=max_diff)
                 records.append(record)
                 print(json.dumps(record), flush=True)
                 with open(os.path.join(args.out, "gpu_records.json"), "w") as handle:
                     json.dump(records, handle, indent=1)
     print(f"{'mirror':12s} {'N':>9s} {'solver':7s} {'kernel pts/s':>13s} {'end-to-end':>11s} {'recovered':>9s} "
-          f"{'cpu agree':>9s} {'max diff':>9s}")
+          f"{'np agree':>9s} {'max diff':>9s}")
     for r in records:
         print(f"{r['mirror']:12s} {r['n']:9d} {r['solver']:7s} {r['kernel_pts_s']:13.3g} {r['end_to_end_pts_s']:11.3g} "
-              f"{r['recovered_1e9']:9.5f} {r['cpu_valid_agreement']:9.5f} {r['cpu_max_abs_diff']:9.1e}")
+              f"{r['recovered_1e9']:9.5f} {r['numpy_valid_agreement']:9.5f} {r['numpy_max_abs_diff']:9.1e}")
 
 
 if __name__ == "__main__":
