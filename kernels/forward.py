@@ -36,6 +36,8 @@ DUPLICATE_TOL = wp.constant(wp.float64(1e-8))
 IMAG_TOL = wp.constant(wp.float64(1e-3))
 PAIR_WINDOW = wp.constant(wp.float64(1e-2))
 CLIP_MARGIN = wp.constant(wp.float64(1e-2))
+CLUSTER_WINDOW = wp.constant(wp.float64(1e-2))
+CLUSTER_SEEDS = wp.constant(12)
 SIDE_TOL = wp.constant(wp.float64(1e-6))
 SEED_TOL = wp.constant(wp.float64(1e-2))
 DEGREE_TOL = wp.constant(wp.float64(1e-12))
@@ -44,16 +46,17 @@ DEGREE_TOL = wp.constant(wp.float64(1e-12))
 @wp.func
 def check_and_insert(m0: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
                      C: wp.float64, z_min: wp.float64, z_max: wp.float64,
-                     sols: mat83d, lens: vec8d, count: int, fail: int):
+                     sols: mat83d, lens: vec8d, count: int, fail: int, precheck: int):
     """Polish a seed, apply every validity rule, and insert a new valid M into the list sorted by path length.
 
-    ``fail`` is the largest status code among rejected seeds (how far the best candidate got).
+    ``fail`` is the largest status code among rejected seeds (how far the best candidate got). ``precheck`` 1
+    rejects seeds that are clearly no reflection before polishing them (for seeds from accurate roots).
     """
     # refraction-like roots (COP and P on opposite sides) and roots of the reflected ray pointing away from P
     # (residual O(1)) are no reflections; no polish repairs them
     g0 = mirror_gradient(m0, A, B)
     side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
-    if side0 < -SIDE_TOL or reflection_residual(m0, cop, point, A, B) > SEED_TOL:
+    if precheck != 0 and (side0 < -SIDE_TOL or reflection_residual(m0, cop, point, A, B) > SEED_TOL):
         return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
     m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
     # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
@@ -111,9 +114,23 @@ def seeds_from_e3(z: wp.float64, A: wp.float64, B: wp.float64, C: wp.float64, d_
         if x2 >= wp.float64(-1e-9):
             x = wp.sqrt(wp.max(x2, wp.float64(0.0)))
             sols, lens, count, fail = check_and_insert(wp.vec3d(x, y, z), cop, point, A, B, C, z_min, z_max,
-                                                       sols, lens, count, fail)
+                                                       sols, lens, count, fail, 1)
             sols, lens, count, fail = check_and_insert(wp.vec3d(-x, y, z), cop, point, A, B, C, z_min, z_max,
-                                                       sols, lens, count, fail)
+                                                       sols, lens, count, fail, 1)
+    return sols, lens, count, fail
+
+
+@wp.func
+def seeds_around_circle(z: wp.float64, rho2: wp.float64, cop: wp.vec3d, point: wp.vec3d, A: wp.float64,
+                        B: wp.float64, C: wp.float64, z_min: wp.float64, z_max: wp.float64,
+                        sols: mat83d, lens: vec8d, count: int, fail: int):
+    """Multi-start for a cluster of roots (their z and plane are inaccurate): seeds all around the circle at z."""
+    radius = wp.sqrt(wp.max(rho2, wp.float64(0.0)))
+    for k in range(CLUSTER_SEEDS):
+        angle = wp.float64(6.283185307179586) * wp.float64(k) / wp.float64(CLUSTER_SEEDS)
+        seed = wp.vec3d(radius * wp.cos(angle), radius * wp.sin(angle), z)
+        sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols, lens, count,
+                                                   fail, 0)
     return sols, lens, count, fail
 
 
@@ -253,16 +270,29 @@ def forward_project_kernel(
                         best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop_r, p_r, A, B)
                         if seed_ok != 0:
                             sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
-                                                                       sols, lens, count, fail)
+                                                                       sols, lens, count, fail, 1)
                             if roots_im[k] != wp.float64(0.0):
                                 # a nearly real pair may be two close real roots on either side of the circle
                                 sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
-                                                                           z_max, sols, lens, count, fail)
+                                                                           z_max, sols, lens, count, fail, 1)
                         # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
                         near_pair = c1[1] != wp.float64(0.0) and wp.abs(z + c1[0] / c1[1]) <= PAIR_WINDOW
                         if seed_ok == 0 or near_pair:
                             sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                                     z_min, z_max, sols, lens, count, fail)
+                        # three or more roots within 1e-2: none is accurate (e.g. a cylinder seen at the height of
+                        # the point), so start the polish all around the circle, once per cluster
+                        neighbours = int(0)
+                        first_of_cluster = int(1)
+                        for j in range(degree):
+                            close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
+                            if j != k and close <= CLUSTER_WINDOW * (wp.float64(1.0) + wp.abs(roots_re[k])):
+                                neighbours += 1
+                                if j < k:
+                                    first_of_cluster = 0
+                        if neighbours >= 2 and first_of_cluster != 0:
+                            sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min, z_max,
+                                                                          sols, lens, count, fail)
     if in_plane and c1[1] != wp.float64(0.0):
         # the deflated factor c1^2 holds the mirror-symmetric pair of reflections off the plane
         z_pair = -c1[0] / c1[1]

@@ -6,9 +6,12 @@
     >>> bool(result.valid[0])
     True
 """
+from .catadioptric import CatadioptricCamera, CatadioptricProjection, Rays
 from .forward import MAX_SOLUTIONS, ForwardProjection, forward_project
 from .mirror import Mirror
+from .pinhole import PinholeCamera
 from .status import Status
 
 __version__ = "0.1.0"
-__all__ = ["Mirror", "forward_project", "ForwardProjection", "Status", "MAX_SOLUTIONS", "__version__"]
+__all__ = ["Mirror", "forward_project", "ForwardProjection", "Status", "MAX_SOLUTIONS", "PinholeCamera",
+           "CatadioptricCamera", "CatadioptricProjection", "Rays", "__version__"]

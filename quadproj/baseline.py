@@ -13,6 +13,7 @@ from .mirror import Mirror
 from .status import Status
 
 _IMAG_TOL, _DEGREE_TOL, _PAIR_WINDOW, _CLIP_MARGIN = 1e-3, 1e-12, 1e-2, 1e-2
+_CLUSTER_WINDOW, _CLUSTER_SEEDS = 1e-2, 12
 _SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL, _DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = (
     1e-10, 1e-8, 1e-12, 1e-8, 1e-6, 1e-2)
 _POLISH_ITERATIONS = 30
@@ -323,8 +324,26 @@ def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         extra = np.full((n, 4, 3), np.nan)
         extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
         groups.append(extra)
+    # three or more roots within 1e-2: none is accurate, so start the polish all around the circle (no precheck)
+    close = (np.abs(roots.real[:, :, None] - roots.real[:, None, :]) + np.abs(roots.imag[:, None, :])
+             <= _CLUSTER_WINDOW * (1 + np.abs(roots.real[:, :, None])))
+    close &= ~np.eye(MAX_SOLUTIONS, dtype=bool)
+    first_of_cluster = ~np.any(np.tril(np.ones((MAX_SOLUTIONS, MAX_SOLUTIONS), bool), -1) & close, axis=2)
+    cluster = real & (close.sum(axis=2) >= 2) & first_of_cluster
+    if cluster.any():
+        rows, cols = np.nonzero(cluster)
+        angles = 2 * np.pi * np.arange(_CLUSTER_SEEDS) / _CLUSTER_SEEDS
+        radius = np.sqrt(np.maximum(rho2[rows, cols], 0.0))[:, None]
+        ring = np.full((n, MAX_SOLUTIONS * _CLUSTER_SEEDS, 3), np.nan)
+        ring_seeds = np.stack([radius * np.cos(angles), radius * np.sin(angles),
+                               np.broadcast_to(z[rows, cols][:, None], radius.shape[:1] + angles.shape)], axis=-1)
+        for j in range(_CLUSTER_SEEDS):
+            ring[rows, cols * _CLUSTER_SEEDS + j] = ring_seeds[:, j]
+        groups.append(ring)
+    precheck = np.concatenate([np.full(g.shape[:2], not (cluster.any() and g is groups[-1])) for g in groups], axis=1)
     seeds = np.concatenate(groups, axis=1)  # (n, S, 3)
-    seeds = seeds[:, np.any(np.isfinite(seeds[..., 0]), axis=0)]  # drop seed slots no point uses
+    used = np.any(np.isfinite(seeds[..., 0]), axis=0)  # drop seed slots no point uses
+    seeds, precheck = seeds[:, used], precheck[:, used]
     seeds[~finite | degenerate] = np.nan
 
     # polish every seed, then the validity rules
@@ -335,7 +354,7 @@ def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         side0 = _dot(g0, _unit(cop_r[:, None] - seeds)) * _dot(g0, _unit(p_r[:, None] - seeds)) / _dot(g0, g0)
         residual0 = reflection_residual(seeds, cop_r[:, None], p_r[:, None], A, B)
     # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
-    refraction_like = has_seed & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
+    refraction_like = has_seed & precheck & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
     has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
     m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)

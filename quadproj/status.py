@@ -15,3 +15,5 @@ class Status(IntEnum):
     POINT_RAY_BLOCKED = 6      # the mirror blocks the segment from M to the point
     DEGENERATE = 7             # camera and point both on the axis: a whole ring reflects, no single answer
     SOLVER_FAILED = 8          # the root iteration did not converge
+    BEHIND_CAMERA = 9          # CatadioptricCamera: the reflection point is behind the pinhole (z_cam <= 0)
+    OUTSIDE_IMAGE = 10         # CatadioptricCamera: the reflection point projects outside the image

@@ -90,3 +90,11 @@ def test_single_answer_is_the_shortest_path_of_all_answers():
     ordered = np.where(many.valid[:, 1:], np.diff(path, axis=1) >= -1e-12, True)
     assert ordered.all()
     assert many.mirror_points.shape == (len(points), quadproj.MAX_SOLUTIONS, 3)
+
+
+def test_cylinder_with_points_at_the_camera_height():
+    # every reflection is horizontal: the four roots of F4 coincide, so seeds come from all around the circle
+    mirror = quadproj.Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0)
+    cop = (2.5, 0.4, 0.3)
+    for z_range in [(0.3, 0.3), (0.2999, 0.3001)]:
+        assert_recovers(mirror, cop, True, seed=6, z_range=z_range)

@@ -115,7 +115,8 @@ def test_status_codes_match_the_kernel_constants():
     from quadproj.kernels import forward as kernel
 
     for status in Status:
-        assert getattr(kernel, f"STATUS_{status.name}") == status.value
+        if status.value <= 8:  # 9 and 10 come from the camera model on the host
+            assert getattr(kernel, f"STATUS_{status.name}") == status.value
 
 
 @pytest.mark.parametrize("args, message", [
