@@ -58,7 +58,7 @@ def main(argv=None):
                 for _ in range(5):
                     wp.synchronize()
                     t0 = time.perf_counter()
-                    best, flag, code, _, _ = forward_project_warp(on_device, cop, mirror, solver=solver)
+                    forward_project_warp(on_device, cop, mirror, solver=solver)
                     wp.synchronize()
                     times.append(time.perf_counter() - t0)
                 kernel_s = statistics.median(times)

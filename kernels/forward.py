@@ -7,8 +7,8 @@ import warp as wp
 
 from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forward_polynomial, normalise,
                          plane_coefficients, poly_eval)
-from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_residual,
-                         seeds_on_circle, segment_blocked)
+from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_jacobians,
+                         reflection_residual, seeds_on_circle, segment_blocked)
 from .roots import aberth_roots, companion_qr_roots
 from .types import mat83d, vec8d, vec11d
 
@@ -162,17 +162,22 @@ def forward_project_kernel(
     plane_tol: wp.float64,
     solver: int,
     all_solutions: int,
+    jacobians: int,
     # outputs
     mirror_points: wp.array(dtype=wp.vec3d),
     valid: wp.array(dtype=wp.uint8),
     status: wp.array(dtype=wp.int32),
     all_points: wp.array2d(dtype=wp.vec3d),
     all_valid: wp.array2d(dtype=wp.uint8),
+    d_m_d_points: wp.array(dtype=wp.mat33d),
+    d_m_d_cop: wp.array(dtype=wp.mat33d),
+    d_m_d_mirror: wp.array(dtype=wp.mat33d),
 ):
     """points: (N,) mirror frame, any length unit; cop, mirror, z range already divided by the mirror size.
 
     Writes the valid reflection with the shortest path |COP - M| + |M - P| (NaN when none), its flag and a
-    status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first).
+    status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first);
+    with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
     """
     i = wp.tid()
     nan = wp.float64(wp.nan)
@@ -310,6 +315,16 @@ def forward_project_kernel(
     best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
     mirror_points[i] = unrotate_z(best, cos_a, sin_a) * scale
     valid[i] = wp.uint8(1)
+    if jacobians != 0:
+        jp, jc, jm = reflection_jacobians(best, cop_r, p_r, A, B)
+        # back from the rotated, normalised frame: M = s Rz^T M_r(Rz P / s, Rz COP / s, A, B / s, C / s^2)
+        rz = wp.mat33d(cos_a, -sin_a, wp.float64(0.0), sin_a, cos_a, wp.float64(0.0),
+                       wp.float64(0.0), wp.float64(0.0), wp.float64(1.0))
+        d_m_d_points[i] = wp.transpose(rz) * jp * rz
+        d_m_d_cop[i] = wp.transpose(rz) * jc * rz
+        units = wp.mat33d(scale, wp.float64(0.0), wp.float64(0.0), wp.float64(0.0), wp.float64(1.0),
+                          wp.float64(0.0), wp.float64(0.0), wp.float64(0.0), inv_scale)
+        d_m_d_mirror[i] = wp.transpose(rz) * jm * units
     if all_solutions != 0:
         for s1 in range(count):
             m = wp.vec3d(sols[s1, 0], sols[s1, 1], sols[s1, 2])

@@ -111,3 +111,44 @@ def segment_blocked(m: wp.vec3d, target: wp.vec3d, A: wp.float64, B: wp.float64,
         if z >= z_min and z <= z_max:
             return int(1)
     return int(0)
+
+
+@wp.func
+def reflection_jacobians(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64):
+    """Derivatives of the reflection point M by the implicit function theorem on the reflection constraints.
+
+    G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) = 0 at the solved M; with J = dG/d(M, lambda)
+    (the 4x4 KKT matrix of the polish), dM/dtheta = -(J^-1 dG/dtheta)[0:3]. Returns (dM/dP, dM/dCOP,
+    dM/d(A, B, C)) as 3x3 matrices (columns: the parameter's components).
+    """
+    two = wp.float64(2.0)
+    zero = wp.float64(0.0)
+    d_cop = m - cop
+    d_point = m - point
+    len_cop = wp.length(d_cop)
+    len_point = wp.length(d_point)
+    a = d_cop / len_cop
+    b = d_point / len_point
+    g = mirror_gradient(m, A, B)
+    lam = -wp.dot(a + b, g) / wp.dot(g, g)
+    eye = wp.identity(n=3, dtype=wp.float64)
+    proj_cop = (eye - wp.outer(a, a)) / len_cop
+    proj_point = (eye - wp.outer(b, b)) / len_point
+    hess = proj_cop + proj_point + lam * wp.mat33d(two, zero, zero, zero, two, zero, zero, zero, two * A)
+    kkt_inv = wp.inverse(wp.mat44d(hess[0, 0], hess[0, 1], hess[0, 2], g[0],
+                                   hess[1, 0], hess[1, 1], hess[1, 2], g[1],
+                                   hess[2, 0], hess[2, 1], hess[2, 2], g[2],
+                                   g[0], g[1], g[2], zero))
+    # the 3x3 block of J^-1 acting on the first three equations, and its column for the F equation
+    block = wp.mat33d(kkt_inv[0, 0], kkt_inv[0, 1], kkt_inv[0, 2],
+                      kkt_inv[1, 0], kkt_inv[1, 1], kkt_inv[1, 2],
+                      kkt_inv[2, 0], kkt_inv[2, 1], kkt_inv[2, 2])
+    f_column = wp.vec3d(kkt_inv[0, 3], kkt_inv[1, 3], kkt_inv[2, 3])
+    d_m_d_point = block * proj_point  # dG/dP = -proj_point, so -J^-1 dG/dP = +block proj_point
+    d_m_d_cop = block * proj_cop
+    # dG/dA = (lambda (0, 0, 2z), z^2), dG/dB = (lambda (0, 0, 1), z), dG/dC = (0, -1)
+    col_a = -(block * wp.vec3d(zero, zero, two * lam * m[2]) + f_column * m[2] * m[2])
+    col_b = -(block * wp.vec3d(zero, zero, lam) + f_column * m[2])
+    col_c = f_column
+    d_m_d_abc = wp.mat33d(col_a[0], col_b[0], col_c[0], col_a[1], col_b[1], col_c[1], col_a[2], col_b[2], col_c[2])
+    return d_m_d_point, d_m_d_cop, d_m_d_abc

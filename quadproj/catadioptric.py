@@ -16,6 +16,26 @@ from .pinhole import PinholeCamera, _as_rotation
 from .status import Status
 
 
+PARAMETER_NAMES = (
+    "camera_rotation_x", "camera_rotation_y", "camera_rotation_z",  # R <- exp([w]x) R, radians
+    "camera_tx", "camera_ty", "camera_tz",                          # t of x_cam = R X_world + t
+    "fx", "fy", "cx", "cy",                                         # pixels
+    "k1", "k2", "p1", "p2", "k3",                                   # OpenCV distortion
+    "mirror_rotation_x", "mirror_rotation_y", "mirror_rotation_z",  # mirror_R <- exp([e]x) mirror_R, radians
+    "mirror_tx", "mirror_ty", "mirror_tz",                          # mirror_t of X_world = mirror_R X_mirror + mirror_t
+    "A", "B", "C",                                                  # the mirror's coefficients
+)
+"""Columns of ``d_pixels_d_params``. Rotations are local perturbations (left-multiplied), the usual
+parametrisation for calibration and bundle adjustment; the rest are the model's own numbers."""
+
+
+def _skew(v):
+    """(N, 3) -> (N, 3, 3) cross-product matrices [v]x."""
+    zero = np.zeros(len(v))
+    return np.stack([np.stack([zero, -v[:, 2], v[:, 1]], 1), np.stack([v[:, 2], zero, -v[:, 0]], 1),
+                     np.stack([-v[:, 1], v[:, 0], zero], 1)], axis=1)
+
+
 @dataclass
 class CatadioptricProjection:
     """Result of ``CatadioptricCamera.project``.
@@ -23,12 +43,16 @@ class CatadioptricProjection:
     pixels: (N, 2) float64, OpenCV pixel coordinates (0, 0 = centre of the top-left pixel); NaN where invalid.
     valid: (N,) bool. mirror_points: (N, 3) world coordinates of the reflection points (NaN where invalid).
     status: (N,) int32 quadproj.Status (BEHIND_CAMERA, OUTSIDE_IMAGE added to the mirror's codes).
+    d_pixels_d_points: (N, 2, 3) with jacobians=True, else None. d_pixels_d_params: (N, 2, 24), columns named by
+    quadproj.catadioptric.PARAMETER_NAMES. NaN where invalid.
     """
 
     pixels: np.ndarray
     valid: np.ndarray
     mirror_points: np.ndarray
     status: np.ndarray
+    d_pixels_d_points: np.ndarray = None
+    d_pixels_d_params: np.ndarray = None
 
 
 @dataclass
@@ -62,15 +86,19 @@ class CatadioptricCamera:
         """Mirror frame (N, 3) -> world (N, 3)."""
         return np.asarray(points_mirror, dtype=np.float64) @ self.mirror_R.T + self.mirror_t
 
-    def project(self, points_world, *, device=None):
+    def project(self, points_world, *, device=None, jacobians=False):
         """World points (N, 3) -> pixels: the exact reflection on the mirror, then the pinhole with distortion.
 
         Invalid where the mirror shows no reflection of the point (see forward_project), where that reflection is
-        behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE).
+        behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE). With ``jacobians``
+        also d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24, PARAMETER_NAMES): the
+        reflection point's derivatives come from the implicit function theorem in the kernel, the rest by the
+        chain rule.
         """
         points_world = as_points(points_world, "points_world")
         cop = self.to_mirror(self.camera.center[None])[0]
-        result = forward_project(self.to_mirror(points_world), cop, self.mirror, device=device)
+        points_mirror = self.to_mirror(points_world)
+        result = forward_project(points_mirror, cop, self.mirror, device=device, jacobians=jacobians)
         mirror_world = self.to_world(result.mirror_points)
         pixels, in_front = self.camera.project(mirror_world)
         status = result.status.copy()
@@ -80,9 +108,57 @@ class CatadioptricCamera:
         outside = ok & in_front & ~self.camera.in_image(np.nan_to_num(pixels, nan=-1.0))
         status[outside] = Status.OUTSIDE_IMAGE
         valid = ok & ~behind & ~outside
+        d_points = d_params = None
+        if jacobians:
+            d_points, d_params = self._jacobians(points_world, result, mirror_world)
+            d_points[~valid] = np.nan
+            d_params[~valid] = np.nan
         pixels[~valid] = np.nan
         mirror_world[~valid] = np.nan
-        return CatadioptricProjection(pixels, valid, mirror_world, status)
+        return CatadioptricProjection(pixels, valid, mirror_world, status, d_points, d_params)
+
+    def _jacobians(self, points_world, result, mirror_world):
+        """Chain rule from the kernel's dM/d(P, COP, A, B, C) (mirror frame) to pixels."""
+        cam = self.camera
+        R, t, Rm, tm = cam.R, cam.t, self.mirror_R, self.mirror_t
+        n = len(points_world)
+        x_cam = mirror_world @ R.T + t
+        z = x_cam[:, 2]
+        xy = x_cam[:, :2] / z[:, None]
+        d_pi = np.zeros((n, 2, 3))  # d xy / d x_cam
+        d_pi[:, 0, 0] = d_pi[:, 1, 1] = 1 / z
+        d_pi[:, 0, 2], d_pi[:, 1, 2] = -xy[:, 0] / z, -xy[:, 1] / z
+        k_lin = cam.K[:2, :2]
+        j_proj = k_lin @ cam.distort_jacobian(xy) @ d_pi  # d pixel / d x_cam, (n, 2, 3)
+        jp = Rm @ result.d_m_d_points @ Rm.T  # d M_world / d P_world
+        jc = Rm @ result.d_m_d_cop @ Rm.T     # d M_world / d COP_world
+        params = np.zeros((n, 2, len(PARAMETER_NAMES)))
+        d_points = j_proj @ R @ jp
+        # camera rotation and translation: directly, and through the COP = -R^T t
+        d_xcam_rot = -_skew(mirror_world @ R.T) + R @ jc @ (-R.T @ _skew(t[None])[0])
+        d_xcam_t = np.eye(3) + R @ jc @ (-R.T)
+        params[:, :, 0:3] = j_proj @ d_xcam_rot
+        params[:, :, 3:6] = j_proj @ d_xcam_t
+        # intrinsics and distortion
+        d = cam.distort(xy)
+        params[:, 0, 6], params[:, 1, 7] = d[:, 0], d[:, 1]
+        params[:, 0, 8], params[:, 1, 9] = 1.0, 1.0
+        x, y = xy[:, 0], xy[:, 1]
+        r2 = x * x + y * y
+        d_dist = np.stack([np.stack([x * r2, y * r2], 1), np.stack([x * r2 ** 2, y * r2 ** 2], 1),
+                           np.stack([2 * x * y, r2 + 2 * y * y], 1), np.stack([r2 + 2 * x * x, 2 * x * y], 1),
+                           np.stack([x * r2 ** 3, y * r2 ** 3], 1)], axis=2)  # (n, 2, 5)
+        params[:, :, 10:15] = k_lin @ d_dist
+        # mirror pose and shape
+        m_mirror = result.mirror_points
+        d_pm_rot = Rm.T @ _skew(points_world - tm)
+        d_cm_rot = Rm.T @ _skew((cam.center - tm)[None])
+        d_mw_rot = -_skew(m_mirror @ Rm.T) + Rm @ (result.d_m_d_points @ d_pm_rot + result.d_m_d_cop @ d_cm_rot)
+        d_mw_t = np.eye(3) - Rm @ (result.d_m_d_points + result.d_m_d_cop) @ Rm.T
+        params[:, :, 15:18] = j_proj @ R @ d_mw_rot
+        params[:, :, 18:21] = j_proj @ R @ d_mw_t
+        params[:, :, 21:24] = j_proj @ R @ Rm @ result.d_m_d_mirror
+        return d_points, params
 
     def backproject(self, pixels, *, device=None):
         """Pixels (N, 2) -> the camera ray's first hit on the clipped mirror and the reflected unit direction.

@@ -28,11 +28,16 @@ class ForwardProjection:
         With ``all_solutions=True``: (N, K, 3), every valid reflection, shortest path first, NaN padding.
     valid: (N,) bool, or (N, K) with ``all_solutions=True``.
     status: (N,) int32, a ``quadproj.Status`` code per point (0 = valid).
+    d_m_d_points, d_m_d_cop, d_m_d_mirror: with ``jacobians=True``, (N, 3, 3) derivatives of mirror_points by the
+        point, the COP and (A, B, C) (columns); NaN where invalid.
     """
 
     mirror_points: np.ndarray
     valid: np.ndarray
     status: np.ndarray
+    d_m_d_points: np.ndarray = None
+    d_m_d_cop: np.ndarray = None
+    d_m_d_mirror: np.ndarray = None
 
     @property
     def count(self):
@@ -40,7 +45,8 @@ class ForwardProjection:
         return self.valid.reshape(len(self.status), -1).sum(axis=1)
 
 
-def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None):
+def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None,
+                    jacobians=False):
     """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
 
     For a point P, M is valid when it lies on the clipped mirror, obeys the law of reflection with COP and P
@@ -55,6 +61,8 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     solver: "aberth" (Aberth-Ehrlich, default: 1.1-1.3x faster here, falls back to QR where it does not
         converge) or "qr" (balanced companion matrix, Francis double-shift QR). Both give the same points.
     threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
+    jacobians: also return, for the returned M, dM/dP, dM/dCOP (N, 3, 3) and dM/d(A, B, C) (N, 3, 3) by the
+        implicit function theorem on the reflection constraints (in the kernel; not with all_solutions).
     Returns a ``ForwardProjection``.
     """
     if not isinstance(mirror, Mirror):
@@ -74,10 +82,15 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     out_points = np.full((count, k, 3), np.nan)
     out_valid = np.zeros((count, k), dtype=bool)
     status = np.zeros(count, dtype=np.int32)
+    if jacobians and all_solutions:
+        raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
+    jac = {name: np.full((count, 3, 3), np.nan) for name in ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror")} \
+        if jacobians else None
     if count:
-        _launch(points, cop, mirror, device, all_solutions, SOLVERS[solver], threads, out_points, out_valid, status)
+        _launch(points, cop, mirror, device, all_solutions, SOLVERS[solver], threads, out_points, out_valid, status,
+                jac)
     if not all_solutions:
-        return ForwardProjection(out_points[:, 0], out_valid[:, 0], status)
+        return ForwardProjection(out_points[:, 0], out_valid[:, 0], status, **(jac or {}))
     return ForwardProjection(out_points, out_valid, status)
 
 
@@ -95,12 +108,14 @@ def kernel_arguments(cop, mirror):
     ]
 
 
-def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth"):
+def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False):
     """The kernel on a Warp array of points (dtype wp.vec3d, on any device), results left on that device.
 
     No host copies: for GPU pipelines and for timing the kernel alone. ``cop`` and ``mirror`` are checked as in
-    ``forward_project``. Returns Warp arrays (mirror_points (N,) vec3d, valid (N,) uint8, status (N,) int32,
-    all_points (N, 8) vec3d, all_valid (N, 8) uint8); the last two are (1, 8) dummies unless all_solutions.
+    ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
+    int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions), and with ``jacobians`` the
+    implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop, d_m_d_mirror (N,) mat33d (columns:
+    components of P, of COP, and A, B, C; shape (1,) without ``jacobians``).
     """
     wp = warp()
     from .kernels.forward import forward_project_kernel
@@ -116,29 +131,36 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
     shape = (n, MAX_SOLUTIONS) if all_solutions else (1, MAX_SOLUTIONS)
     many = wp.empty(shape, dtype=wp.vec3d, device=dev)
     many_flag = wp.empty(shape, dtype=wp.uint8, device=dev)
+    jac_shape = n if jacobians else 1
+    jac = [wp.full(jac_shape, wp.mat33d(*([np.nan] * 9)), dtype=wp.mat33d, device=dev) for _ in range(3)]
     if n:
-        scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions)]
+        scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions), int(jacobians)]
         wp.launch(forward_project_kernel, dim=n, inputs=[points] + scalars,
-                  outputs=[best, flag, code, many, many_flag], device=dev)
-    return best, flag, code, many, many_flag
+                  outputs=[best, flag, code, many, many_flag] + jac, device=dev)
+    return dict(mirror_points=best, valid=flag, status=code, all_points=many, all_valid=many_flag,
+                d_m_d_points=jac[0], d_m_d_cop=jac[1], d_m_d_mirror=jac[2])
 
 
-def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status):
+def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status,
+            jacobians=None):
     wp = warp()
     solver_name = next(name for name, value in SOLVERS.items() if value == solver)
     count = len(points)
 
     def run(start, stop, dev):
         pts = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
-        best, flag, code, many, many_flag = forward_project_warp(pts, cop, mirror, all_solutions=all_solutions,
-                                                                 solver=solver_name)
-        status[start:stop] = code.numpy()
+        out = forward_project_warp(pts, cop, mirror, all_solutions=all_solutions, solver=solver_name,
+                                   jacobians=jacobians is not None)
+        status[start:stop] = out["status"].numpy()
         if all_solutions:
-            out_points[start:stop] = many.numpy()
-            out_valid[start:stop] = many_flag.numpy().astype(bool)
+            out_points[start:stop] = out["all_points"].numpy()
+            out_valid[start:stop] = out["all_valid"].numpy().astype(bool)
         else:
-            out_points[start:stop, 0] = best.numpy()
-            out_valid[start:stop, 0] = flag.numpy().astype(bool)
+            out_points[start:stop, 0] = out["mirror_points"].numpy()
+            out_valid[start:stop, 0] = out["valid"].numpy().astype(bool)
+        if jacobians is not None:
+            for name, target in jacobians.items():
+                target[start:stop] = out[name].numpy()
 
     if device != "cpu":
         run(0, count, device)

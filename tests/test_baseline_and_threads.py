@@ -59,8 +59,9 @@ def test_warp_array_entry_point_equals_numpy_entry_point():
 
     name, mirror, cop, convex = CONFIGURATIONS[0]
     points = random_points(mirror, cop, 2000, seed=9)
-    best, flag, code, many, many_flag = forward_project_warp(wp.array(points, dtype=wp.vec3d, device="cpu"),
-                                                             cop, mirror, all_solutions=True)
+    out = forward_project_warp(wp.array(points, dtype=wp.vec3d, device="cpu"), cop, mirror, all_solutions=True)
+    best, flag, code, many, many_flag = (out[k] for k in ("mirror_points", "valid", "status", "all_points",
+                                                          "all_valid"))
     reference = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
     np.testing.assert_array_equal(many.numpy(), reference.mirror_points)
     np.testing.assert_array_equal(code.numpy(), reference.status)
