@@ -6,12 +6,15 @@
     >>> bool(result.valid[0])
     True
 """
-from .catadioptric import CatadioptricCamera, CatadioptricProjection, Rays
+from .camera_file import CameraFileError, load_camera, save_camera
+from .catadioptric import PARAMETER_NAMES, CatadioptricCamera, CatadioptricProjection, Rays
 from .forward import MAX_SOLUTIONS, ForwardProjection, forward_project
 from .mirror import Mirror
 from .pinhole import PinholeCamera
+from .rig import CatadioptricRig, RigProjection, RigRays
 from .status import Status
 
 __version__ = "0.1.0"
 __all__ = ["Mirror", "forward_project", "ForwardProjection", "Status", "MAX_SOLUTIONS", "PinholeCamera",
-           "CatadioptricCamera", "CatadioptricProjection", "Rays", "__version__"]
+           "CatadioptricCamera", "CatadioptricProjection", "Rays", "PARAMETER_NAMES", "CatadioptricRig",
+           "RigProjection", "RigRays", "load_camera", "save_camera", "CameraFileError", "__version__"]

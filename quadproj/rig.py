@@ -1,0 +1,82 @@
+"""Several mirrors seen by one pinhole camera (the multi-mirror rigs of the paper)."""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .catadioptric import CatadioptricCamera
+from .errors import ShapeError, as_points
+from .groundtruth import first_hit
+
+
+@dataclass
+class RigProjection:
+    """Result of ``CatadioptricRig.project``: pixels (M, N, 2), valid (M, N), mirror_points (M, N, 3) world,
+    status (M, N): row m is the image of every point in mirror m (NaN where that mirror shows none)."""
+
+    pixels: np.ndarray
+    valid: np.ndarray
+    mirror_points: np.ndarray
+    status: np.ndarray
+
+
+@dataclass
+class RigRays:
+    """Result of ``CatadioptricRig.backproject``: mirror_index (N,) int (-1 where the pixel sees no mirror),
+    origins and unit directions (N, 3) of the reflected rays, world coordinates, valid (N,)."""
+
+    mirror_index: np.ndarray
+    origins: np.ndarray
+    directions: np.ndarray
+    valid: np.ndarray
+
+
+class CatadioptricRig:
+    """Mirrors (each a CatadioptricCamera with its own mirror and pose) that share one pinhole camera.
+
+    The mirrors are assumed not to hide one another from the camera or from the points.
+    """
+
+    def __init__(self, cameras):
+        cameras = list(cameras)
+        if not cameras or not all(isinstance(c, CatadioptricCamera) for c in cameras):
+            raise ValueError("CatadioptricRig needs a non-empty list of quadproj.CatadioptricCamera")
+        first = cameras[0].camera
+        for index, cat in enumerate(cameras[1:], start=1):
+            other = cat.camera
+            same = (np.array_equal(other.K, first.K) and np.array_equal(other.dist, first.dist)
+                    and np.array_equal(other.R, first.R) and np.array_equal(other.t, first.t)
+                    and (other.width, other.height) == (first.width, first.height))
+            if not same:
+                raise ValueError(f"mirror {index} is seen by a different pinhole camera than mirror 0; a rig has one")
+        self.mirrors = cameras
+        self.camera = first
+
+    def project(self, points_world, *, device=None):
+        """World points (N, 3) -> their image in every mirror: a RigProjection with leading axis M."""
+        points_world = as_points(points_world, "points_world")
+        results = [cat.project(points_world, device=device) for cat in self.mirrors]
+        return RigProjection(np.stack([r.pixels for r in results]), np.stack([r.valid for r in results]),
+                             np.stack([r.mirror_points for r in results]), np.stack([r.status for r in results]))
+
+    def backproject(self, pixels, *, device=None):
+        """Pixels (N, 2) -> which mirror the camera ray meets first, and the reflected ray there."""
+        pixels = np.asarray(pixels, dtype=np.float64)
+        if pixels.ndim != 2 or pixels.shape[1] != 2:
+            raise ShapeError("pixels", "(N, 2)", tuple(pixels.shape))
+        rays_world = self.camera.pixel_rays(pixels)
+        center = self.camera.center
+        distance = np.full(len(pixels), np.inf)
+        index = np.full(len(pixels), -1)
+        for m, cat in enumerate(self.mirrors):
+            origin = cat.to_mirror(center[None])[0]
+            t = first_hit(np.broadcast_to(origin, rays_world.shape), rays_world @ cat.mirror_R, cat.mirror)
+            closer = np.isfinite(t) & (t < distance)
+            distance[closer], index[closer] = t[closer], m
+        origins = np.full((len(pixels), 3), np.nan)
+        directions = np.full((len(pixels), 3), np.nan)
+        for m, cat in enumerate(self.mirrors):
+            mine = index == m
+            if mine.any():
+                rays = cat.backproject(pixels[mine], device=device)
+                origins[mine], directions[mine] = rays.origins, rays.directions
+        return RigRays(index, origins, directions, index >= 0)

@@ -1,0 +1,82 @@
+"""A rig of four mirrors seen by one camera, and camera files (TOML) round trips and validation."""
+import numpy as np
+import pytest
+
+import quadproj
+from quadproj import CameraFileError, CatadioptricCamera, CatadioptricRig, Mirror, PinholeCamera
+from quadproj.camera_file import camera_equal, load_camera, save_camera
+
+from .test_camera import look_at
+
+
+def four_sphere_rig(dist=None):
+    """Four spheres on a square, one camera above looking down (the paper's multi-mirror rig)."""
+    R, t = look_at((0.0, 0.0, 6.0), (0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0))
+    camera = PinholeCamera(np.array([[300.0, 0, 319.5], [0, 300.0, 239.5], [0, 0, 1]]), 640, 480, dist, R, t)
+    centres = [(1.2, 1.2, 0.0), (-1.2, 1.2, 0.0), (-1.2, -1.2, 0.0), (1.2, -1.2, 0.0)]
+    radii = [0.5, 0.6, 0.55, 0.45]
+    return CatadioptricRig([CatadioptricCamera(Mirror.sphere(r), camera, np.eye(3), c) for r, c in zip(radii, centres)])
+
+
+def test_rig_backprojects_to_the_right_mirror_and_projects_back():
+    rig = four_sphere_rig(dist=[-0.05, 0.01, 0.0, 0.0, 0.0])
+    rng = np.random.default_rng(0)
+    pixels = np.column_stack([rng.uniform(-0.5, 639.5, 40000), rng.uniform(-0.5, 479.5, 40000)])
+    rays = rig.backproject(pixels)
+    assert set(np.unique(rays.mirror_index)) == {-1, 0, 1, 2, 3}
+    seen = rays.valid
+    points = rays.origins[seen] + rng.uniform(0.2, 1.0, (seen.sum(), 1)) * rays.directions[seen]
+    result = rig.project(points)
+    assert result.pixels.shape == (4, len(points), 2) and result.valid.shape == (4, len(points))
+    own = result.pixels[rays.mirror_index[seen], np.arange(len(points))]
+    own_valid = result.valid[rays.mirror_index[seen], np.arange(len(points))]
+    # the other mirrors do not hide these points in this layout, so every point is seen through its own mirror
+    assert own_valid.mean() >= 0.999
+    assert np.nanmax(np.linalg.norm(own - pixels[seen], axis=1)[own_valid]) <= 1e-6
+
+
+def test_rig_needs_one_camera():
+    rig = four_sphere_rig()
+    other = PinholeCamera(np.eye(3) * [100, 100, 1] + [[0, 0, 50], [0, 0, 50], [0, 0, 0]], 100, 100)
+    with pytest.raises(ValueError, match="different pinhole camera"):
+        CatadioptricRig([rig.mirrors[0], CatadioptricCamera(Mirror.sphere(1.0), other)])
+    with pytest.raises(ValueError, match="non-empty list"):
+        CatadioptricRig([])
+
+
+def test_camera_file_round_trip(tmp_path):
+    rig = four_sphere_rig(dist=[-0.05, 0.01, 0.001, 0.0, 0.002])
+    path = tmp_path / "rig.toml"
+    save_camera(path, rig)
+    text = path.read_text()
+    assert "metres" in text and "OpenCV" in text and "quadproj-catadioptric-camera" in text
+    loaded = load_camera(path)
+    assert isinstance(loaded, CatadioptricRig) and camera_equal(loaded, rig)
+    single = CatadioptricCamera(Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), rig.camera,
+                                quadproj.pinhole.rodrigues([0.1, 0.2, 0.3]), [0.5, 0.0, -1.0])
+    save_camera(tmp_path / "one.toml", single)
+    again = load_camera(tmp_path / "one.toml")
+    assert isinstance(again, CatadioptricCamera) and camera_equal(again, single)
+    assert again.mirror.z_max == 0.0 and again.mirror.z_min == -3.0
+    assert loaded.mirrors[0].mirror.z_max == np.inf  # infinite bounds survive the file
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda t: t.replace('format = "quadproj-catadioptric-camera"', 'format = "other"'), "'format' must be"),
+    (lambda t: t.replace("version = 1", "version = 7"), "'version' must be 1"),
+    (lambda t: t.replace("width = 640", "width = -3"), r"\[camera\]: width and height must be positive"),
+    (lambda t: t.replace("A = 1.0", "A = nan", 1), r"\[\[mirrors\]\] #0: A must be a finite number"),
+    (lambda t: t.replace("A = 1.0\n", "", 1), r"\[\[mirrors\]\] #0 is missing 'A'"),
+    (lambda t: t + "\n[[[broken", "not valid TOML"),
+])
+def test_camera_file_errors_name_the_field(tmp_path, edit, message):
+    path = tmp_path / "rig.toml"
+    save_camera(path, four_sphere_rig())
+    path.write_text(edit(path.read_text()))
+    with pytest.raises(CameraFileError, match=message):
+        load_camera(path)
+
+
+def test_missing_camera_file(tmp_path):
+    with pytest.raises(CameraFileError, match="no such file"):
+        load_camera(tmp_path / "nope.toml")
