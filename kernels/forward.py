@@ -146,52 +146,18 @@ def unrotate_z(p: wp.vec3d, cos_a: wp.float64, sin_a: wp.float64):
     return wp.vec3d(p[0] * cos_a + p[1] * sin_a, -p[0] * sin_a + p[1] * cos_a, p[2])
 
 
-@wp.kernel(enable_backward=False)
-def forward_project_kernel(
-    points: wp.array(dtype=wp.vec3d),
-    cop: wp.vec3d,
-    A: wp.float64,
-    B: wp.float64,
-    C: wp.float64,
-    z_min: wp.float64,
-    z_max: wp.float64,
-    inv_scale: wp.float64,
-    is_cone: int,
-    apex_z: wp.float64,
-    axial_tol: wp.float64,
-    plane_tol: wp.float64,
-    solver: int,
-    all_solutions: int,
-    jacobians: int,
-    # outputs
-    mirror_points: wp.array(dtype=wp.vec3d),
-    valid: wp.array(dtype=wp.uint8),
-    status: wp.array(dtype=wp.int32),
-    all_points: wp.array2d(dtype=wp.vec3d),
-    all_valid: wp.array2d(dtype=wp.uint8),
-    d_m_d_points: wp.array(dtype=wp.mat33d),
-    d_m_d_cop: wp.array(dtype=wp.mat33d),
-    d_m_d_mirror: wp.array(dtype=wp.mat33d),
-):
-    """points: (N,) mirror frame, any length unit; cop, mirror, z range already divided by the mirror size.
+@wp.func
+def reflections_of_point(p_in: wp.vec3d, cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
+                         z_min: wp.float64, z_max: wp.float64, inv_scale: wp.float64, is_cone: int,
+                         apex_z: wp.float64, axial_tol: wp.float64, plane_tol: wp.float64, solver: int):
+    """Every valid reflection of one point (mirror frame, caller's units), shortest path first.
 
-    Writes the valid reflection with the shortest path |COP - M| + |M - P| (NaN when none), its flag and a
-    status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first);
-    with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
+    Returns (sols, count, status, cos_a, sin_a, cop_r, p_r): the solutions in the rotated, normalised frame
+    (rows of sols, ``count`` of them), the status code, the rotation about z used and the COP and point in
+    that frame (for the Jacobians).
     """
-    i = wp.tid()
-    nan = wp.float64(wp.nan)
-    nan3 = wp.vec3d(nan, nan, nan)
-    mirror_points[i] = nan3
-    valid[i] = wp.uint8(0)
-    if all_solutions != 0:
-        for s0 in range(MAX_SOLUTIONS):
-            all_points[i, s0] = nan3
-            all_valid[i, s0] = wp.uint8(0)
-    p_in = points[i]
     if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
-        status[i] = STATUS_INVALID_POINT
-        return
+        return mat83d(), int(0), STATUS_INVALID_POINT, wp.float64(1.0), wp.float64(0.0), wp.vec3d(), wp.vec3d()
     p = p_in * inv_scale
 
     # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
@@ -205,8 +171,8 @@ def forward_project_kernel(
     else:
         r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
         if r_point <= axial_tol:
-            status[i] = STATUS_DEGENERATE  # camera and point on the axis: a whole ring reflects
-            return
+            # camera and point on the axis: a whole ring reflects
+            return mat83d(), int(0), STATUS_DEGENERATE, wp.float64(1.0), wp.float64(0.0), wp.vec3d(), wp.vec3d()
         cos_a = p[1] / r_point
         sin_a = p[0] / r_point
     cop_r = rotate_z(cop, cos_a, sin_a)
@@ -304,13 +270,61 @@ def forward_project_kernel(
         sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                 z_min, z_max, sols, lens, count, fail)
 
+    code = int(STATUS_VALID)
     if count == 0:
+        code = fail
         if solver_ok == 0:
-            status[i] = STATUS_SOLVER_FAILED
-        else:
-            status[i] = fail
+            code = STATUS_SOLVER_FAILED
+    return sols, count, code, cos_a, sin_a, cop_r, p_r
+
+
+@wp.kernel(enable_backward=False)
+def forward_project_kernel(
+    points: wp.array(dtype=wp.vec3d),
+    cop: wp.vec3d,
+    A: wp.float64,
+    B: wp.float64,
+    C: wp.float64,
+    z_min: wp.float64,
+    z_max: wp.float64,
+    inv_scale: wp.float64,
+    is_cone: int,
+    apex_z: wp.float64,
+    axial_tol: wp.float64,
+    plane_tol: wp.float64,
+    solver: int,
+    all_solutions: int,
+    jacobians: int,
+    # outputs
+    mirror_points: wp.array(dtype=wp.vec3d),
+    valid: wp.array(dtype=wp.uint8),
+    status: wp.array(dtype=wp.int32),
+    all_points: wp.array2d(dtype=wp.vec3d),
+    all_valid: wp.array2d(dtype=wp.uint8),
+    d_m_d_points: wp.array(dtype=wp.mat33d),
+    d_m_d_cop: wp.array(dtype=wp.mat33d),
+    d_m_d_mirror: wp.array(dtype=wp.mat33d),
+):
+    """points: (N,) mirror frame, any length unit; cop, mirror, z range already divided by the mirror size.
+
+    Writes the valid reflection with the shortest path |COP - M| + |M - P| (NaN when none), its flag and a
+    status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first);
+    with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
+    """
+    i = wp.tid()
+    nan = wp.float64(wp.nan)
+    nan3 = wp.vec3d(nan, nan, nan)
+    mirror_points[i] = nan3
+    valid[i] = wp.uint8(0)
+    if all_solutions != 0:
+        for s0 in range(MAX_SOLUTIONS):
+            all_points[i, s0] = nan3
+            all_valid[i, s0] = wp.uint8(0)
+    sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
+        points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, solver)
+    status[i] = code
+    if count == 0:
         return
-    status[i] = STATUS_VALID
     scale = wp.float64(1.0) / inv_scale
     best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
     mirror_points[i] = unrotate_z(best, cos_a, sin_a) * scale
@@ -330,3 +344,33 @@ def forward_project_kernel(
             m = wp.vec3d(sols[s1, 0], sols[s1, 1], sols[s1, 2])
             all_points[i, s1] = unrotate_z(m, cos_a, sin_a) * scale
             all_valid[i, s1] = wp.uint8(1)
+
+
+@wp.kernel(enable_backward=False)
+def forward_project_rig_kernel(
+    points: wp.array2d(dtype=wp.vec3d),
+    mirrors: wp.array2d(dtype=wp.float64),
+    axial_tol: wp.float64,
+    plane_tol: wp.float64,
+    solver: int,
+    # outputs
+    mirror_points: wp.array2d(dtype=wp.vec3d),
+    valid: wp.array2d(dtype=wp.uint8),
+    status: wp.array2d(dtype=wp.int32),
+):
+    """Several mirrors in one launch: points (M, N) in each mirror's frame; mirrors (M, 11) rows
+    (cop x, y, z, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z), normalised as for forward_project_kernel.
+    Writes the shortest-path reflection of point n in mirror m (NaN when none), its flag and status."""
+    m, i = wp.tid()
+    cop = wp.vec3d(mirrors[m, 0], mirrors[m, 1], mirrors[m, 2])
+    sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
+        points[m, i], cop, mirrors[m, 3], mirrors[m, 4], mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
+        mirrors[m, 8], int(mirrors[m, 9]), mirrors[m, 10], axial_tol, plane_tol, solver)
+    status[m, i] = code
+    nan = wp.float64(wp.nan)
+    mirror_points[m, i] = wp.vec3d(nan, nan, nan)
+    valid[m, i] = wp.uint8(0)
+    if count > 0:
+        best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
+        mirror_points[m, i] = unrotate_z(best, cos_a, sin_a) / mirrors[m, 8]
+        valid[m, i] = wp.uint8(1)

@@ -233,8 +233,50 @@ def _seeds_from_e3(z, A, B, C, d_y, d_z, v, w):
     return seeds
 
 
-def forward_project_numpy(points, cop, mirror, *, all_solutions=False):
+def reflection_jacobians(m, cop, points, A, B):
+    """dM/dP, dM/dCOP, dM/d(A, B, C) (each (N, 3, 3)) by the implicit function theorem, as the kernel does."""
+    a, b = _unit(m - cop), _unit(m - points)
+    len_cop = np.linalg.norm(m - cop, axis=1)[:, None, None]
+    len_point = np.linalg.norm(m - points, axis=1)[:, None, None]
+    g = _gradient(m, A, B)
+    lam = -_dot(a + b, g) / _dot(g, g)
+    eye = np.eye(3)
+    proj_cop = (eye - a[:, :, None] * a[:, None, :]) / len_cop
+    proj_point = (eye - b[:, :, None] * b[:, None, :]) / len_point
+    kkt = np.zeros((len(m), 4, 4))
+    kkt[:, :3, :3] = proj_cop + proj_point + lam[:, None, None] * np.diag([2.0, 2.0, 2.0 * A])
+    kkt[:, :3, 3], kkt[:, 3, :3] = g, g
+    # right-hand sides dG/dtheta for theta = P (3), COP (3), A, B, C
+    rhs = np.zeros((len(m), 4, 9))
+    rhs[:, :3, 0:3] = -proj_point
+    rhs[:, :3, 3:6] = -proj_cop
+    z = m[:, 2]
+    rhs[:, 2, 6], rhs[:, 3, 6] = 2 * lam * z, z * z
+    rhs[:, 2, 7], rhs[:, 3, 7] = lam, z
+    rhs[:, 3, 8] = -1.0
+    with np.errstate(all="ignore"):
+        d = -np.linalg.solve(kkt, rhs)[:, :3]
+    return d[:, :, 0:3], d[:, :, 3:6], d[:, :, 6:9]
+
+
+def forward_project_numpy(points, cop, mirror, *, all_solutions=False, jacobians=False):
     """Same contract as ``quadproj.forward_project`` (CPU, numpy only); returns a ForwardProjection."""
+    result = _forward_project_numpy(points, cop, mirror, all_solutions=all_solutions)
+    if jacobians:
+        if all_solutions:
+            raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
+        jac = [np.full((len(result.status), 3, 3), np.nan) for _ in range(3)]
+        ok = result.valid
+        if ok.any():
+            parts = reflection_jacobians(result.mirror_points[ok], np.asarray(cop, float),
+                                         np.asarray(points, float)[ok], mirror.A, mirror.B)
+            for target, part in zip(jac, parts):
+                target[ok] = part
+        result.d_m_d_points, result.d_m_d_cop, result.d_m_d_mirror = jac
+    return result
+
+
+def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     if not isinstance(mirror, Mirror):
         raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
     points = as_points(points)

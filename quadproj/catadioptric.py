@@ -86,19 +86,26 @@ class CatadioptricCamera:
         """Mirror frame (N, 3) -> world (N, 3)."""
         return np.asarray(points_mirror, dtype=np.float64) @ self.mirror_R.T + self.mirror_t
 
-    def project(self, points_world, *, device=None, jacobians=False):
+    def project(self, points_world, *, device=None, jacobians=False, engine="warp"):
         """World points (N, 3) -> pixels: the exact reflection on the mirror, then the pinhole with distortion.
 
         Invalid where the mirror shows no reflection of the point (see forward_project), where that reflection is
         behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE). With ``jacobians``
         also d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24, PARAMETER_NAMES): the
         reflection point's derivatives come from the implicit function theorem in the kernel, the rest by the
-        chain rule.
+        chain rule. ``engine`` "numpy" runs the numpy baseline instead of the Warp kernel (for benchmarks).
         """
         points_world = as_points(points_world, "points_world")
         cop = self.to_mirror(self.camera.center[None])[0]
         points_mirror = self.to_mirror(points_world)
-        result = forward_project(points_mirror, cop, self.mirror, device=device, jacobians=jacobians)
+        if engine == "warp":
+            result = forward_project(points_mirror, cop, self.mirror, device=device, jacobians=jacobians)
+        elif engine == "numpy":
+            from .baseline import forward_project_numpy
+
+            result = forward_project_numpy(points_mirror, cop, self.mirror, jacobians=jacobians)
+        else:
+            raise ValueError(f"engine must be 'warp' or 'numpy'; got {engine!r}")
         mirror_world = self.to_world(result.mirror_points)
         pixels, in_front = self.camera.project(mirror_world)
         status = result.status.copy()

@@ -141,6 +141,62 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
                 d_m_d_points=jac[0], d_m_d_cop=jac[1], d_m_d_mirror=jac[2])
 
 
+def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="aberth", threads=None):
+    """Several mirrors in one launch per batch: point n in the frame of mirror m, ``points`` (M, N, 3), ``cops``
+    (M, 3) in each mirror's frame, ``mirrors`` a list of M Mirror. Returns (mirror_points (M, N, 3), valid (M, N),
+    status (M, N)) with the same rules and choice as ``forward_project``."""
+    wp = warp()
+    from .kernels.forward import forward_project_rig_kernel
+
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    if points.ndim != 3 or points.shape[2] != 3 or points.shape[0] != len(mirrors):
+        raise ValueError(f"points must have shape (M, N, 3) with M = {len(mirrors)} mirrors; got {points.shape}")
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    rows = []
+    for cop, mirror in zip(cops, mirrors):
+        cop = as_finite_vector3(cop, "cop")
+        args = kernel_arguments(cop, mirror)
+        rows.append([*np.asarray(args[0]), *args[1:9]])
+    table = np.array(rows, dtype=np.float64)
+    device = resolve_device(device)
+    m_count, n = points.shape[:2]
+    out_points = np.full((m_count, n, 3), np.nan)
+    out_valid = np.zeros((m_count, n), dtype=bool)
+    status = np.zeros((m_count, n), dtype=np.int32)
+
+    def run(start, stop, dev):
+        pts = wp.array(np.ascontiguousarray(points[:, start:stop]), dtype=wp.vec3d, device=dev)
+        best = wp.empty((m_count, stop - start), dtype=wp.vec3d, device=dev)
+        flag = wp.empty((m_count, stop - start), dtype=wp.uint8, device=dev)
+        code = wp.empty((m_count, stop - start), dtype=wp.int32, device=dev)
+        wp.launch(forward_project_rig_kernel, dim=(m_count, stop - start),
+                  inputs=[pts, wp.array(table, dtype=wp.float64, device=dev), AXIAL_TOLERANCE, PLANE_TOLERANCE,
+                          SOLVERS[solver]], outputs=[best, flag, code], device=dev)
+        out_points[:, start:stop] = best.numpy()
+        out_valid[:, start:stop] = flag.numpy().astype(bool)
+        status[:, start:stop] = code.numpy()
+
+    if n:
+        _split(run, n, device, threads)
+    return out_points, out_valid, status
+
+
+def _split(run, count, device, threads):
+    """Run ``run(start, stop, device)`` once on a GPU, or over CPU threads on slices of the points."""
+    if device != "cpu":
+        run(0, count, device)
+        return
+    workers = max(1, min(threads or cpu_threads(), count // _MIN_POINTS_PER_THREAD))
+    if workers == 1:
+        run(0, count, "cpu")
+        return
+    run(0, 1, "cpu")  # load the module once before threads launch (compiling from several threads is untested)
+    bounds = [int(b) for b in np.linspace(0, count, workers + 1)]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        list(pool.map(lambda b: run(b[0], b[1], "cpu"), zip(bounds[:-1], bounds[1:])))
+
+
 def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status,
             jacobians=None):
     wp = warp()
@@ -162,16 +218,4 @@ def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_poi
             for name, target in jacobians.items():
                 target[start:stop] = out[name].numpy()
 
-    if device != "cpu":
-        run(0, count, device)
-        return
-    workers = threads or cpu_threads()
-    workers = max(1, min(workers, count // _MIN_POINTS_PER_THREAD))
-    if workers == 1:
-        run(0, count, "cpu")
-        return
-    # load the module once before threads launch (compiling from several threads is untested)
-    run(0, 1, "cpu")
-    bounds = [int(b) for b in np.linspace(0, count, workers + 1)]
-    with ThreadPoolExecutor(max_workers=workers) as pool:
-        list(pool.map(lambda b: run(b[0], b[1], "cpu"), zip(bounds[:-1], bounds[1:])))
+    _split(run, count, device, threads)

@@ -5,7 +5,9 @@ import numpy as np
 
 from .catadioptric import CatadioptricCamera
 from .errors import ShapeError, as_points
+from .forward import forward_project_mirrors
 from .groundtruth import first_hit
+from .status import Status
 
 
 @dataclass
@@ -52,11 +54,26 @@ class CatadioptricRig:
         self.camera = first
 
     def project(self, points_world, *, device=None):
-        """World points (N, 3) -> their image in every mirror: a RigProjection with leading axis M."""
+        """World points (N, 3) -> their image in every mirror: a RigProjection with leading axis M.
+
+        All mirrors go through one kernel launch per batch (forward_project_mirrors)."""
         points_world = as_points(points_world, "points_world")
-        results = [cat.project(points_world, device=device) for cat in self.mirrors]
-        return RigProjection(np.stack([r.pixels for r in results]), np.stack([r.valid for r in results]),
-                             np.stack([r.mirror_points for r in results]), np.stack([r.status for r in results]))
+        points = np.stack([cat.to_mirror(points_world) for cat in self.mirrors])
+        cops = [cat.to_mirror(self.camera.center[None])[0] for cat in self.mirrors]
+        mirror_points, valid, status = forward_project_mirrors(points, cops, [c.mirror for c in self.mirrors],
+                                                               device=device)
+        pixels = np.full(points.shape[:2] + (2,), np.nan)
+        world = np.full(points.shape, np.nan)
+        for m, cat in enumerate(self.mirrors):
+            world[m] = cat.to_world(mirror_points[m])
+            pixels[m], in_front = self.camera.project(world[m])
+            behind = valid[m] & ~in_front
+            outside = valid[m] & in_front & ~self.camera.in_image(np.nan_to_num(pixels[m], nan=-1.0))
+            status[m, behind], status[m, outside] = Status.BEHIND_CAMERA, Status.OUTSIDE_IMAGE
+            valid[m] &= ~behind & ~outside
+        pixels[~valid] = np.nan
+        world[~valid] = np.nan
+        return RigProjection(pixels, valid, world, status)
 
     def backproject(self, pixels, *, device=None):
         """Pixels (N, 2) -> which mirror the camera ray meets first, and the reflected ray there."""

@@ -119,3 +119,17 @@ def test_pixel_jacobians_match_finite_differences(name, dist):
         scale = max(np.abs(fd[good]).max(), 1.0)  # px per unit; floors a zero derivative (a sphere turning in place)
         err = np.abs(analytic - fd[good]) / scale
         assert np.percentile(err, 99) <= 1e-5, PARAMETER_NAMES[k]
+
+
+@pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS[:6], ids=IDS[:6])
+def test_numpy_baseline_jacobians_equal_the_kernel(name, mirror, cop, convex):
+    from quadproj.baseline import forward_project_numpy
+
+    points, _ = trace_backward(mirror, cop, 500, seed=22, distance=(0.5, 3.0) if convex else (0.05, 0.5))
+    warp_result = quadproj.forward_project(points, cop, mirror, device="cpu", jacobians=True)
+    numpy_result = forward_project_numpy(points, cop, mirror, jacobians=True)
+    both = warp_result.valid & numpy_result.valid
+    assert both.mean() > 0.9
+    for key in ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror"):
+        a, b = getattr(warp_result, key)[both], getattr(numpy_result, key)[both]
+        np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-8 * np.abs(b).max())

@@ -80,3 +80,15 @@ def test_camera_file_errors_name_the_field(tmp_path, edit, message):
 def test_missing_camera_file(tmp_path):
     with pytest.raises(CameraFileError, match="no such file"):
         load_camera(tmp_path / "nope.toml")
+
+
+def test_one_launch_for_all_mirrors_equals_one_mirror_at_a_time():
+    rig = four_sphere_rig()
+    points = np.random.default_rng(4).uniform(-3, 3, (20000, 3)) + [0, 0, 1.5]
+    together = rig.project(points)
+    for m, cat in enumerate(rig.mirrors):
+        alone = cat.project(points)
+        np.testing.assert_array_equal(together.valid[m], alone.valid)
+        np.testing.assert_array_equal(together.status[m], alone.status)
+        np.testing.assert_allclose(together.pixels[m], alone.pixels, rtol=0, atol=1e-9)
+    assert together.valid.any(axis=1).all()

@@ -1,0 +1,88 @@
+"""World -> pixel throughput of the catadioptric camera, with and without Jacobians, Warp CPU against numpy.
+
+    python bench/bench_camera.py [--sizes 1e4 1e5 1e6] [--json out.json]
+
+Points: a camera (with distortion, posed mirror) looking at a lower-sheet hyperboloid; world points on the
+reflected rays of random pixels (all visible). Warp: the kernel (all cores) + host chain rule; numpy: the
+baseline's forward projection and numpy IFT Jacobians + the same chain rule. Median of warm runs.
+"""
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def camera():
+    import numpy as np
+
+    import quadproj
+    from quadproj.pinhole import rodrigues
+
+    mirror = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0)
+    mirror_R, mirror_t = rodrigues([0.1, -0.05, 0.2]), np.array([0.3, -0.2, 1.0])
+    center = mirror_R @ np.array([0.2, 0.3, 2.0]) + mirror_t
+    target = mirror_R @ np.array([0.0, 0.0, -1.5]) + mirror_t
+    z = (target - center) / np.linalg.norm(target - center)
+    x = np.cross(z, mirror_R[:, 0])
+    x /= np.linalg.norm(x)
+    R = np.stack([x, np.cross(z, x), z])
+    pin = quadproj.PinholeCamera([[600.0, 0, 399.5], [0, 600.0, 299.5], [0, 0, 1]], 800, 600,
+                                 dist=[-0.1, 0.02, 0.001, -0.001, 0.0], R=R, t=-R @ center)
+    return quadproj.CatadioptricCamera(mirror, pin, mirror_R, mirror_t)
+
+
+def timed(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", nargs="+", type=float, default=[1e4, 1e5, 1e6])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--json")
+    args = parser.parse_args(argv)
+    import numpy as np
+
+    cat = camera()
+    rng = np.random.default_rng(0)
+    n_max = int(max(args.sizes))
+    pixels = np.column_stack([rng.uniform(-0.5, 799.5, 3 * n_max), rng.uniform(-0.5, 599.5, 3 * n_max)])
+    rays = cat.backproject(pixels)
+    points = rays.origins[rays.valid] + rng.uniform(0.5, 4.0, (rays.valid.sum(), 1)) * rays.directions[rays.valid]
+    print(f"catadioptric camera, hyperboloid, distortion, posed mirror; {platform.machine()}, {os.cpu_count()} cores, "
+          f"{time.strftime('%Y-%m-%d')}")
+    print(f"{'N':>9s} {'warp':>10s} {'warp+jac':>10s} {'jac cost':>8s} {'numpy':>9s} {'numpy+jac':>10s} "
+          f"{'ratio':>7s} {'ratio jac':>9s}")
+    records = []
+    for size in args.sizes:
+        n = min(int(size), len(points))
+        pts = points[:n]
+        speeds = {}
+        for engine in ("warp", "numpy"):
+            for jac in (False, True):
+                cat.project(pts[:1000], jacobians=jac, engine=engine)
+                repeats = 1 if (engine == "numpy" and n >= 1e6) else args.repeats
+                speeds[engine, jac] = n / timed(lambda: cat.project(pts, jacobians=jac, engine=engine), repeats)
+        record = dict(n=n, warp=speeds["warp", False], warp_jac=speeds["warp", True], numpy=speeds["numpy", False],
+                      numpy_jac=speeds["numpy", True])
+        records.append(record)
+        print(f"{n:9d} {record['warp']:10.3g} {record['warp_jac']:10.3g} {record['warp'] / record['warp_jac']:7.2f}x "
+              f"{record['numpy']:9.3g} {record['numpy_jac']:10.3g} {record['warp'] / record['numpy']:6.1f}x "
+              f"{record['warp_jac'] / record['numpy_jac']:8.1f}x", flush=True)
+    if args.json:
+        with open(args.json, "w") as handle:
+            json.dump(dict(date=time.strftime("%Y-%m-%d"), cores=os.cpu_count(), records=records), handle, indent=1)
+
+
+if __name__ == "__main__":
+    main()
