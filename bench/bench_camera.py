@@ -10,7 +10,6 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import sys
 import time
 
@@ -35,14 +34,7 @@ def camera():
                                  dist=[-0.1, 0.02, 0.001, -0.001, 0.0], R=R, t=-R @ center)
     return quadproj.CatadioptricCamera(mirror, pin, mirror_R, mirror_t)
 
-
-def timed(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from bench.timing import timed  # noqa: E402
 
 
 def main(argv=None):

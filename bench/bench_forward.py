@@ -13,11 +13,12 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 MIRRORS = {
     # name: (constructor call, COP) -- general off-axis cameras, degree-8 and reduced cases
@@ -43,15 +44,7 @@ def compile_seconds():
                              check=True)
     return float(out.stdout.strip().splitlines()[-1])
 
-
-def timed(fn, repeats):
-    """Median wall seconds of ``repeats`` calls (after the caller's warm-up)."""
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from bench.timing import timed  # noqa: E402
 
 
 def main(argv=None):
