@@ -29,13 +29,6 @@ PARAMETER_NAMES = (
 parametrisation for calibration and bundle adjustment; the rest are the model's own numbers."""
 
 
-def _skew(v):
-    """(N, 3) -> (N, 3, 3) cross-product matrices [v]x."""
-    zero = np.zeros(len(v))
-    return np.stack([np.stack([zero, -v[:, 2], v[:, 1]], 1), np.stack([v[:, 2], zero, -v[:, 0]], 1),
-                     np.stack([-v[:, 1], v[:, 0], zero], 1)], axis=1)
-
-
 @dataclass
 class CatadioptricProjection:
     """Result of ``CatadioptricCamera.project``.
@@ -92,8 +85,8 @@ class CatadioptricCamera:
         Invalid where the mirror shows no reflection of the point (see forward_project), where that reflection is
         behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE). With ``jacobians``
         also d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24, PARAMETER_NAMES): the
-        reflection point's derivatives come from the implicit function theorem in the kernel, the rest by the
-        chain rule. ``engine`` "numpy" runs the numpy baseline instead of the Warp kernel (for benchmarks).
+        reflection point's derivatives come from the implicit function theorem in the forward kernel, the rest
+        by the chain rule in kernels/camera.py (on the CPU; the few flops per point do not pay a GPU round trip). ``engine`` "numpy" runs the numpy baseline instead of the Warp kernel (for benchmarks).
         """
         points_world = as_points(points_world, "points_world")
         cop = self.to_mirror(self.camera.center[None])[0]
@@ -116,7 +109,11 @@ class CatadioptricCamera:
         status[outside] = Status.OUTSIDE_IMAGE
         valid = ok & ~behind & ~outside
         d_points = d_params = None
-        if jacobians:
+        if jacobians and engine == "numpy":
+            from .baseline_camera import pixel_jacobians_numpy
+
+            d_points, d_params = pixel_jacobians_numpy(self, points_world, result, mirror_world)
+        elif jacobians:
             d_points, d_params = self._jacobians(points_world, result, mirror_world)
             d_points[~valid] = np.nan
             d_params[~valid] = np.nan
@@ -125,47 +122,25 @@ class CatadioptricCamera:
         return CatadioptricProjection(pixels, valid, mirror_world, status, d_points, d_params)
 
     def _jacobians(self, points_world, result, mirror_world):
-        """Chain rule from the kernel's dM/d(P, COP, A, B, C) (mirror frame) to pixels."""
+        """Chain rule (kernels/camera.py) from the kernel's dM/d(P, COP, A, B, C) (mirror frame) to pixels."""
+        from .device import warp
+        from .kernels.camera import mat23d, pixel_jacobians_kernel
+
+        wp = warp()
         cam = self.camera
-        R, t, Rm, tm = cam.R, cam.t, self.mirror_R, self.mirror_t
         n = len(points_world)
-        x_cam = mirror_world @ R.T + t
-        z = x_cam[:, 2]
-        xy = x_cam[:, :2] / z[:, None]
-        d_pi = np.zeros((n, 2, 3))  # d xy / d x_cam
-        d_pi[:, 0, 0] = d_pi[:, 1, 1] = 1 / z
-        d_pi[:, 0, 2], d_pi[:, 1, 2] = -xy[:, 0] / z, -xy[:, 1] / z
-        k_lin = cam.K[:2, :2]
-        j_proj = k_lin @ cam.distort_jacobian(xy) @ d_pi  # d pixel / d x_cam, (n, 2, 3)
-        jp = Rm @ result.d_m_d_points @ Rm.T  # d M_world / d P_world
-        jc = Rm @ result.d_m_d_cop @ Rm.T     # d M_world / d COP_world
-        params = np.zeros((n, 2, len(PARAMETER_NAMES)))
-        d_points = j_proj @ R @ jp
-        # camera rotation and translation: directly, and through the COP = -R^T t
-        d_xcam_rot = -_skew(mirror_world @ R.T) + R @ jc @ (-R.T @ _skew(t[None])[0])
-        d_xcam_t = np.eye(3) + R @ jc @ (-R.T)
-        params[:, :, 0:3] = j_proj @ d_xcam_rot
-        params[:, :, 3:6] = j_proj @ d_xcam_t
-        # intrinsics and distortion
-        d = cam.distort(xy)
-        params[:, 0, 6], params[:, 1, 7] = d[:, 0], d[:, 1]
-        params[:, 0, 8], params[:, 1, 9] = 1.0, 1.0
-        x, y = xy[:, 0], xy[:, 1]
-        r2 = x * x + y * y
-        d_dist = np.stack([np.stack([x * r2, y * r2], 1), np.stack([x * r2 ** 2, y * r2 ** 2], 1),
-                           np.stack([2 * x * y, r2 + 2 * y * y], 1), np.stack([r2 + 2 * x * x, 2 * x * y], 1),
-                           np.stack([x * r2 ** 3, y * r2 ** 3], 1)], axis=2)  # (n, 2, 5)
-        params[:, :, 10:15] = k_lin @ d_dist
-        # mirror pose and shape
-        m_mirror = result.mirror_points
-        d_pm_rot = Rm.T @ _skew(points_world - tm)
-        d_cm_rot = Rm.T @ _skew((cam.center - tm)[None])
-        d_mw_rot = -_skew(m_mirror @ Rm.T) + Rm @ (result.d_m_d_points @ d_pm_rot + result.d_m_d_cop @ d_cm_rot)
-        d_mw_t = np.eye(3) - Rm @ (result.d_m_d_points + result.d_m_d_cop) @ Rm.T
-        params[:, :, 15:18] = j_proj @ R @ d_mw_rot
-        params[:, :, 18:21] = j_proj @ R @ d_mw_t
-        params[:, :, 21:24] = j_proj @ R @ Rm @ result.d_m_d_mirror
-        return d_points, params
+        vec5d = wp.types.vector(length=5, dtype=wp.float64)
+        arrays = [wp.array(np.ascontiguousarray(a), dtype=dtype, device="cpu") for a, dtype in (
+            (mirror_world, wp.vec3d), (points_world, wp.vec3d), (result.d_m_d_points, wp.mat33d),
+            (result.d_m_d_cop, wp.mat33d), (result.d_m_d_mirror, wp.mat33d))]
+        d_points = wp.empty(n, dtype=mat23d, device="cpu")
+        d_params = wp.empty((n, len(PARAMETER_NAMES)), dtype=wp.vec2d, device="cpu")
+        if n:
+            wp.launch(pixel_jacobians_kernel, dim=n,
+                      inputs=arrays + [wp.mat33d(*cam.K.ravel()), vec5d(*cam.dist), wp.mat33d(*cam.R.ravel()),
+                                       wp.vec3d(*cam.t), wp.mat33d(*self.mirror_R.ravel()), wp.vec3d(*self.mirror_t)],
+                      outputs=[d_points, d_params], device="cpu")
+        return d_points.numpy().reshape(n, 2, 3), np.transpose(d_params.numpy().reshape(n, -1, 2), (0, 2, 1))
 
     def backproject(self, pixels, *, device=None):
         """Pixels (N, 2) -> the camera ray's first hit on the clipped mirror and the reflected unit direction.

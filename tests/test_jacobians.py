@@ -133,3 +133,24 @@ def test_numpy_baseline_jacobians_equal_the_kernel(name, mirror, cop, convex):
     for key in ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror"):
         a, b = getattr(warp_result, key)[both], getattr(numpy_result, key)[both]
         np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-8 * np.abs(b).max())
+
+
+def test_pixel_jacobian_kernel_equals_numpy_chain_rule():
+    from .test_camera import make_camera
+
+    _, mirror, cop, convex = CONFIGURATIONS[5]
+    cat = make_camera(mirror, cop, True, True)
+    rng = np.random.default_rng(8)
+    pixels = np.column_stack([rng.uniform(0, 799, 4000), rng.uniform(0, 599, 4000)])
+    rays = cat.backproject(pixels)
+    points = rays.origins[rays.valid] + 2.0 * rays.directions[rays.valid]
+    warp_result = cat.project(points, jacobians=True)
+    numpy_result = cat.project(points, jacobians=True, engine="numpy")
+    ok = warp_result.valid & numpy_result.valid
+    assert ok.sum() > 100
+    np.testing.assert_allclose(warp_result.d_pixels_d_params[ok], numpy_result.d_pixels_d_params[ok],
+                               rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(warp_result.d_pixels_d_points[ok], numpy_result.d_pixels_d_points[ok],
+                               rtol=1e-6, atol=1e-6)
+    with pytest.raises(ValueError, match="engine must be"):
+        cat.project(points[:2], engine="torch")

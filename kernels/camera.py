@@ -1,0 +1,100 @@
+"""Pinhole projection (OpenCV model) of reflection points and the chain rule to pixel Jacobians (float64).
+
+Host wrapper: quadproj/catadioptric.py (CatadioptricCamera.project with jacobians=True).
+"""
+import warp as wp
+
+mat23d = wp.types.matrix(shape=(2, 3), dtype=wp.float64)
+N_PARAMS = wp.constant(24)
+
+
+@wp.func
+def skew(v: wp.vec3d):
+    """[v]x, the matrix of v x ."""
+    zero = wp.float64(0.0)
+    return wp.mat33d(zero, -v[2], v[1], v[2], zero, -v[0], -v[1], v[0], zero)
+
+
+@wp.func
+def distort(x: wp.float64, y: wp.float64, dist: wp.types.vector(length=5, dtype=wp.float64)):
+    """OpenCV's (k1, k2, p1, p2, k3) model on a normalised point; returns the distorted point and d/d(x, y)."""
+    two = wp.float64(2.0)
+    r2 = x * x + y * y
+    radial = wp.float64(1.0) + r2 * (dist[0] + r2 * (dist[1] + r2 * dist[4]))
+    slope = dist[0] + r2 * (two * dist[1] + wp.float64(3.0) * dist[4] * r2)
+    xd = x * radial + two * dist[2] * x * y + dist[3] * (r2 + two * x * x)
+    yd = y * radial + dist[2] * (r2 + two * y * y) + two * dist[3] * x * y
+    cross = two * x * y * slope + two * dist[2] * x + two * dist[3] * y
+    jac = wp.mat22d(radial + two * x * x * slope + two * dist[2] * y + wp.float64(6.0) * dist[3] * x, cross,
+                    cross, radial + two * y * y * slope + wp.float64(6.0) * dist[2] * y + two * dist[3] * x)
+    return wp.vec2d(xd, yd), jac
+
+
+@wp.kernel(enable_backward=False)
+def pixel_jacobians_kernel(
+    mirror_world: wp.array(dtype=wp.vec3d),
+    points_world: wp.array(dtype=wp.vec3d),
+    d_m_d_points: wp.array(dtype=wp.mat33d),
+    d_m_d_cop: wp.array(dtype=wp.mat33d),
+    d_m_d_mirror: wp.array(dtype=wp.mat33d),
+    K: wp.mat33d,
+    dist: wp.types.vector(length=5, dtype=wp.float64),
+    R: wp.mat33d,
+    t: wp.vec3d,
+    mirror_R: wp.mat33d,
+    mirror_t: wp.vec3d,
+    # outputs
+    d_pixels_d_points: wp.array(dtype=mat23d),
+    d_pixels_d_params: wp.array2d(dtype=wp.vec2d),
+):
+    """Chain rule from dM/d(P, COP, A, B, C) (mirror frame, from the forward kernel) to d pixel / d(points,
+    24 parameters: camera rotation (left perturbation), t, fx, fy, cx, cy, k1, k2, p1, p2, k3, mirror rotation (left
+    perturbation), mirror t, A, B, C). Rows with a NaN mirror point get NaN."""
+    i = wp.tid()
+    mw = mirror_world[i]
+    zero = wp.float64(0.0)
+    one = wp.float64(1.0)
+    eye = wp.identity(n=3, dtype=wp.float64)
+    x_cam = R * mw + t
+    inv_z = one / x_cam[2]
+    x = x_cam[0] * inv_z
+    y = x_cam[1] * inv_z
+    d_pi = mat23d(inv_z, zero, -x * inv_z, zero, inv_z, -y * inv_z)
+    dd, d_jac = distort(x, y, dist)
+    k_lin = wp.mat22d(K[0, 0], K[0, 1], zero, K[1, 1])
+    j_proj = k_lin * d_jac * d_pi
+    jp_m = d_m_d_points[i]
+    jc_m = d_m_d_cop[i]
+    rm_t = wp.transpose(mirror_R)
+    jc = mirror_R * jc_m * rm_t
+    d_pixels_d_points[i] = j_proj * R * mirror_R * jp_m * rm_t
+    j_rot = j_proj * (-skew(R * mw) - R * jc * wp.transpose(R) * skew(t))
+    j_t = j_proj * (eye - R * jc * wp.transpose(R))
+    center = -(wp.transpose(R) * t)
+    pw = points_world[i]
+    d_mw_rot = -skew(mw - mirror_t) + mirror_R * (jp_m * rm_t * skew(pw - mirror_t) + jc_m * rm_t * skew(center - mirror_t))
+    j_mrot = j_proj * R * d_mw_rot
+    j_mt = j_proj * R * (eye - mirror_R * (jp_m + jc_m) * rm_t)
+    j_abc = j_proj * R * mirror_R * d_m_d_mirror[i]
+    for c in range(3):
+        d_pixels_d_params[i, c] = wp.vec2d(j_rot[0, c], j_rot[1, c])
+        d_pixels_d_params[i, 3 + c] = wp.vec2d(j_t[0, c], j_t[1, c])
+        d_pixels_d_params[i, 15 + c] = wp.vec2d(j_mrot[0, c], j_mrot[1, c])
+        d_pixels_d_params[i, 18 + c] = wp.vec2d(j_mt[0, c], j_mt[1, c])
+        d_pixels_d_params[i, 21 + c] = wp.vec2d(j_abc[0, c], j_abc[1, c])
+    d_pixels_d_params[i, 6] = wp.vec2d(dd[0], zero)
+    d_pixels_d_params[i, 7] = wp.vec2d(zero, dd[1])
+    d_pixels_d_params[i, 8] = wp.vec2d(one, zero)
+    d_pixels_d_params[i, 9] = wp.vec2d(zero, one)
+    two = wp.float64(2.0)
+    r2 = x * x + y * y
+    d_k1 = wp.vec2d(x * r2, y * r2)
+    d_k2 = wp.vec2d(x * r2 * r2, y * r2 * r2)
+    d_p1 = wp.vec2d(two * x * y, r2 + two * y * y)
+    d_p2 = wp.vec2d(r2 + two * x * x, two * x * y)
+    d_k3 = wp.vec2d(x * r2 * r2 * r2, y * r2 * r2 * r2)
+    d_pixels_d_params[i, 10] = k_lin * d_k1
+    d_pixels_d_params[i, 11] = k_lin * d_k2
+    d_pixels_d_params[i, 12] = k_lin * d_p1
+    d_pixels_d_params[i, 13] = k_lin * d_p2
+    d_pixels_d_params[i, 14] = k_lin * d_k3
