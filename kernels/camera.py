@@ -98,3 +98,99 @@ def pixel_jacobians_kernel(
     d_pixels_d_params[i, 12] = k_lin * d_p1
     d_pixels_d_params[i, 13] = k_lin * d_p2
     d_pixels_d_params[i, 14] = k_lin * d_k3
+
+
+@wp.func
+def undistort(xd: wp.vec2d, dist: wp.types.vector(length=5, dtype=wp.float64)):
+    """Inverse of distort by Newton's method (20 steps at most); NaN where it does not converge to 1e-12."""
+    xy = xd
+    for it in range(20):
+        value, jac = distort(xy[0], xy[1], dist)
+        step = wp.inverse(jac) * (value - xd)
+        xy = xy - step
+        if wp.length(step) <= wp.float64(1e-15):
+            break
+    value2, jac2 = distort(xy[0], xy[1], dist)
+    if not (wp.length(value2 - xd) <= wp.float64(1e-12) * (wp.float64(1.0) + wp.length(xd))):
+        nan = wp.float64(wp.nan)
+        xy = wp.vec2d(nan, nan)
+    return xy
+
+
+@wp.func
+def first_hit_parameter(o: wp.vec3d, d: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
+                        z_min: wp.float64, z_max: wp.float64):
+    """Smallest t > 0 with o + t d on the clipped mirror x^2 + y^2 + A z^2 + B z - C = 0; -1 when none."""
+    qa = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
+    qb = wp.float64(2.0) * (o[0] * d[0] + o[1] * d[1] + A * o[2] * d[2]) + B * d[2]
+    qc = o[0] * o[0] + o[1] * o[1] + A * o[2] * o[2] + B * o[2] - C
+    t_lo = wp.float64(-1.0)
+    t_hi = wp.float64(-1.0)
+    if wp.abs(qa) <= wp.float64(1e-14) * wp.dot(d, d):
+        if qb != wp.float64(0.0):
+            t_lo = -qc / qb
+    else:
+        disc = qb * qb - wp.float64(4.0) * qa * qc
+        if disc >= wp.float64(0.0):
+            root = wp.sqrt(disc)
+            q = wp.float64(-0.5) * (qb + wp.sign(qb) * root)
+            if qb == wp.float64(0.0):
+                q = wp.float64(-0.5) * root
+            t1 = q / qa
+            t2 = qc / q
+            t_lo = wp.min(t1, t2)
+            t_hi = wp.max(t1, t2)
+    for k in range(2):
+        t = t_lo
+        if k == 1:
+            t = t_hi
+        if t > wp.float64(1e-12):
+            z = o[2] + t * d[2]
+            if z >= z_min and z <= z_max:
+                return t
+    return wp.float64(-1.0)
+
+
+@wp.kernel(enable_backward=False)
+def backproject_kernel(
+    pixels: wp.array(dtype=wp.vec2d),
+    K_inv: wp.mat33d,
+    dist: wp.types.vector(length=5, dtype=wp.float64),
+    R: wp.mat33d,
+    t: wp.vec3d,
+    mirror_R: wp.mat33d,
+    mirror_t: wp.vec3d,
+    A: wp.float64,
+    B: wp.float64,
+    C: wp.float64,
+    z_min: wp.float64,
+    z_max: wp.float64,
+    # outputs
+    origins: wp.array(dtype=wp.vec3d),
+    directions: wp.array(dtype=wp.vec3d),
+    valid: wp.array(dtype=wp.uint8),
+):
+    """Pixel -> camera ray (undistorted) -> first hit M on the clipped mirror -> reflected unit ray (world)."""
+    i = wp.tid()
+    nan = wp.float64(wp.nan)
+    origins[i] = wp.vec3d(nan, nan, nan)
+    directions[i] = wp.vec3d(nan, nan, nan)
+    valid[i] = wp.uint8(0)
+    px = pixels[i]
+    xd = K_inv * wp.vec3d(px[0], px[1], wp.float64(1.0))
+    xy = undistort(wp.vec2d(xd[0], xd[1]), dist)
+    if not (wp.isfinite(xy[0]) and wp.isfinite(xy[1])):
+        return
+    ray_world = wp.normalize(wp.transpose(R) * wp.vec3d(xy[0], xy[1], wp.float64(1.0)))
+    center = -(wp.transpose(R) * t)
+    o = wp.transpose(mirror_R) * (center - mirror_t)
+    d = wp.transpose(mirror_R) * ray_world
+    hit = first_hit_parameter(o, d, A, B, C, z_min, z_max)
+    if hit <= wp.float64(0.0):
+        return
+    m = o + hit * d
+    n = wp.normalize(wp.vec3d(m[0], m[1], A * m[2] + B / wp.float64(2.0)))
+    r = d - wp.float64(2.0) * wp.dot(d, n) * n
+    origins[i] = mirror_R * m + mirror_t
+    directions[i] = mirror_R * r
+    valid[i] = wp.uint8(1)

@@ -10,7 +10,6 @@ import numpy as np
 from .device import resolve_device
 from .errors import as_finite_vector3, as_points
 from .forward import forward_project
-from .groundtruth import first_hit, mirror_normals
 from .mirror import Mirror
 from .pinhole import PinholeCamera, _as_rotation
 from .status import Status
@@ -145,25 +144,30 @@ class CatadioptricCamera:
     def backproject(self, pixels, *, device=None):
         """Pixels (N, 2) -> the camera ray's first hit on the clipped mirror and the reflected unit direction.
 
-        Computed on the host with numpy (no root finding: a ray-quadric intersection); ``device`` is checked and
-        reserved for a device kernel.
+        No root finding (a ray-quadric intersection); kernels/camera.py: backproject_kernel, on ``device``.
         """
-        resolve_device(device)
+        from .device import warp
+        from .kernels.camera import backproject_kernel
+
+        wp = warp()
+        device = resolve_device(device)
         pixels = np.asarray(pixels, dtype=np.float64)
         if pixels.ndim != 2 or pixels.shape[1] != 2:
             from .errors import ShapeError
 
             raise ShapeError("pixels", "(N, 2)", tuple(pixels.shape))
-        rays_world = self.camera.pixel_rays(pixels)
-        origin = self.to_mirror(self.camera.center[None])[0]
-        directions = rays_world @ self.mirror_R  # to the mirror frame (a direction: no translation)
-        t = first_hit(np.broadcast_to(origin, directions.shape), directions, self.mirror)
-        valid = np.isfinite(t) & np.all(np.isfinite(directions), axis=1)
-        hits = origin + np.where(valid, t, np.nan)[:, None] * directions
-        n = mirror_normals(np.where(valid[:, None], hits, 1.0), self.mirror)
-        reflected = directions - 2 * np.einsum("ij,ij->i", directions, n)[:, None] * n
-        origins = self.to_world(hits)
-        out_dirs = reflected @ self.mirror_R.T
-        origins[~valid] = np.nan
-        out_dirs[~valid] = np.nan
-        return Rays(origins, out_dirs, valid)
+        n = len(pixels)
+        cam, m = self.camera, self.mirror
+        origins = wp.empty(n, dtype=wp.vec3d, device=device)
+        directions = wp.empty(n, dtype=wp.vec3d, device=device)
+        valid = wp.empty(n, dtype=wp.uint8, device=device)
+        if n:
+            vec5d = wp.types.vector(length=5, dtype=wp.float64)
+            wp.launch(backproject_kernel, dim=n,
+                      inputs=[wp.array(np.ascontiguousarray(pixels), dtype=wp.vec2d, device=device),
+                              wp.mat33d(*np.linalg.inv(cam.K).ravel()), vec5d(*cam.dist), wp.mat33d(*cam.R.ravel()),
+                              wp.vec3d(*cam.t), wp.mat33d(*self.mirror_R.ravel()), wp.vec3d(*self.mirror_t),
+                              m.A, m.B, m.C, m.z_min, m.z_max],
+                      outputs=[origins, directions, valid], device=device)
+        return Rays(origins.numpy().reshape(n, 3), directions.numpy().reshape(n, 3),
+                    valid.numpy().astype(bool).reshape(n))

@@ -167,3 +167,26 @@ def test_catadioptric_bad_input():
         CatadioptricCamera(mirror, K)
     with pytest.raises(ValueError, match="mirror_R must be a rotation"):
         CatadioptricCamera(mirror, cat.camera, mirror_R=2 * np.eye(3))
+
+
+@pytest.mark.parametrize("dist", [False, True], ids=["no-dist", "dist"])
+def test_backprojection_kernel_equals_a_numpy_ray_trace(dist):
+    from quadproj.groundtruth import mirror_normals
+
+    name, mirror, cop, convex = CONFIGURATIONS[5]
+    cat = make_camera(mirror, cop, dist, posed=True)
+    rng = np.random.default_rng(9)
+    pixels = np.column_stack([rng.uniform(-0.5, 799.5, 5000), rng.uniform(-0.5, 599.5, 5000)])
+    rays = cat.backproject(pixels)
+    # numpy: undistorted camera ray, first hit in the mirror frame, reflection
+    d = cat.camera.pixel_rays(pixels) @ cat.mirror_R
+    o = cat.to_mirror(cat.camera.center[None])[0]
+    t = first_hit(np.broadcast_to(o, d.shape), d, mirror)
+    hit = np.isfinite(t)
+    np.testing.assert_array_equal(rays.valid, hit)
+    m = o + t[hit, None] * d[hit]
+    n = mirror_normals(m, mirror)
+    r = d[hit] - 2 * np.einsum("ij,ij->i", d[hit], n)[:, None] * n
+    np.testing.assert_allclose(rays.origins[hit], cat.to_world(m), atol=1e-10)
+    np.testing.assert_allclose(rays.directions[hit], r @ cat.mirror_R.T, atol=1e-10)
+    assert np.all(np.isnan(rays.origins[~hit]))
