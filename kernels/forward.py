@@ -149,7 +149,8 @@ def unrotate_z(p: wp.vec3d, cos_a: wp.float64, sin_a: wp.float64):
 @wp.func
 def reflections_of_point(p_in: wp.vec3d, cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
                          z_min: wp.float64, z_max: wp.float64, inv_scale: wp.float64, is_cone: int,
-                         apex_z: wp.float64, axial_tol: wp.float64, plane_tol: wp.float64, solver: int):
+                         apex_z: wp.float64, axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64,
+                         solver: int):
     """Every valid reflection of one point (mirror frame, caller's units), shortest path first.
 
     Returns (sols, count, status, cos_a, sin_a, cop_r, p_r): the solutions in the rotated, normalised frame
@@ -158,7 +159,7 @@ def reflections_of_point(p_in: wp.vec3d, cop: wp.vec3d, A: wp.float64, B: wp.flo
     """
     if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
         return mat83d(), int(0), STATUS_INVALID_POINT, wp.float64(1.0), wp.float64(0.0), wp.vec3d(), wp.vec3d()
-    p = p_in * inv_scale
+    p = (p_in - wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)) * inv_scale
 
     # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
     d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
@@ -292,6 +293,7 @@ def forward_project_kernel(
     apex_z: wp.float64,
     axial_tol: wp.float64,
     plane_tol: wp.float64,
+    z_shift: wp.float64,
     solver: int,
     all_solutions: int,
     jacobians: int,
@@ -321,13 +323,14 @@ def forward_project_kernel(
             all_points[i, s0] = nan3
             all_valid[i, s0] = wp.uint8(0)
     sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-        points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, solver)
+        points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift, solver)
     status[i] = code
     if count == 0:
         return
     scale = wp.float64(1.0) / inv_scale
+    shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)
     best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
-    mirror_points[i] = unrotate_z(best, cos_a, sin_a) * scale
+    mirror_points[i] = unrotate_z(best, cos_a, sin_a) * scale + shift
     valid[i] = wp.uint8(1)
     if jacobians != 0:
         jp, jc, jm = reflection_jacobians(best, cop_r, p_r, A, B)
@@ -338,11 +341,14 @@ def forward_project_kernel(
         d_m_d_cop[i] = wp.transpose(rz) * jc * rz
         units = wp.mat33d(scale, wp.float64(0.0), wp.float64(0.0), wp.float64(0.0), wp.float64(1.0),
                           wp.float64(0.0), wp.float64(0.0), wp.float64(0.0), inv_scale)
-        d_m_d_mirror[i] = wp.transpose(rz) * jm * units
+        # the moved mirror's (A, B', C') depend on (A, B, C): B' = B + 2 A z0, C' = C - A z0^2 - B z0 (z0 fixed)
+        moved = wp.mat33d(wp.float64(1.0), wp.float64(0.0), wp.float64(0.0), wp.float64(2.0) * z_shift,
+                          wp.float64(1.0), wp.float64(0.0), -z_shift * z_shift, -z_shift, wp.float64(1.0))
+        d_m_d_mirror[i] = wp.transpose(rz) * jm * units * moved
     if all_solutions != 0:
         for s1 in range(count):
             m = wp.vec3d(sols[s1, 0], sols[s1, 1], sols[s1, 2])
-            all_points[i, s1] = unrotate_z(m, cos_a, sin_a) * scale
+            all_points[i, s1] = unrotate_z(m, cos_a, sin_a) * scale + shift
             all_valid[i, s1] = wp.uint8(1)
 
 
@@ -358,19 +364,20 @@ def forward_project_rig_kernel(
     valid: wp.array2d(dtype=wp.uint8),
     status: wp.array2d(dtype=wp.int32),
 ):
-    """Several mirrors in one launch: points (M, N) in each mirror's frame; mirrors (M, 11) rows
-    (cop x, y, z, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z), normalised as for forward_project_kernel.
+    """Several mirrors in one launch: points (M, N) in each mirror's frame; mirrors (M, 12) rows
+    (cop x, y, z, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, z_shift), as for forward_project_kernel.
     Writes the shortest-path reflection of point n in mirror m (NaN when none), its flag and status."""
     m, i = wp.tid()
     cop = wp.vec3d(mirrors[m, 0], mirrors[m, 1], mirrors[m, 2])
     sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
         points[m, i], cop, mirrors[m, 3], mirrors[m, 4], mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
-        mirrors[m, 8], int(mirrors[m, 9]), mirrors[m, 10], axial_tol, plane_tol, solver)
+        mirrors[m, 8], int(mirrors[m, 9]), mirrors[m, 10], axial_tol, plane_tol, mirrors[m, 11], solver)
     status[m, i] = code
     nan = wp.float64(wp.nan)
     mirror_points[m, i] = wp.vec3d(nan, nan, nan)
     valid[m, i] = wp.uint8(0)
     if count > 0:
         best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
-        mirror_points[m, i] = unrotate_z(best, cos_a, sin_a) / mirrors[m, 8]
+        mirror_points[m, i] = unrotate_z(best, cos_a, sin_a) / mirrors[m, 8] + wp.vec3d(
+            wp.float64(0.0), wp.float64(0.0), mirrors[m, 11])
         valid[m, i] = wp.uint8(1)

@@ -103,10 +103,14 @@ def other_intersection(m: wp.vec3d, d: wp.vec3d, A: wp.float64, B: wp.float64):
 @wp.func
 def segment_blocked(m: wp.vec3d, target: wp.vec3d, A: wp.float64, B: wp.float64,
                     z_min: wp.float64, z_max: wp.float64):
-    """1 when the open segment from M to target crosses the clipped mirror again, else 0."""
+    """1 when the open segment from M to target crosses the clipped mirror again, else 0.
+
+    The crossing must be more than 1e-10 mirror sizes from M (an absolute distance, so that a far-away target
+    does not widen the tolerance) and short of the target.
+    """
     d = target - m
     t = other_intersection(m, d, A, B)
-    if t > wp.float64(1e-10) and t < wp.float64(1.0) - wp.float64(1e-12):
+    if t * wp.length(d) > wp.float64(1e-10) and t < wp.float64(1.0) - wp.float64(1e-12):
         z = m[2] + t * d[2]
         if z >= z_min and z <= z_max:
             return int(1)

@@ -196,7 +196,7 @@ def segment_blocked(m, target, A, B, z_min, z_max):
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(np.abs(q) <= 1e-14 * _dot(d, d), 0.0, -lin / q)
     z = m[..., 2] + t * d[..., 2]
-    return (t > 1e-10) & (t < 1 - 1e-12) & (z >= z_min) & (z <= z_max)
+    return (t * np.linalg.norm(d, axis=-1) > 1e-10) & (t < 1 - 1e-12) & (z >= z_min) & (z <= z_max)
 
 
 def _seeds_on_circle(z, rho2, c1, c2, c3, cop, point, A, B):
@@ -285,6 +285,9 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     if n == 0:
         shape = (0, MAX_SOLUTIONS) if all_solutions else (0,)
         return ForwardProjection(np.zeros(shape + (3,)), np.zeros(shape, bool), np.zeros(0, np.int32))
+    z_shift, mirror = mirror.centred()  # work at the mirror's centre (see Mirror.centred)
+    points = points - [0.0, 0.0, z_shift]
+    cop = cop - [0.0, 0.0, z_shift]
     size = mirror.size
     A, B, C = mirror.A, mirror.B / size, mirror.C / size ** 2
     z_min, z_max = mirror.z_min / size, mirror.z_max / size
@@ -446,7 +449,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     status = np.where(status < 0, int(Status.NO_REAL_ROOT), status).astype(np.int32)
     unrotated = np.stack([accepted[..., 0] * cos_a[:, None] + accepted[..., 1] * sin_a[:, None],
                           -accepted[..., 0] * sin_a[:, None] + accepted[..., 1] * cos_a[:, None],
-                          accepted[..., 2]], axis=-1) * size
+                          accepted[..., 2]], axis=-1) * size + [0.0, 0.0, z_shift]
     if all_solutions:
         return ForwardProjection(unrotated, valid, status)
     return ForwardProjection(unrotated[:, 0], valid[:, 0], status)

@@ -95,16 +95,19 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
 
 
 def kernel_arguments(cop, mirror):
-    """The scalar kernel inputs (after ``points``): everything normalised by ``mirror.size``."""
+    """The scalar kernel inputs (after ``points``): the mirror moved to its centre (Mirror.centred) and every
+    length divided by the moved mirror's size; z0, the move, is the last (caller's units)."""
     wp = warp()
-    size = mirror.size
-    apex = mirror.apex_z if mirror.is_cone else 0.0
+    z0, centred = mirror.centred()
+    size = centred.size
+    apex = centred.apex_z if centred.is_cone else 0.0
+    cop = np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]
     return [
-        wp.vec3d(*(np.asarray(cop, dtype=np.float64) / size)),
-        mirror.A, mirror.B / size, mirror.C / size ** 2,
-        mirror.z_min / size, mirror.z_max / size,
-        1.0 / size, int(mirror.is_cone), apex / size,
-        AXIAL_TOLERANCE, PLANE_TOLERANCE,
+        wp.vec3d(*(cop / size)),
+        centred.A, centred.B / size, centred.C / size ** 2,
+        centred.z_min / size, centred.z_max / size,
+        1.0 / size, int(centred.is_cone), apex / size,
+        AXIAL_TOLERANCE, PLANE_TOLERANCE, z0,
     ]
 
 
@@ -157,7 +160,7 @@ def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="abert
     for cop, mirror in zip(cops, mirrors):
         cop = as_finite_vector3(cop, "cop")
         args = kernel_arguments(cop, mirror)
-        rows.append([*np.asarray(args[0]), *args[1:9]])
+        rows.append([*np.asarray(args[0]), *args[1:9], args[11]])
     table = np.array(rows, dtype=np.float64)
     device = resolve_device(device)
     m_count, n = points.shape[:2]

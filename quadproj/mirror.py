@@ -174,6 +174,35 @@ class Mirror:
         hi = "" if self.z_max == math.inf else f" <= {self.z_max:g}"
         return f"{terms} = 0" + (f", {lo}z{hi}" if lo or hi else "")
 
+    def centred(self):
+        """(z0, mirror): the same surface in a frame moved by z0 along the axis (z = z' + z0). z0 is, of the
+        surface's centre, its vertices and the middle of a finite clip range, the one nearest to z = 0 (so a
+        mirror near the origin stays put and one far along the axis comes to the origin). The kernels work
+        there, so that a mirror far from the origin keeps its precision."""
+        candidates = []  # (z, "centre" | "vertex" | "middle")
+        if self.is_cone:
+            candidates.append((self.apex_z, "apex"))
+        else:
+            if self.A != 0.0:
+                candidates.append((-self.B / (2.0 * self.A), "centre"))
+                disc = self.B * self.B + 4.0 * self.A * self.C
+                if disc >= 0.0:
+                    q = -0.5 * (self.B + math.copysign(math.sqrt(disc), self.B))
+                    if q != 0.0:
+                        candidates += [(q / self.A, "vertex"), (-self.C / q, "vertex")]
+            elif self.B != 0.0:
+                candidates.append((self.C / self.B, "vertex"))
+            if math.isfinite(self.z_min) and math.isfinite(self.z_max):
+                candidates.append((0.5 * (self.z_min + self.z_max), "middle"))
+        if not candidates:
+            return 0.0, self
+        z0, kind = min(candidates, key=lambda c: abs(c[0]))
+        if z0 == 0.0:
+            return 0.0, self
+        B = 0.0 if kind in ("centre", "apex") else 2.0 * self.A * z0 + self.B
+        C = 0.0 if kind in ("vertex", "apex") else self.C - self.A * z0 * z0 - self.B * z0
+        return z0, Mirror(self.A, B, C, self.z_min - z0, self.z_max - z0)
+
     def contains_height(self, z):
         """True where z_min <= z <= z_max."""
         return self.z_min <= z <= self.z_max

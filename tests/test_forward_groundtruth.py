@@ -98,3 +98,34 @@ def test_cylinder_with_points_at_the_camera_height():
     cop = (2.5, 0.4, 0.3)
     for z_range in [(0.3, 0.3), (0.2999, 0.3001)]:
         assert_recovers(mirror, cop, True, seed=6, z_range=z_range)
+
+
+@pytest.mark.parametrize("make, cop", [
+    (lambda c: quadproj.Mirror.ellipsoid(1, 0.5, center_z=c), (0.4, -0.3, 1.5)),
+    (lambda c: quadproj.Mirror.hyperboloid(1.0, 0.8, center_z=c, sheet="lower", z_rim=c - 3.0), (0.2, 0.3, 2.0)),
+    (lambda c: quadproj.Mirror.paraboloid(-0.5, vertex_z=c, z_min=c - 2.0), (0.3, 0.1, 3.0)),
+    (lambda c: quadproj.Mirror.cone(0.5, apex_z=c, nappe="lower", z_rim=c - 2.0), (0.3, 0.2, 1.5)),
+], ids=["ellipsoid", "hyperboloid", "paraboloid", "cone"])
+def test_mirror_far_along_the_axis(make, cop):
+    # the same scene 1000 mirror sizes up the axis: the kernels move to the mirror's centre first
+    points, true_m = trace_backward(make(0.0), cop, 4000, seed=7)
+    shift = np.array([0.0, 0.0, 1000.0])
+    mirror = make(1000.0)
+    result = quadproj.forward_project(points + shift, np.add(cop, shift), mirror, device="cpu")
+    err = np.where(result.valid, np.linalg.norm(result.mirror_points - true_m - shift, axis=1), np.inf)
+    assert np.mean(err <= 1e-9 * make(0.0).size) >= 0.999
+    assert np.all(check_reflections(result.mirror_points[result.valid], (points + shift)[result.valid],
+                                    np.add(cop, shift), mirror))
+
+
+def test_far_points_are_not_seen_through_the_mirror():
+    mirror, cop = quadproj.Mirror.paraboloid(0.5, z_max=2.0), (0.3, 0.1, 4.0)
+    rng = np.random.default_rng(8)
+    d = rng.normal(size=(3000, 3))
+    points = d / np.linalg.norm(d, axis=1, keepdims=True) * 3e10
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
+    m = result.mirror_points.reshape(-1, 3)
+    v = result.valid.reshape(-1)
+    p = np.repeat(points, quadproj.MAX_SOLUTIONS, axis=0)
+    assert v.sum() > 100
+    assert np.all(check_reflections(m[v], p[v], cop, mirror))
