@@ -46,8 +46,11 @@ def save_camera(path, camera):
                    "R": pin.R.tolist(), "t": pin.t.tolist()},
         "mirrors": [_mirror_table(cat) for cat in mirrors],
     }
-    with open(path, "wb") as handle:
-        tomli_w.dump(document, handle)
+    try:
+        with open(path, "wb") as handle:
+            tomli_w.dump(document, handle)
+    except OSError as exc:
+        raise CameraFileError(f"{path}: cannot be written ({exc.strerror or exc})") from None
 
 
 def _field(table, key, where, path):
@@ -58,18 +61,24 @@ def _field(table, key, where, path):
 
 def load_camera(path):
     """Read a camera file: a CatadioptricCamera (one mirror) or a CatadioptricRig (several)."""
+    if not isinstance(path, (str, bytes)) and not hasattr(path, "__fspath__"):
+        raise CameraFileError(f"path must be a file name; got {path!r}")
     try:
         with open(path, "rb") as handle:
             document = tomllib.load(handle)
     except FileNotFoundError:
         raise CameraFileError(f"{path}: no such file") from None
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise CameraFileError(f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise CameraFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     if document.get("format") != FORMAT:
         raise CameraFileError(f"{path}: 'format' must be '{FORMAT}'; got {document.get('format')!r}")
-    if document.get("version") != VERSION:
+    if type(document.get("version")) is not int or document.get("version") != VERSION:
         raise CameraFileError(f"{path}: 'version' must be {VERSION}; got {document.get('version')!r}")
     table = _field(document, "camera", "the file", path)
+    if not isinstance(table, dict):
+        raise CameraFileError(f"{path}: 'camera' must be a table ([camera]); got {table!r}")
     try:
         pin = PinholeCamera(_field(table, "K", "[camera]", path), _field(table, "width", "[camera]", path),
                             _field(table, "height", "[camera]", path), table.get("dist"), table.get("R"),
@@ -82,10 +91,14 @@ def load_camera(path):
     cats = []
     for index, entry in enumerate(mirrors):
         where = f"[[mirrors]] #{index}"
+        if not isinstance(entry, dict):
+            raise CameraFileError(f"{path}: {where} must be a table; got {entry!r}")
         try:
             mirror = Mirror(_field(entry, "A", where, path), _field(entry, "B", where, path),
                             _field(entry, "C", where, path), entry.get("z_min", -math.inf),
                             entry.get("z_max", math.inf))
+            if "kind" in entry and entry["kind"] != mirror.kind:
+                raise ValueError(f"kind is {entry['kind']!r} but A, B, C describe a {mirror.kind}")
             cats.append(CatadioptricCamera(mirror, pin, entry.get("R"), entry.get("t")))
         except CameraFileError:
             raise

@@ -139,7 +139,8 @@ class CatadioptricCamera:
                       inputs=arrays + [wp.mat33d(*cam.K.ravel()), vec5d(*cam.dist), wp.mat33d(*cam.R.ravel()),
                                        wp.vec3d(*cam.t), wp.mat33d(*self.mirror_R.ravel()), wp.vec3d(*self.mirror_t)],
                       outputs=[d_points, d_params], device="cpu")
-        return d_points.numpy().reshape(n, 2, 3), np.transpose(d_params.numpy().reshape(n, -1, 2), (0, 2, 1))
+        return (d_points.numpy().reshape(n, 2, 3),
+                np.transpose(d_params.numpy().reshape(n, len(PARAMETER_NAMES), 2), (0, 2, 1)))
 
     def backproject(self, pixels, *, device=None):
         """Pixels (N, 2) -> the camera ray's first hit on the clipped mirror and the reflected unit direction.

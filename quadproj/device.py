@@ -41,5 +41,7 @@ def cpu_threads():
     """Number of host threads used for CPU launches (QUADPROJ_THREADS overrides the core count)."""
     value = os.environ.get("QUADPROJ_THREADS")
     if value:
-        return max(1, int(value))
+        if not value.strip().isdigit() or int(value) < 1:
+            raise ValueError(f"QUADPROJ_THREADS must be a positive integer; got {value!r}")
+        return int(value)
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))

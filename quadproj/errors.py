@@ -11,12 +11,22 @@ class ShapeError(ValueError):
         super().__init__(f"{name} must have shape {expected}; got {actual}")
 
 
+def _real_array(value, name, expected):
+    """value as a float64 array; only real numbers (no bool, complex, strings, masked entries)."""
+    if isinstance(value, np.ma.MaskedArray) and np.ma.is_masked(value):
+        raise ValueError(f"{name} must not have masked entries (use NaN for missing values)")
+    raw = np.asarray(value)
+    if raw.dtype.kind not in "iuf" and not (raw.dtype == object and raw.size == 0):
+        raise ValueError(f"{name} must be real numbers with shape {expected}; got dtype {raw.dtype}")
+    try:
+        return np.asarray(raw, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be real numbers with shape {expected}; got {type(value).__name__}") from exc
+
+
 def as_points(points, name="points"):
     """points as a C-contiguous (N, 3) float64 array; raises ShapeError/ValueError otherwise."""
-    try:
-        array = np.asarray(points, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be an array of numbers with shape (N, 3); got {type(points).__name__}") from exc
+    array = _real_array(points, name, "(N, 3)")
     if array.ndim != 2 or array.shape[1] != 3:
         raise ShapeError(name, "(N, 3)", tuple(array.shape))
     return np.ascontiguousarray(array)
@@ -24,10 +34,7 @@ def as_points(points, name="points"):
 
 def as_finite_vector3(value, name):
     """value as a finite float64 array of shape (3,)."""
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be 3 finite numbers; got {value!r}") from exc
+    array = _real_array(value, name, "(3,)")
     if array.shape != (3,):
         raise ShapeError(name, "(3,)", tuple(array.shape))
     if not np.all(np.isfinite(array)):
@@ -36,7 +43,9 @@ def as_finite_vector3(value, name):
 
 
 def as_finite_float(value, name):
-    """value as a finite Python float."""
+    """value as a finite Python float (real numbers only: no strings or bools)."""
+    if isinstance(value, (str, bytes, bool, np.bool_)):
+        raise ValueError(f"{name} must be a finite number; got {value!r}")
     try:
         number = float(value)
     except (TypeError, ValueError) as exc:
@@ -44,3 +53,12 @@ def as_finite_float(value, name):
     if not np.isfinite(number):
         raise ValueError(f"{name} must be a finite number; got {number}")
     return number
+
+
+def as_positive_int(value, name):
+    """value as a positive int (a Python or numpy integer, not a bool)."""
+    import numbers
+
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < 1:
+        raise ValueError(f"{name} must be a positive integer; got {value!r}")
+    return int(value)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .device import cpu_threads, resolve_device, warp
-from .errors import as_finite_vector3, as_points
+from .errors import as_finite_vector3, as_points, as_positive_int
 from .mirror import Mirror
 
 MAX_SOLUTIONS = 8
@@ -42,7 +42,7 @@ class ForwardProjection:
     @property
     def count(self):
         """(N,) number of valid reflections per point (0 or 1 unless all_solutions was set)."""
-        return self.valid.reshape(len(self.status), -1).sum(axis=1)
+        return self.valid.astype(int) if self.valid.ndim == 1 else self.valid.sum(axis=1)
 
 
 def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None,
@@ -68,14 +68,8 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     if not isinstance(mirror, Mirror):
         raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
     points = as_points(points)
-    cop = as_finite_vector3(cop, "cop")
-    if solver not in SOLVERS:
-        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
-    size = mirror.size
-    surface = cop[0] ** 2 + cop[1] ** 2 + mirror.A * cop[2] ** 2 + mirror.B * cop[2] - mirror.C
-    gradient = math.hypot(2 * cop[0], 2 * cop[1], 2 * mirror.A * cop[2] + mirror.B)
-    if abs(surface) <= 1e-9 * size * max(gradient, 1e-300) and mirror.contains_height(cop[2]):
-        raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
+    cop = check_cop(cop, mirror)
+    _check_solver_and_threads(solver, threads)
     device = resolve_device(device)
     count = len(points)
     k = MAX_SOLUTIONS if all_solutions else 1
@@ -92,6 +86,23 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     if not all_solutions:
         return ForwardProjection(out_points[:, 0], out_valid[:, 0], status, **(jac or {}))
     return ForwardProjection(out_points, out_valid, status)
+
+
+def check_cop(cop, mirror):
+    """cop as a finite (3,) array off the (clipped) mirror surface; ValueError otherwise."""
+    cop = as_finite_vector3(cop, "cop")
+    surface = cop[0] ** 2 + cop[1] ** 2 + mirror.A * cop[2] ** 2 + mirror.B * cop[2] - mirror.C
+    gradient = math.hypot(2 * cop[0], 2 * cop[1], 2 * mirror.A * cop[2] + mirror.B)
+    if abs(surface) <= 1e-9 * mirror.size * max(gradient, 1e-300) and mirror.contains_height(cop[2]):
+        raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
+    return cop
+
+
+def _check_solver_and_threads(solver, threads):
+    if not isinstance(solver, str) or solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    if threads is not None:
+        as_positive_int(threads, "threads")
 
 
 def kernel_arguments(cop, mirror):
@@ -123,8 +134,7 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
     wp = warp()
     from .kernels.forward import forward_project_kernel
 
-    if solver not in SOLVERS:
-        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    _check_solver_and_threads(solver, None)
     cop = as_finite_vector3(cop, "cop")
     dev = points.device
     n = points.shape[0]
@@ -154,11 +164,10 @@ def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="abert
     points = np.ascontiguousarray(points, dtype=np.float64)
     if points.ndim != 3 or points.shape[2] != 3 or points.shape[0] != len(mirrors):
         raise ValueError(f"points must have shape (M, N, 3) with M = {len(mirrors)} mirrors; got {points.shape}")
-    if solver not in SOLVERS:
-        raise ValueError(f"solver must be one of {sorted(SOLVERS)}; got {solver!r}")
+    _check_solver_and_threads(solver, threads)
     rows = []
     for cop, mirror in zip(cops, mirrors):
-        cop = as_finite_vector3(cop, "cop")
+        cop = check_cop(cop, mirror)
         args = kernel_arguments(cop, mirror)
         rows.append([*np.asarray(args[0]), *args[1:9], args[11]])
     table = np.array(rows, dtype=np.float64)

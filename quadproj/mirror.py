@@ -42,9 +42,9 @@ class Mirror:
             raise ValueError(f"z_min must be below z_max; got z_min={self.z_min}, z_max={self.z_max}")
         if self.A == 0.0 and self.B == 0.0 and self.C == 0.0:
             raise ValueError("A, B and C must not all be zero (x^2 + y^2 = 0 is a line, not a mirror)")
-        if self.max_radius_squared() < 0.0:
+        if not self.max_radius_squared() > 0.0:
             raise ValueError(f"the surface x^2 + y^2 + {self.A} z^2 + {self.B} z - {self.C} = 0 has no real point "
-                             f"with {self.z_min} <= z <= {self.z_max}")
+                             f"with {self.z_min} <= z <= {self.z_max} (or only the axis)")
 
     # named constructors -------------------------------------------------------------------------------------
     @classmethod
@@ -60,7 +60,10 @@ class Mirror:
         a = _positive(radius, "radius")
         c = _positive(half_height, "half_height")
         z0 = as_finite_float(center_z, "center_z")
-        A = (a / c) ** 2
+        try:
+            A = (a / c) ** 2
+        except OverflowError:
+            raise ValueError(f"radius / half_height must be below 1e154; got {a} / {c}") from None
         return cls(A, -2.0 * A * z0, a * a - A * z0 * z0, z_min, z_max)
 
     @classmethod

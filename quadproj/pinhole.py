@@ -49,8 +49,12 @@ class PinholeCamera:
             raise ShapeError("K", "(3, 3)", tuple(K.shape))
         if not np.all(np.isfinite(K)) or K[0, 0] <= 0 or K[1, 1] <= 0 or np.any(K[2] != [0, 0, 1]) or K[1, 0] != 0:
             raise ValueError(f"K must be [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0; got {K.tolist()}")
-        if int(width) != width or int(height) != height or width < 1 or height < 1:
-            raise ValueError(f"width and height must be positive integers; got {width}, {height}")
+        import numbers
+
+        for value in (width, height):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not (
+                    np.isfinite(value) and value >= 1 and int(value) == value):
+                raise ValueError(f"width and height must be positive integers; got {width!r}, {height!r}")
         dist = np.zeros(5) if dist is None else np.asarray(dist, dtype=np.float64).ravel()
         if dist.size not in (4, 5) or not np.all(np.isfinite(dist)):
             raise ValueError(f"dist must be 4 or 5 finite numbers (k1, k2, p1, p2[, k3]); got {dist.tolist()}")

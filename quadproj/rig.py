@@ -39,7 +39,10 @@ class CatadioptricRig:
     """
 
     def __init__(self, cameras):
-        cameras = list(cameras)
+        try:
+            cameras = list(cameras)
+        except TypeError:
+            cameras = []
         if not cameras or not all(isinstance(c, CatadioptricCamera) for c in cameras):
             raise ValueError("CatadioptricRig needs a non-empty list of quadproj.CatadioptricCamera")
         first = cameras[0].camera

@@ -16,7 +16,10 @@ COP = (0.3, 0.2, 3.0)
     (np.zeros((5, 2)), r"points must have shape \(N, 3\); got \(5, 2\)"),
     (np.zeros(3), r"points must have shape \(N, 3\); got \(3,\)"),
     (np.zeros((2, 3, 1)), r"points must have shape \(N, 3\)"),
-    ([["a", "b", "c"]], r"points must be an array of numbers"),
+    ([["a", "b", "c"]], r"points must be real numbers"),
+    (np.ones((2, 3), dtype=complex), r"points must be real numbers"),
+    (np.ones((2, 3), dtype=bool), r"points must be real numbers"),
+    (np.ma.masked_array(np.ones((2, 3)), mask=[[1, 0, 0], [0, 0, 0]]), "must not have masked entries"),
 ])
 def test_wrong_point_shapes(points, message):
     with pytest.raises(ValueError, match=message):
@@ -154,3 +157,28 @@ def test_invalid_mirror_range(kwargs, message):
 def test_invalid_named_constructor_parameters(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_argument_types_are_checked():
+    with pytest.raises(ValueError, match="solver must be one of"):
+        forward_project(np.zeros((1, 3)), COP, SPHERE, device="cpu", solver=[])
+    for threads in ("a", 2.5, -1, 0, True):
+        with pytest.raises(ValueError, match="threads must be a positive integer"):
+            forward_project(np.zeros((1, 3)), COP, SPHERE, device="cpu", threads=threads)
+    with pytest.raises(ValueError, match="A must be a finite number"):
+        Mirror("1", 0.0, 1.0)
+    with pytest.raises(ValueError, match="has no real point"):
+        Mirror.sphere(1e-200)  # C underflows to 0: the surface would be a single point
+    with pytest.raises(ValueError, match="radius / half_height"):
+        Mirror.ellipsoid(1.0, 1e-200)
+
+
+def test_threads_environment_variable_is_checked(monkeypatch):
+    monkeypatch.setenv("QUADPROJ_THREADS", "abc")
+    with pytest.raises(ValueError, match="QUADPROJ_THREADS must be a positive integer"):
+        quadproj.device.cpu_threads()
+
+
+def test_count_of_an_empty_result():
+    assert forward_project(np.zeros((0, 3)), COP, SPHERE, device="cpu").count.shape == (0,)
+    assert forward_project(np.zeros((0, 3)), COP, SPHERE, device="cpu", all_solutions=True).count.shape == (0,)

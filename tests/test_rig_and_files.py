@@ -68,6 +68,10 @@ def test_camera_file_round_trip(tmp_path):
     (lambda t: t.replace("A = 1.0", "A = nan", 1), r"\[\[mirrors\]\] #0: A must be a finite number"),
     (lambda t: t.replace("A = 1.0\n", "", 1), r"\[\[mirrors\]\] #0 is missing 'A'"),
     (lambda t: t + "\n[[[broken", "not valid TOML"),
+    (lambda t: t.replace("version = 1", "version = 1.0"), "'version' must be 1"),
+    (lambda t: t.replace('kind = "sphere"', 'kind = "cone"', 1), "kind is 'cone' but A, B, C describe a sphere"),
+    (lambda t: 'format = "quadproj-catadioptric-camera"\nversion = 1\ncamera = 5\n' + t[t.index("[[mirrors]]"):],
+     "'camera' must be a table"),
 ])
 def test_camera_file_errors_name_the_field(tmp_path, edit, message):
     path = tmp_path / "rig.toml"
@@ -92,3 +96,15 @@ def test_one_launch_for_all_mirrors_equals_one_mirror_at_a_time():
         np.testing.assert_array_equal(together.status[m], alone.status)
         np.testing.assert_allclose(together.pixels[m], alone.pixels, rtol=0, atol=1e-9)
     assert together.valid.any(axis=1).all()
+
+
+def test_unreadable_camera_files(tmp_path):
+    with pytest.raises(CameraFileError, match="cannot be read"):
+        load_camera(tmp_path)
+    with pytest.raises(CameraFileError, match="cannot be written"):
+        save_camera(tmp_path, four_sphere_rig())
+    (tmp_path / "bad.toml").write_bytes(b"\xff\xfe\x00")
+    with pytest.raises(CameraFileError, match="not valid TOML"):
+        load_camera(tmp_path / "bad.toml")
+    with pytest.raises(CameraFileError, match="path must be a file name"):
+        load_camera(None)
