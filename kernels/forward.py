@@ -40,6 +40,7 @@ CLUSTER_WINDOW = wp.constant(wp.float64(1e-2))
 CLUSTER_SEEDS = wp.constant(12)
 SIDE_TOL = wp.constant(wp.float64(1e-6))
 SEED_TOL = wp.constant(wp.float64(1e-2))
+NEAR_DISTANCE = wp.constant(wp.float64(1e-3))
 DEGREE_TOL = wp.constant(wp.float64(1e-12))
 
 
@@ -56,7 +57,9 @@ def check_and_insert(m0: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64
     # (residual O(1)) are no reflections; no polish repairs them
     g0 = mirror_gradient(m0, A, B)
     side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
-    if precheck != 0 and (side0 < -SIDE_TOL or reflection_residual(m0, cop, point, A, B) > SEED_TOL):
+    # (angles at a seed err by seed error / distance: trust them only away from the COP and the point)
+    far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > NEAR_DISTANCE
+    if precheck != 0 and far and (side0 < -SIDE_TOL or reflection_residual(m0, cop, point, A, B) > SEED_TOL):
         return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
     m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
     # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite

@@ -13,7 +13,7 @@ from .mirror import Mirror
 from .status import Status
 
 _IMAG_TOL, _DEGREE_TOL, _PAIR_WINDOW, _CLIP_MARGIN = 1e-3, 1e-12, 1e-2, 1e-2
-_CLUSTER_WINDOW, _CLUSTER_SEEDS = 1e-2, 12
+_CLUSTER_WINDOW, _CLUSTER_SEEDS, _NEAR_DISTANCE = 1e-2, 12, 1e-3
 _SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL, _DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = (
     1e-10, 1e-8, 1e-12, 1e-8, 1e-6, 1e-2)
 _POLISH_ITERATIONS = 30
@@ -399,7 +399,9 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         side0 = _dot(g0, _unit(cop_r[:, None] - seeds)) * _dot(g0, _unit(p_r[:, None] - seeds)) / _dot(g0, g0)
         residual0 = reflection_residual(seeds, cop_r[:, None], p_r[:, None], A, B)
     # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
-    refraction_like = has_seed & precheck & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
+        far = np.minimum(np.linalg.norm(cop_r[:, None] - seeds, axis=2),
+                         np.linalg.norm(p_r[:, None] - seeds, axis=2)) > _NEAR_DISTANCE
+    refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
     has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
     m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)

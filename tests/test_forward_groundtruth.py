@@ -129,3 +129,13 @@ def test_far_points_are_not_seen_through_the_mirror():
     p = np.repeat(points, quadproj.MAX_SOLUTIONS, axis=0)
     assert v.sum() > 100
     assert np.all(check_reflections(m[v], p[v], cop, mirror))
+
+
+@pytest.mark.parametrize("mirror, cop", [
+    (quadproj.Mirror.paraboloid(-0.5, z_min=-2.0), (0.0, 0.0, 1e-6)),
+    (quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.0, 0.0, -1.0 + 1e-6)),
+    (quadproj.Mirror.sphere(1.0), (0.0, 0.0, 1.0 + 1e-6)),
+], ids=["paraboloid", "hyperboloid", "sphere"])
+def test_camera_a_micrometre_above_the_vertex(mirror, cop):
+    # seeds' angles err by (seed error / distance): near the COP they are not used to reject seeds
+    assert_recovers(mirror, cop, True, seed=9)
