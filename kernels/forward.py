@@ -5,6 +5,10 @@ size (the host passes the mirror and COP already divided by it, and ``inv_scale`
 """
 import warp as wp
 
+# Constant loops up to 16 trips are unrolled by default; here that copies the polish-and-validate code 12x
+# (cluster seeds) and made the CUDA build take over a minute (NVRTC, sm_90). Four keeps the small loops unrolled.
+wp.set_module_options({"max_unroll": 4})
+
 from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forward_polynomial, normalise,
                          plane_coefficients, poly_eval)
 from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_jacobians,
