@@ -53,6 +53,37 @@ def seeds_on_circle(z: wp.float64, rho2: wp.float64, c1: wp.float64, c2: wp.floa
 
 
 @wp.func
+def fermat_system(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
+    """The reflection constraints at M and their Jacobian (Fermat: |M - COP| + |M - P| stationary on F = 0).
+
+    G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) with lambda by least squares. Returns the
+    4x4 KKT matrix dG/d(M, lambda), G itself (vec4d), lambda, and the projections (I - a a^T)/|M - COP| and
+    (I - b b^T)/|M - P| (minus dG/dCOP and dG/dP).
+    """
+    two = wp.float64(2.0)
+    zero = wp.float64(0.0)
+    d_cop = m - cop
+    d_point = m - point
+    len_cop = wp.length(d_cop)
+    len_point = wp.length(d_point)
+    a = d_cop / len_cop
+    b = d_point / len_point
+    g = mirror_gradient(m, A, B)
+    lam = -wp.dot(a + b, g) / wp.dot(g, g)
+    eye = wp.identity(n=3, dtype=wp.float64)
+    proj_cop = (eye - wp.outer(a, a)) / len_cop
+    proj_point = (eye - wp.outer(b, b)) / len_point
+    hess = proj_cop + proj_point + lam * wp.mat33d(two, zero, zero, zero, two, zero, zero, zero, two * A)
+    kkt = wp.mat44d(hess[0, 0], hess[0, 1], hess[0, 2], g[0],
+                    hess[1, 0], hess[1, 1], hess[1, 2], g[1],
+                    hess[2, 0], hess[2, 1], hess[2, 2], g[2],
+                    g[0], g[1], g[2], zero)
+    r = a + b + lam * g
+    residual = wp.vec4d(r[0], r[1], r[2], mirror_value(m, A, B, C))
+    return kkt, residual, lam, proj_cop, proj_point
+
+
+@wp.func
 def polish_reflection(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
                       C: wp.float64, iterations: int):
     """Newton on the stationarity of the path length |M - COP| + |M - P| on the mirror (Fermat).
@@ -60,29 +91,9 @@ def polish_reflection(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64
     Unknowns M and a Lagrange multiplier (re-estimated by least squares each step); equations
     grad L + lambda grad F = 0, F = 0. Stops early once the step is below 1e-14 (1 + |M|). Returns M.
     """
-    two = wp.float64(2.0)
     for it in range(iterations):
-        d_cop = m - cop
-        d_point = m - point
-        len_cop = wp.length(d_cop)
-        len_point = wp.length(d_point)
-        a = d_cop / len_cop
-        b = d_point / len_point
-        g = mirror_gradient(m, A, B)
-        grad_l = a + b
-        lam = -wp.dot(grad_l, g) / wp.dot(g, g)
-        eye = wp.identity(n=3, dtype=wp.float64)
-        hess = (eye - wp.outer(a, a)) / len_cop + (eye - wp.outer(b, b)) / len_point
-        hess = hess + lam * wp.mat33d(two, wp.float64(0.0), wp.float64(0.0),
-                                      wp.float64(0.0), two, wp.float64(0.0),
-                                      wp.float64(0.0), wp.float64(0.0), two * A)
-        r = grad_l + lam * g
-        kkt = wp.mat44d(hess[0, 0], hess[0, 1], hess[0, 2], g[0],
-                        hess[1, 0], hess[1, 1], hess[1, 2], g[1],
-                        hess[2, 0], hess[2, 1], hess[2, 2], g[2],
-                        g[0], g[1], g[2], wp.float64(0.0))
-        rhs = wp.vec4d(-r[0], -r[1], -r[2], -mirror_value(m, A, B, C))
-        step = wp.inverse(kkt) * rhs
+        kkt, residual, lam, proj_cop, proj_point = fermat_system(m, cop, point, A, B, C)
+        step = wp.inverse(kkt) * (-residual)
         dm = wp.vec3d(step[0], step[1], step[2])
         m = m + dm
         if wp.length(dm) <= wp.float64(1e-14) * (wp.float64(1.0) + wp.length(m)):
@@ -121,28 +132,13 @@ def segment_blocked(m: wp.vec3d, target: wp.vec3d, A: wp.float64, B: wp.float64,
 def reflection_jacobians(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64):
     """Derivatives of the reflection point M by the implicit function theorem on the reflection constraints.
 
-    G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) = 0 at the solved M; with J = dG/d(M, lambda)
-    (the 4x4 KKT matrix of the polish), dM/dtheta = -(J^-1 dG/dtheta)[0:3]. Returns (dM/dP, dM/dCOP,
-    dM/d(A, B, C)) as 3x3 matrices (columns: the parameter's components).
+    With G and J = dG/d(M, lambda) of fermat_system at the solved M, dM/dtheta = -(J^-1 dG/dtheta)[0:3]. Returns
+    (dM/dP, dM/dCOP, dM/d(A, B, C)) as 3x3 matrices (columns: the parameter's components).
     """
     two = wp.float64(2.0)
     zero = wp.float64(0.0)
-    d_cop = m - cop
-    d_point = m - point
-    len_cop = wp.length(d_cop)
-    len_point = wp.length(d_point)
-    a = d_cop / len_cop
-    b = d_point / len_point
-    g = mirror_gradient(m, A, B)
-    lam = -wp.dot(a + b, g) / wp.dot(g, g)
-    eye = wp.identity(n=3, dtype=wp.float64)
-    proj_cop = (eye - wp.outer(a, a)) / len_cop
-    proj_point = (eye - wp.outer(b, b)) / len_point
-    hess = proj_cop + proj_point + lam * wp.mat33d(two, zero, zero, zero, two, zero, zero, zero, two * A)
-    kkt_inv = wp.inverse(wp.mat44d(hess[0, 0], hess[0, 1], hess[0, 2], g[0],
-                                   hess[1, 0], hess[1, 1], hess[1, 2], g[1],
-                                   hess[2, 0], hess[2, 1], hess[2, 2], g[2],
-                                   g[0], g[1], g[2], zero))
+    kkt, residual, lam, proj_cop, proj_point = fermat_system(m, cop, point, A, B, zero)
+    kkt_inv = wp.inverse(kkt)
     # the 3x3 block of J^-1 acting on the first three equations, and its column for the F equation
     block = wp.mat33d(kkt_inv[0, 0], kkt_inv[0, 1], kkt_inv[0, 2],
                       kkt_inv[1, 0], kkt_inv[1, 1], kkt_inv[1, 2],
