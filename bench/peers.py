@@ -69,7 +69,7 @@ def iterative_project(points, cop, mirror, tol=1e-12):
 
     cop = np.asarray(cop, float)
     points = np.asarray(points, float)
-    A, B, C = mirror.A, mirror.B, mirror.C
+    A, B = mirror.A, mirror.B
     centre = np.array([0.0, 0.0, -B / (2 * A) if A != 0 else 0.0])
     bisector = (cop - centre) / np.linalg.norm(cop - centre)
     bisector = bisector + (points - centre) / np.linalg.norm(points - centre, axis=1, keepdims=True)

@@ -14,7 +14,7 @@ from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forw
 from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_jacobians,
                          reflection_residual, seeds_on_circle, segment_blocked)
 from .roots import aberth_roots, companion_qr_roots
-from .types import mat83d, vec8d, vec11d
+from .types import mat83d, vec8d
 
 MAX_SOLUTIONS = wp.constant(8)
 

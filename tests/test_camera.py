@@ -2,7 +2,6 @@
 import numpy as np
 import pytest
 
-import quadproj
 from quadproj import CatadioptricCamera, PinholeCamera, Status
 from quadproj.groundtruth import first_hit
 from quadproj.pinhole import rodrigues
