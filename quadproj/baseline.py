@@ -17,7 +17,7 @@ from .status import Status
 __all__ = ["forward_project_numpy", "reflection_jacobians", "forward_polynomial", "deflate_linear",
            "e3_coefficients", "plane_coefficients", "polynomial_roots"]
 
-_IMAG_TOL, _DEGREE_TOL, _PAIR_WINDOW, _CLIP_MARGIN = 1e-3, 1e-12, 1e-2, 1e-2
+_IMAG_TOL, _PAIR_WINDOW, _CLIP_MARGIN = 1e-3, 1e-2, 1e-2
 _CLUSTER_WINDOW, _CLUSTER_SEEDS, _NEAR_DISTANCE = 1e-2, 12, 1e-3
 _SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL, _DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = (
     1e-10, 1e-8, 1e-12, 1e-8, 1e-6, 1e-2)
