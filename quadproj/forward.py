@@ -204,7 +204,9 @@ def _split(run, count, device, threads):
         run(0, count, "cpu")
         return
     run(0, 1, "cpu")  # load the module once before threads launch (compiling from several threads is untested)
-    bounds = [int(b) for b in np.linspace(0, count, workers + 1)]
+    # a few slices per thread, handed out as threads free up: a slower core (a busy VM) then does fewer of them
+    slices = max(workers, min(4 * workers, count // _MIN_POINTS_PER_THREAD))
+    bounds = [int(b) for b in np.linspace(0, count, slices + 1)]
     with ThreadPoolExecutor(max_workers=workers) as pool:
         list(pool.map(lambda b: run(b[0], b[1], "cpu"), zip(bounds[:-1], bounds[1:])))
 
