@@ -1,0 +1,121 @@
+"""Remap maps from a catadioptric image to a virtual view, in tiles of rows (bounded memory for any size).
+
+A non-central camera has no single viewpoint, so a virtual view of its image exists only for a chosen scene
+surface: each target pixel's ray (quadproj.views) meets the scene (SceneSphere, ScenePlane, or a range image)
+at a world point, and the exact forward projection turns that point into a source pixel. Maps follow OpenCV's
+cv2.remap convention: float32 map_x, map_y with pixel centres at integers; NaN where the target pixel has no
+source (plus a validity mask).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .catadioptric import CatadioptricCamera
+from .errors import as_finite_float, as_finite_vector3
+
+
+@dataclass
+class SceneSphere:
+    """The scene as a sphere of ``radius`` about ``center`` (world): e.g. a far environment."""
+
+    radius: float
+    center: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        self.radius = as_finite_float(self.radius, "radius")
+        if self.radius <= 0:
+            raise ValueError(f"radius must be positive; got {self.radius}")
+        self.center = as_finite_vector3(self.center, "center")
+
+    def distance(self, origin, directions, rows=None):
+        """Ray parameter t >= 0 of the far intersection (the sphere seen from inside); NaN where none."""
+        oc = origin - self.center
+        b = directions @ oc
+        disc = b * b - (oc @ oc - self.radius ** 2)
+        with np.errstate(invalid="ignore"):
+            t = -b + np.sqrt(disc)
+        return np.where((disc >= 0) & (t >= 0), t, np.nan)
+
+
+@dataclass
+class ScenePlane:
+    """The scene as the plane through ``point`` with ``normal`` (world), e.g. a floor."""
+
+    point: tuple
+    normal: tuple
+
+    def __post_init__(self):
+        self.point = as_finite_vector3(self.point, "point")
+        normal = as_finite_vector3(self.normal, "normal")
+        if np.linalg.norm(normal) == 0:
+            raise ValueError("normal must be non-zero")
+        self.normal = normal / np.linalg.norm(normal)
+
+    def distance(self, origin, directions, rows=None):
+        """Ray parameter t > 0 of the intersection; NaN where the ray is parallel or points away."""
+        denominator = directions @ self.normal
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((self.point - origin) @ self.normal) / denominator
+        return np.where(np.isfinite(t) & (t > 0), t, np.nan)
+
+
+@dataclass
+class SceneRange:
+    """The scene as a range image of the target view: distance along each target pixel's ray, (H, W)."""
+
+    range_image: np.ndarray
+
+    def distance(self, origin, directions, rows):
+        image = np.asarray(self.range_image, dtype=np.float64)
+        t = image[rows].ravel()
+        return np.where(np.isfinite(t) & (t > 0), t, np.nan)
+
+
+@dataclass
+class RemapMaps:
+    """map_x, map_y: (H, W) float32 source pixel coordinates (cv2.remap convention), NaN where invalid;
+    valid: (H, W) bool."""
+
+    map_x: np.ndarray
+    map_y: np.ndarray
+    valid: np.ndarray
+
+
+def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False):
+    """Maps that take the catadioptric ``camera``'s image to ``view`` for the scene surface ``scene``.
+
+    Works in tiles of ``tile_rows`` target rows (memory bounded by the tile). ``progress`` shows a tqdm bar.
+    """
+    if not isinstance(camera, CatadioptricCamera):
+        raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
+    if not hasattr(view, "directions"):
+        raise ValueError(f"view must be one of the quadproj.views classes; got {type(view).__name__}")
+    if not hasattr(scene, "distance"):
+        raise ValueError(f"scene must be SceneSphere, ScenePlane or SceneRange; got {type(scene).__name__}")
+    if isinstance(scene, SceneRange) and np.shape(scene.range_image) != (view.height, view.width):
+        raise ValueError(f"range_image must have the view's shape ({view.height}, {view.width}); "
+                         f"got {np.shape(scene.range_image)}")
+    if int(tile_rows) < 1:
+        raise ValueError(f"tile_rows must be a positive integer; got {tile_rows}")
+    map_x = np.full((view.height, view.width), np.nan, dtype=np.float32)
+    map_y = np.full((view.height, view.width), np.nan, dtype=np.float32)
+    valid = np.zeros((view.height, view.width), dtype=bool)
+    starts = range(0, view.height, int(tile_rows))
+    if progress:
+        from tqdm import tqdm
+
+        starts = tqdm(starts, desc="remap maps", unit="tile")
+    for start in starts:
+        rows = np.arange(start, min(start + int(tile_rows), view.height))
+        pixels = view.pixel_grid(rows)
+        directions, seen = view.directions(pixels)
+        t = scene.distance(view.center, directions, rows)
+        points = view.center + t[:, None] * directions
+        ok = seen & np.isfinite(t)
+        result = camera.project(np.where(ok[:, None], points, np.nan), device=device)
+        good = (result.valid & ok).reshape(len(rows), view.width)
+        source = result.pixels.reshape(len(rows), view.width, 2)
+        map_x[rows] = np.where(good, source[..., 0], np.nan)
+        map_y[rows] = np.where(good, source[..., 1], np.nan)
+        valid[rows] = good
+    return RemapMaps(map_x, map_y, valid)

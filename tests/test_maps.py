@@ -1,0 +1,73 @@
+"""Virtual views and remap maps (the first part of the maps issue)."""
+import numpy as np
+import pytest
+
+from quadproj.maps import RemapMaps, SceneRange, ScenePlane, SceneSphere, remap_maps
+from quadproj.views import CylindricalView, EquirectangularView, PerspectiveView, StereographicView
+
+from .conftest import CONFIGURATIONS
+from .test_camera import make_camera
+
+
+def camera():
+    _, mirror, cop, _ = CONFIGURATIONS[5]  # convex hyperboloid
+    return make_camera(mirror, cop, True, True)
+
+
+@pytest.mark.parametrize("view", [
+    EquirectangularView(160, 80), CylindricalView(160, 60), StereographicView(120, 120, f=30.0),
+    PerspectiveView(96, 64, K=np.array([[40.0, 0, 47.5], [0, 40.0, 31.5], [0, 0, 1]])),
+], ids=["equirectangular", "cylindrical", "stereographic", "perspective"])
+def test_maps_equal_direct_projection_of_the_scene_points(view):
+    cat = camera()
+    view.center = cat.to_world(np.array([[0.0, 0.0, -1.5]]))[0]  # inside the hyperboloid's bowl region
+    scene = SceneSphere(20.0, center=view.center)
+    maps = remap_maps(cat, view, scene, tile_rows=7)
+    assert isinstance(maps, RemapMaps) and maps.map_x.dtype == np.float32
+    assert maps.valid.sum() > 50
+    # the same points projected directly
+    pixels = view.pixel_grid(np.arange(view.height))
+    d, _ = view.directions(pixels)
+    points = view.center + scene.distance(view.center, d)[:, None] * d
+    np.testing.assert_allclose(np.linalg.norm(points - view.center, axis=1), 20.0, rtol=1e-12)
+    direct = cat.project(points)
+    np.testing.assert_array_equal(direct.valid.reshape(maps.valid.shape), maps.valid)
+    error = np.abs(direct.pixels[direct.valid] - np.column_stack([maps.map_x[maps.valid], maps.map_y[maps.valid]]))
+    assert error.max() <= 1e-3  # float32 at < 1000 px: ~6e-5 px
+    assert np.all(np.isnan(maps.map_x[~maps.valid]))
+
+
+def test_view_directions():
+    eq = EquirectangularView(360, 180)
+    d, _ = eq.directions(np.array([[179.5, 89.5], [269.5, 89.5], [179.5, -0.5]]))
+    np.testing.assert_allclose(d, [[1, 0, 0], [0, 1, 0], [0, 0, 1]], atol=1e-12)
+    persp = PerspectiveView(64, 48, K=np.array([[50.0, 0, 31.5], [0, 50.0, 23.5], [0, 0, 1]]))
+    pixels = np.array([[0.0, 0.0], [31.5, 23.5], [63.0, 47.0]])
+    d, _ = persp.directions(pixels)
+    back = (d / d[:, 2:3]) @ persp.K.T
+    np.testing.assert_allclose(back[:, :2], pixels, atol=1e-12)
+    stereo = StereographicView(101, 101, f=50.0)
+    d, _ = stereo.directions(np.array([[50.0, 50.0], [150.0, 50.0]]))
+    np.testing.assert_allclose(d[0], [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(d[1], [1, 0, 0], atol=1e-12)  # r = 2: 90 degrees from the axis
+
+
+def test_plane_and_range_scenes_and_bad_input():
+    cat = camera()
+    view = EquirectangularView(64, 32, center=cat.to_world(np.array([[0.0, 0.0, -1.5]]))[0])
+    floor = ScenePlane(point=view.center - [0, 0, 3.0], normal=(0, 0, 1))
+    by_plane = remap_maps(cat, view, floor)
+    pixels = view.pixel_grid(np.arange(view.height))
+    d, _ = view.directions(pixels)
+    ranges = floor.distance(view.center, d).reshape(view.height, view.width)
+    by_range = remap_maps(cat, view, SceneRange(ranges))
+    np.testing.assert_array_equal(by_plane.valid, by_range.valid)
+    np.testing.assert_allclose(by_plane.map_x[by_plane.valid], by_range.map_x[by_range.valid])
+    with pytest.raises(ValueError, match="range_image must have the view's shape"):
+        remap_maps(cat, view, SceneRange(np.ones((3, 3))))
+    with pytest.raises(ValueError, match="radius must be positive"):
+        SceneSphere(-1.0)
+    with pytest.raises(ValueError, match="camera must be a quadproj.CatadioptricCamera"):
+        remap_maps("camera", view, floor)
+    with pytest.raises(ValueError, match="width must be a positive integer"):
+        EquirectangularView(0, 10)
