@@ -119,3 +119,22 @@ def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False
         map_y[rows] = np.where(good, source[..., 1], np.nan)
         valid[rows] = good
     return RemapMaps(map_x, map_y, valid)
+
+
+def st_map(maps, source_width, source_height, *, orientation="oiio"):
+    """ST map (H, W, 2) float32 of remap maps for a source image of the given size.
+
+    s = (map_x + 0.5) / source_width, t = (map_y + 0.5) / source_height (the +0.5 puts pixel centres at integers
+    in the maps and at half-integers in s, t). ``orientation`` "oiio": t grows downwards, as OpenImageIO's
+    ImageBufAlgo.st_warp reads it by default; "nuke": t grows upwards (t = 1 - that), Nuke's STMap (and st_warp with
+    flip_t=True). Invalid pixels get NaN.
+    """
+    if orientation not in ("oiio", "nuke"):
+        raise ValueError(f"orientation must be 'oiio' or 'nuke'; got {orientation!r}")
+    s = (maps.map_x.astype(np.float64) + 0.5) / source_width
+    t = (maps.map_y.astype(np.float64) + 0.5) / source_height
+    if orientation == "nuke":
+        t = 1.0 - t
+    out = np.stack([s, t], axis=-1).astype(np.float32)
+    out[~maps.valid] = np.nan
+    return out

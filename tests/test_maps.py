@@ -71,3 +71,23 @@ def test_plane_and_range_scenes_and_bad_input():
         remap_maps("camera", view, floor)
     with pytest.raises(ValueError, match="width must be a positive integer"):
         EquirectangularView(0, 10)
+
+
+def test_st_map_orientations_match_openimageio_st_warp():
+    import OpenImageIO as oiio
+
+    from quadproj.maps import st_map
+
+    rng = np.random.default_rng(3)
+    height, width = 40, 60
+    source = rng.uniform(size=(height, width, 1)).astype(np.float32)
+    # a map that samples exact pixel centres, so that any filter returns the pixel itself
+    xs, ys = rng.integers(0, width, (20, 30)), rng.integers(0, height, (20, 30))
+    maps = RemapMaps(xs.astype(np.float32), ys.astype(np.float32), np.ones((20, 30), bool))
+    expected = source[ys, xs, 0]
+    for orientation, flip_t in (("oiio", False), ("nuke", True)):
+        st = oiio.ImageBuf(st_map(maps, width, height, orientation=orientation))
+        out = oiio.ImageBufAlgo.st_warp(oiio.ImageBuf(source), st, "box", 1.0, 0, 1, False, flip_t, st.roi)
+        np.testing.assert_allclose(out.get_pixels(oiio.FLOAT)[..., 0], expected, atol=1e-6)
+    with pytest.raises(ValueError, match="orientation must be"):
+        st_map(maps, width, height, orientation="maya")
