@@ -91,3 +91,52 @@ def test_st_map_orientations_match_openimageio_st_warp():
         np.testing.assert_allclose(out.get_pixels(oiio.FLOAT)[..., 0], expected, atol=1e-6)
     with pytest.raises(ValueError, match="orientation must be"):
         st_map(maps, width, height, orientation="maya")
+
+
+def test_exr_round_trip_with_metadata(tmp_path):
+    from quadproj.map_files import MapFileError, read_maps_exr, write_maps_exr
+
+    cat = camera()
+    view = EquirectangularView(48, 24, center=cat.to_world(np.array([[0.0, 0.0, -1.5]]))[0])
+    maps = remap_maps(cat, view, SceneSphere(20.0, center=view.center))
+    description = {"view": "equirectangular", "scene": {"sphere_radius": 20.0}, "mirror": [1.0, 2.0, 3.0]}
+    write_maps_exr(tmp_path / "maps.exr", maps, description)
+    again, meta = read_maps_exr(tmp_path / "maps.exr")
+    np.testing.assert_array_equal(again.valid, maps.valid)
+    np.testing.assert_array_equal(again.map_x[maps.valid], maps.map_x[maps.valid])  # float32 survives exactly
+    assert np.all(np.isnan(again.map_y[~maps.valid]))
+    assert meta == description
+    with pytest.raises(MapFileError, match="cannot be read"):
+        read_maps_exr(tmp_path / "missing.exr")
+    import OpenImageIO as oiio
+
+    oiio.ImageBuf(np.zeros((4, 4, 3), np.float32)).write(str(tmp_path / "plain.exr"))
+    with pytest.raises(MapFileError, match="channels must be"):
+        read_maps_exr(tmp_path / "plain.exr")
+
+
+def test_unwarp_openimageio_and_warp_samplers_agree():
+    from quadproj.unwarp import unwarp
+
+    # a smooth source image and a map with fractional coordinates well inside it
+    height, width = 60, 80
+    yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
+    image = np.stack([np.sin(xx / 9.0) * np.cos(yy / 7.0), xx / width], axis=-1).astype(np.float32)
+    rng = np.random.default_rng(4)
+    map_x = rng.uniform(2, width - 3, (30, 40)).astype(np.float32)
+    map_y = rng.uniform(2, height - 3, (30, 40)).astype(np.float32)
+    valid = rng.uniform(size=(30, 40)) > 0.1
+    maps = RemapMaps(np.where(valid, map_x, np.nan), np.where(valid, map_y, np.nan), valid)
+    by_warp = unwarp(image, maps, method="warp", device="cpu")
+    by_oiio = unwarp(image, maps, method="oiio", filtername="triangle")
+    # exact bilinear reference
+    x0, y0 = np.floor(map_x).astype(int), np.floor(map_y).astype(int)
+    fx, fy = (map_x - x0)[..., None], (map_y - y0)[..., None]
+    reference = ((image[y0, x0] * (1 - fx) + image[y0, x0 + 1] * fx) * (1 - fy)
+                 + (image[y0 + 1, x0] * (1 - fx) + image[y0 + 1, x0 + 1] * fx) * fy)
+    np.testing.assert_allclose(by_warp[valid], reference[valid], atol=1e-5)
+    assert np.all(by_warp[~valid] == 0)
+    # OIIO's "triangle" filter in st_warp is bilinear interpolation (measured 4e-7 apart; lanczos3 4e-3, box 7e-2)
+    np.testing.assert_allclose(by_oiio[valid], by_warp[valid], atol=1e-5)
+    with pytest.raises(ValueError, match="method must be"):
+        unwarp(image, maps, method="cv2")

@@ -1,0 +1,47 @@
+"""Reprojection: resample a catadioptric image into a virtual view with remap maps.
+
+Two samplers: OpenImageIO's ImageBufAlgo.st_warp (filtered, multi-threaded, on the CPU; method="oiio") and a Warp
+bilinear kernel (kernels/sampling.py; method="warp", on any device). Images are (H, W, C) float32 arrays.
+"""
+import numpy as np
+
+from .device import resolve_device, warp
+from .maps import RemapMaps, st_map
+
+
+def unwarp(image, maps, *, method="oiio", filtername="triangle", fill=0.0, device=None):
+    """The view's image (H_view, W_view, C) float32 from the source ``image`` (H, W, C) and ``maps``.
+
+    method "oiio": st_warp with ``filtername`` (OIIO filter names, e.g. "triangle" = bilinear-like, "lanczos3");
+    method "warp": bilinear. Pixels without a source get ``fill``.
+    """
+    if not isinstance(maps, RemapMaps):
+        raise ValueError(f"maps must be a quadproj.maps.RemapMaps; got {type(maps).__name__}")
+    image = np.asarray(image, dtype=np.float32)
+    if image.ndim == 2:
+        image = image[..., None]
+    if image.ndim != 3:
+        raise ValueError(f"image must have shape (H, W) or (H, W, C); got {image.shape}")
+    height, width = image.shape[:2]
+    if method == "oiio":
+        import OpenImageIO as oiio
+
+        st = oiio.ImageBuf(np.nan_to_num(st_map(maps, width, height), nan=-1.0))
+        out = oiio.ImageBufAlgo.st_warp(oiio.ImageBuf(np.ascontiguousarray(image)), st, filtername, 0.0, 0, 1,
+                                        False, False, st.roi)
+        result = out.get_pixels(oiio.FLOAT).reshape(maps.valid.shape + (image.shape[2],))
+        result[~maps.valid] = fill
+        return result
+    if method == "warp":
+        wp = warp()
+        from .kernels.sampling import bilinear_remap_kernel
+
+        device = resolve_device(device)
+        out = wp.empty(maps.valid.shape + (image.shape[2],), dtype=wp.float32, device=device)
+        wp.launch(bilinear_remap_kernel, dim=maps.valid.shape,
+                  inputs=[wp.array(np.ascontiguousarray(image), dtype=wp.float32, device=device),
+                          wp.array(maps.map_x, dtype=wp.float32, device=device),
+                          wp.array(maps.map_y, dtype=wp.float32, device=device), float(fill)],
+                  outputs=[out], device=device)
+        return out.numpy()
+    raise ValueError(f"method must be 'oiio' or 'warp'; got {method!r}")
