@@ -140,3 +140,21 @@ def test_unwarp_openimageio_and_warp_samplers_agree():
     np.testing.assert_allclose(by_oiio[valid], by_warp[valid], atol=1e-5)
     with pytest.raises(ValueError, match="method must be"):
         unwarp(image, maps, method="cv2")
+
+
+def test_environment_render_and_unwarp_round_trip():
+    from quadproj.render import procedural_environment, render_environment
+    from quadproj.unwarp import unwarp
+
+    cat = camera()
+    env = procedural_environment(256, 128)
+    image = render_environment(cat, env)
+    assert image.shape == (600, 800, 3)
+    view = EquirectangularView(256, 128, center=cat.camera.center)
+    maps = remap_maps(cat, view, SceneSphere(1e5, center=cat.camera.center))
+    back = unwarp(image, maps, method="warp")
+    ok = maps.valid
+    assert ok.mean() > 0.2
+    mse = np.mean((back[ok] - env[ok]) ** 2)
+    psnr = 10 * np.log10(1.0 / mse)
+    assert psnr >= 30.0, psnr
