@@ -37,6 +37,11 @@ def _demo(args):
             print(f"  {status.name:20s} {counts[status] / len(points):6.1%}")
     error = reflection_angle_error(result.mirror_points[result.valid], points[result.valid], DEMO_COP, mirror)
     print(f"law of reflection on the valid points: max |angle in - angle out| = {error:.1e} rad")
+    if args.out:
+        from quadproj.demo import write_demo_pictures
+
+        for path in write_demo_pictures(args.out, device=device, progress=sys.stderr.isatty()):
+            print(f"wrote {path}")
     return 0
 
 
@@ -61,6 +66,8 @@ def build_parser():
                                            "mirror camera and print what came out.")
     demo.add_argument("--points", type=int, default=1_000_000, help="number of scene points (default 1,000,000)")
     demo.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
+    demo.add_argument("--out", default="quadproj-demo",
+                      help="folder for the pictures and maps (default ./quadproj-demo; '' writes none)")
     demo.set_defaults(run=_demo)
     info = commands.add_parser("info", help="versions and devices")
     info.set_defaults(run=_info)

@@ -1,4 +1,7 @@
-"""The built-in demo: a hyperbolic mirror camera in a room, and a check of its answers."""
+"""The built-in demo: a hyperbolic mirror camera in a room, a check of its answers, and pictures."""
+from importlib import resources
+from pathlib import Path
+
 import numpy as np
 
 from .groundtruth import mirror_normals
@@ -35,3 +38,61 @@ def reflection_angle_error(mirror_points, points, cop, mirror):
     cos_in = np.einsum("ij,ij->i", to_cop, n) / np.linalg.norm(to_cop, axis=1)
     cos_out = np.einsum("ij,ij->i", to_point, n) / np.linalg.norm(to_point, axis=1)
     return float(np.max(np.abs(np.arccos(np.clip(cos_in, -1, 1)) - np.arccos(np.clip(cos_out, -1, 1)))))
+
+
+def default_camera():
+    """The shipped default camera file (quadproj/data/default_camera.toml): the demo mirror under a pinhole."""
+    from .camera_file import load_camera
+
+    with resources.as_file(resources.files("quadproj") / "data" / "default_camera.toml") as path:
+        return load_camera(path)
+
+
+def _png(path, image):
+    import OpenImageIO as oiio
+
+    pixels = (np.clip(np.nan_to_num(image), 0, 1) * 255 + 0.5).astype(np.uint8)
+    if not oiio.ImageBuf(np.ascontiguousarray(pixels)).write(str(path)):
+        raise ValueError(f"cannot write {path}: {oiio.geterror()}")
+    return path
+
+
+def write_demo_pictures(out_dir, device=None, progress=True):
+    """Render the procedural environment through the default camera, unwarp it to a panorama and a perspective
+    view, and write those, the maps (EXR) and a map preview (PNG) to ``out_dir``; returns the paths."""
+    from .map_files import write_maps_exr
+    from .maps import SceneSphere, remap_maps
+    from .render import procedural_environment, render_environment
+    from .unwarp import unwarp
+    from .views import EquirectangularView, PerspectiveView
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    cat = default_camera()
+    env = procedural_environment(1024, 512)
+    written = [_png(out / "environment.png", env)]
+    image = render_environment(cat, env, device=device)
+    written.append(_png(out / "catadioptric.png", image))
+    center = cat.camera.center
+    scene = SceneSphere(1e4, center=center)
+    # the mirror shows latitudes from about -39 to +88 degrees (the camera looks down at a convex sheet)
+    panorama = EquirectangularView(1024, 320, center=center, lat_range=(np.radians(-45.0), np.radians(90.0)))
+    maps = remap_maps(cat, panorama, scene, device=device, progress=progress)
+    written.append(_png(out / "panorama.png", unwarp(image, maps, method="oiio")))
+    write_maps_exr(out / "panorama_maps.exr", maps, {"camera": "quadproj/data/default_camera.toml",
+                                                     "view": "equirectangular 1024 x 320, latitude -45..90 deg",
+                                                     "scene": "sphere of radius 1e4 m about the camera centre"})
+    written.append(out / "panorama_maps.exr")
+    preview = np.stack([maps.map_x / cat.camera.width, maps.map_y / cat.camera.height,
+                        maps.valid.astype(np.float32)], axis=-1)
+    written.append(_png(out / "panorama_maps_preview.png", preview))
+    # a perspective view looking sideways and 20 degrees up (OpenCV: z forward, y down)
+    forward = np.array([np.cos(0.35), 0.0, np.sin(0.35)])
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    R = np.stack([right, np.cross(forward, right), forward])
+    side = PerspectiveView(640, 480, R=R, center=center,
+                           K=np.array([[320.0, 0, 319.5], [0, 320.0, 239.5], [0, 0, 1]]))
+    side_maps = remap_maps(cat, side, scene, device=device, progress=progress)
+    written.append(_png(out / "perspective.png", unwarp(image, side_maps, method="oiio")))
+    return written

@@ -27,8 +27,10 @@ def unwarp(image, maps, *, method="oiio", filtername="triangle", fill=0.0, devic
         import OpenImageIO as oiio
 
         st = oiio.ImageBuf(np.nan_to_num(st_map(maps, width, height), nan=-1.0))
+        # the output window is the ST map's, with the source's channels (st.roi alone would keep only 2 of them)
+        roi = oiio.ROI(st.roi.xbegin, st.roi.xend, st.roi.ybegin, st.roi.yend, 0, 1, 0, image.shape[2])
         out = oiio.ImageBufAlgo.st_warp(oiio.ImageBuf(np.ascontiguousarray(image)), st, filtername, 0.0, 0, 1,
-                                        False, False, st.roi)
+                                        False, False, roi)
         result = out.get_pixels(oiio.FLOAT).reshape(maps.valid.shape + (image.shape[2],))
         result[~maps.valid] = fill
         return result

@@ -121,7 +121,7 @@ def test_unwarp_openimageio_and_warp_samplers_agree():
     # a smooth source image and a map with fractional coordinates well inside it
     height, width = 60, 80
     yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
-    image = np.stack([np.sin(xx / 9.0) * np.cos(yy / 7.0), xx / width], axis=-1).astype(np.float32)
+    image = np.stack([np.sin(xx / 9.0) * np.cos(yy / 7.0), xx / width, yy / height], axis=-1).astype(np.float32)
     rng = np.random.default_rng(4)
     map_x = rng.uniform(2, width - 3, (30, 40)).astype(np.float32)
     map_y = rng.uniform(2, height - 3, (30, 40)).astype(np.float32)
