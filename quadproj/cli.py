@@ -1,7 +1,10 @@
 """quadproj: exact forward projection through quadric mirrors (non-central catadioptric cameras).
 
 Commands:
-  quadproj demo     project a built-in scene through a built-in mirror camera and print a summary
+  quadproj demo     project a built-in scene through a built-in mirror camera, print a summary, write pictures
+  quadproj project  project points (.npy, .csv, .ply) through a camera file to pixels
+  quadproj maps     remap maps (EXR) from a camera file's image to a virtual view
+  quadproj unwarp   resample an image with maps (OpenImageIO st_warp or the Warp sampler)
   quadproj info     versions and the devices Warp sees
 
 Run `quadproj COMMAND --help` for the options of each command. Exit code 2 means bad input.
@@ -69,6 +72,37 @@ def build_parser():
     demo.add_argument("--out", default="quadproj-demo",
                       help="folder for the pictures and maps (default ./quadproj-demo; '' writes none)")
     demo.set_defaults(run=_demo)
+    from .cli_commands import maps_command, project_command, unwarp_command
+
+    project = commands.add_parser("project", help="points -> pixels through a camera file",
+                                  description="Project world points through a catadioptric camera file (TOML).")
+    project.add_argument("points", help="points: .npy (N, 3), .csv (x, y, z rows) or ASCII .ply")
+    project.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+    project.add_argument("--out", default="pixels.csv", help="pixels .csv or .npy: columns u, v, valid, status")
+    project.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N'")
+    project.set_defaults(run=project_command)
+    maps = commands.add_parser("maps", help="remap maps to a virtual view, as EXR",
+                               description="Maps from a camera file's image to a virtual view centred at the camera, "
+                                           "for a scene sphere of --radius metres around it (OpenCV remap convention).")
+    maps.add_argument("--camera", required=True, help="camera file (quadproj TOML)")
+    maps.add_argument("--view", default="equirectangular",
+                      choices=["equirectangular", "cylindrical", "stereographic", "perspective"])
+    maps.add_argument("--width", type=int, default=1024)
+    maps.add_argument("--height", type=int, default=512)
+    maps.add_argument("--focal", type=float, default=300.0, help="pixels (perspective, stereographic)")
+    maps.add_argument("--radius", type=float, default=1e4, help="scene sphere radius, metres")
+    maps.add_argument("--out", default="maps.exr")
+    maps.add_argument("--device", default=None)
+    maps.set_defaults(run=maps_command)
+    unwarp = commands.add_parser("unwarp", help="resample an image with EXR maps",
+                                 description="Resample an image (any format OpenImageIO reads) with maps from "
+                                             "'quadproj maps'.")
+    unwarp.add_argument("image")
+    unwarp.add_argument("--maps", required=True, help="maps .exr written by quadproj maps or demo")
+    unwarp.add_argument("--out", default="unwarped.png")
+    unwarp.add_argument("--method", default="oiio", choices=["oiio", "warp"])
+    unwarp.add_argument("--device", default=None)
+    unwarp.set_defaults(run=unwarp_command)
     info = commands.add_parser("info", help="versions and devices")
     info.set_defaults(run=_info)
     return parser
@@ -80,7 +114,7 @@ def main(argv=None):
     if args.command is None:
         parser.print_help()
         return 2
-    if getattr(args, "points", 1) is not None and getattr(args, "points", 1) < 1:
+    if args.command == "demo" and args.points < 1:
         print("quadproj: error: --points must be at least 1", file=sys.stderr)
         return 2
     try:
