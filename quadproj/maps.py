@@ -138,3 +138,24 @@ def st_map(maps, source_width, source_height, *, orientation="oiio"):
     out = np.stack([s, t], axis=-1).astype(np.float32)
     out[~maps.valid] = np.nan
     return out
+
+
+INTER_BITS = 5
+"""OpenCV's fixed-point remap precision: 1/32 pixel (cv::INTER_BITS)."""
+
+
+def to_fixed_point(maps):
+    """OpenCV's fixed-point maps (what cv2.convertMaps(map_x, map_y, cv2.CV_16SC2) returns): ``xy`` (H, W, 2) int16,
+    the integer parts, and ``fraction`` (H, W) uint16, (fy * 32 + fx) with fx, fy in 1/32 pixel. Invalid pixels get
+    xy = (-32768, -32768), outside any image, so cv2.remap fills them with its border value."""
+    scale = 1 << INTER_BITS
+    with np.errstate(invalid="ignore"):
+        fx = np.rint(np.nan_to_num(maps.map_x.astype(np.float64)) * scale).astype(np.int64)
+        fy = np.rint(np.nan_to_num(maps.map_y.astype(np.float64)) * scale).astype(np.int64)
+    if np.any(np.abs(fx[maps.valid]) >= 32768 * scale) or np.any(np.abs(fy[maps.valid]) >= 32768 * scale):
+        raise ValueError("maps reach beyond +-32767 pixels: fixed-point maps cannot hold them")
+    xy = np.stack([fx >> INTER_BITS, fy >> INTER_BITS], axis=-1).astype(np.int16)
+    fraction = ((fy & (scale - 1)) * scale + (fx & (scale - 1))).astype(np.uint16)
+    xy[~maps.valid] = -32768
+    fraction[~maps.valid] = 0
+    return xy, fraction

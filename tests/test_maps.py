@@ -158,3 +158,19 @@ def test_environment_render_and_unwarp_round_trip():
     mse = np.mean((back[ok] - env[ok]) ** 2)
     psnr = 10 * np.log10(1.0 / mse)
     assert psnr >= 30.0, psnr
+
+
+def test_fixed_point_maps_hold_the_coordinates_to_a_32nd_of_a_pixel():
+    from quadproj.maps import to_fixed_point
+
+    rng = np.random.default_rng(6)
+    map_x = rng.uniform(-0.5, 799.5, (20, 30)).astype(np.float32)
+    map_y = rng.uniform(-0.5, 599.5, (20, 30)).astype(np.float32)
+    valid = rng.uniform(size=(20, 30)) > 0.2
+    maps = RemapMaps(np.where(valid, map_x, np.nan), np.where(valid, map_y, np.nan), valid)
+    xy, fraction = to_fixed_point(maps)
+    assert xy.dtype == np.int16 and fraction.dtype == np.uint16
+    x = xy[..., 0] + (fraction % 32) / 32.0
+    y = xy[..., 1] + (fraction // 32) / 32.0
+    assert np.abs(x - map_x)[valid].max() <= 1 / 64 + 1e-6 and np.abs(y - map_y)[valid].max() <= 1 / 64 + 1e-6
+    assert np.all(xy[~valid] == -32768)
