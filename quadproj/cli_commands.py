@@ -13,10 +13,10 @@ def read_points(path):
     if suffix == ".npy":
         points = np.load(path, allow_pickle=False)
     elif suffix == ".csv":
-        with open(path) as handle:
-            first = handle.readline()
-        skip = 0 if first.replace(",", " ").replace(".", "").replace("-", "").replace("e", "").split()[0].isdigit() else 1
-        points = np.loadtxt(path, delimiter=",", skiprows=skip, ndmin=2)
+        try:
+            points = np.loadtxt(path, delimiter=",", ndmin=2)
+        except ValueError:  # a header row
+            points = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     elif suffix == ".ply":
         points = _read_ascii_ply(path)
     else:
