@@ -27,6 +27,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--sizes", nargs="+", type=float, default=[1e6, 4e6])
     parser.add_argument("--mirrors", nargs="+", default=sorted(MIRRORS), choices=sorted(MIRRORS))
+    parser.add_argument("--block-dims", nargs="+", type=int, default=[64, 128, 256],
+                        help="threads per block to compare (aberth, largest size, first mirror)")
     parser.add_argument("--out", default=".")
     args = parser.parse_args(argv)
 
@@ -80,11 +82,44 @@ def main(argv=None):
                 print(json.dumps(record), flush=True)
                 with open(os.path.join(args.out, "gpu_records.json"), "w") as handle:
                     json.dump(records, handle, indent=1)
+    tune_block_dim(args, records, wp, device)
     print(f"{'mirror':12s} {'N':>9s} {'solver':7s} {'kernel pts/s':>13s} {'end-to-end':>11s} {'recovered':>9s} "
           f"{'np agree':>9s} {'max diff':>9s}")
     for r in records:
+        if r.get("kind") == "block_dim":
+            print(f"block_dim {r['block_dim']}: {r['kernel_pts_s']:.3g} pts/s ({r['mirror']}, N={r['n']})")
+            continue
         print(f"{r['mirror']:12s} {r['n']:9d} {r['solver']:7s} {r['kernel_pts_s']:13.3g} {r['end_to_end_pts_s']:11.3g} "
               f"{r['recovered_1e9']:9.5f} {r['numpy_valid_agreement']:9.5f} {r['numpy_max_abs_diff']:9.1e}")
+
+
+def tune_block_dim(args, records, wp, device):
+    """Kernel-only points/s for each block size on the first mirror at the largest size (median of 5)."""
+    import quadproj
+    from quadproj.forward import forward_project_warp
+    from quadproj.groundtruth import trace_backward
+
+    name = args.mirrors[0]
+    expression, cop = MIRRORS[name]
+    mirror = eval(expression, {"Mirror": quadproj.Mirror})
+    points, _ = trace_backward(mirror, cop, int(max(args.sizes)), seed=1)
+    on_device = wp.array(points, dtype=wp.vec3d, device=device)
+    for block_dim in args.block_dims:
+        t0 = time.perf_counter()
+        forward_project_warp(on_device[:1000], cop, mirror, block_dim=block_dim)
+        wp.synchronize()
+        first = time.perf_counter() - t0
+        times = []
+        for _ in range(5):
+            wp.synchronize()
+            t0 = time.perf_counter()
+            forward_project_warp(on_device, cop, mirror, block_dim=block_dim)
+            wp.synchronize()
+            times.append(time.perf_counter() - t0)
+        record = dict(kind="block_dim", mirror=name, n=len(points), block_dim=block_dim,
+                      kernel_pts_s=len(points) / statistics.median(times), first_launch_s=first)
+        print(json.dumps(record), flush=True)
+        records.append(record)
 
 
 if __name__ == "__main__":

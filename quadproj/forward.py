@@ -122,14 +122,16 @@ def kernel_arguments(cop, mirror):
     ]
 
 
-def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False):
+def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False,
+                         block_dim=256):
     """The kernel on a Warp array of points (dtype wp.vec3d, on any device), results left on that device.
 
     No host copies: for GPU pipelines and for timing the kernel alone. ``cop`` and ``mirror`` are checked as in
     ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
     int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions), and with ``jacobians`` the
     implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop, d_m_d_mirror (N,) mat33d (columns:
-    components of P, of COP, and A, B, C; shape (1,) without ``jacobians``).
+    components of P, of COP, and A, B, C; shape (1,) without ``jacobians``). ``block_dim``: CUDA threads per
+    block (each value compiles the module once more; ignored on the CPU).
     """
     wp = warp()
     from .kernels.forward import forward_project_kernel
@@ -146,10 +148,11 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
     many_flag = wp.empty(shape, dtype=wp.uint8, device=dev)
     jac_shape = n if jacobians else 1
     jac = [wp.full(jac_shape, wp.mat33d(*([np.nan] * 9)), dtype=wp.mat33d, device=dev) for _ in range(3)]
+    block_dim = as_positive_int(block_dim, "block_dim")
     if n:
         scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions), int(jacobians)]
         wp.launch(forward_project_kernel, dim=n, inputs=[points] + scalars,
-                  outputs=[best, flag, code, many, many_flag] + jac, device=dev)
+                  outputs=[best, flag, code, many, many_flag] + jac, device=dev, block_dim=block_dim)
     return dict(mirror_points=best, valid=flag, status=code, all_points=many, all_valid=many_flag,
                 d_m_d_points=jac[0], d_m_d_cop=jac[1], d_m_d_mirror=jac[2])
 
