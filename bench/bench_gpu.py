@@ -51,30 +51,34 @@ def main(argv=None):
             n = min(int(size), len(pool))
             points, true_m = pool[:n], pool_m[:n]
             on_device = wp.array(points, dtype=wp.vec3d, device=device)
-            for solver in ("aberth", "qr"):
+            for method in ("aberth", "qr", "fast"):
+                solver = "aberth" if method == "fast" else method
+                fast_path = None if method == "fast" else False
                 t0 = time.perf_counter()
-                forward_project_warp(on_device[:1000], cop, mirror, solver=solver)
+                forward_project_warp(on_device[:1000], cop, mirror, solver=solver, fast_path=fast_path)
                 wp.synchronize()
                 first = time.perf_counter() - t0
                 times = []
                 for _ in range(5):
                     wp.synchronize()
                     t0 = time.perf_counter()
-                    forward_project_warp(on_device, cop, mirror, solver=solver)
+                    out = forward_project_warp(on_device, cop, mirror, solver=solver, fast_path=fast_path)
                     wp.synchronize()
                     times.append(time.perf_counter() - t0)
                 kernel_s = statistics.median(times)
                 t0 = time.perf_counter()
-                result = quadproj.forward_project(points, cop, mirror, device=device, solver=solver)
+                certified = float(out["certified"].numpy().mean()) if out["certified"].shape[0] == n else 0.0
+                result = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, fast_path=fast_path)
                 end_to_end_s = time.perf_counter() - t0
-                many = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, all_solutions=True)
+                many = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, all_solutions=True,
+                                                fast_path=fast_path)
                 err = np.nanmin(np.where(many.valid, np.linalg.norm(many.mirror_points - true_m[:, None], axis=2),
                                          np.inf), axis=1)
-                cpu = forward_project_numpy(points[:20000], cop, mirror)
+                cpu = forward_project_numpy(points[:20000], cop, mirror)  # the full solve
                 same_valid = float(np.mean(cpu.valid == result.valid[:20000]))
                 both = cpu.valid & result.valid[:20000]
                 max_diff = float(np.max(np.abs(cpu.mirror_points[both] - result.mirror_points[:20000][both]), initial=0))
-                record = dict(mirror=name, n=n, solver=solver, kernel_pts_s=n / kernel_s,
+                record = dict(mirror=name, n=n, solver=method, certified=certified, kernel_pts_s=n / kernel_s,
                               end_to_end_pts_s=n / end_to_end_s, first_launch_s=first,
                               recovered_1e9=float(np.mean(err <= 1e-9 * mirror.size)),
                               numpy_valid_agreement=same_valid, numpy_max_abs_diff=max_diff)
@@ -106,14 +110,14 @@ def tune_block_dim(args, records, wp, device):
     on_device = wp.array(points, dtype=wp.vec3d, device=device)
     for block_dim in args.block_dims:
         t0 = time.perf_counter()
-        forward_project_warp(on_device[:1000], cop, mirror, block_dim=block_dim)
+        forward_project_warp(on_device[:1000], cop, mirror, block_dim=block_dim, fast_path=False)
         wp.synchronize()
         first = time.perf_counter() - t0
         times = []
         for _ in range(5):
             wp.synchronize()
             t0 = time.perf_counter()
-            forward_project_warp(on_device, cop, mirror, block_dim=block_dim)
+            forward_project_warp(on_device, cop, mirror, block_dim=block_dim, fast_path=False)
             wp.synchronize()
             times.append(time.perf_counter() - t0)
         record = dict(kind="block_dim", mirror=name, n=len(points), block_dim=block_dim,

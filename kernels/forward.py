@@ -11,8 +11,9 @@ wp.set_module_options({"max_unroll": 4})
 
 from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forward_polynomial, normalise,
                          plane_coefficients, poly_eval)
-from .reflection import (mirror_gradient, mirror_value, polish_reflection, reflection_jacobians,
-                         reflection_residual, seeds_on_circle, segment_blocked)
+from .fast_path import certified_reflection
+from .reflection import (CLIP_TOL, REFLECTION_TOL, SURFACE_TOL, mirror_gradient, mirror_value, polish_reflection,
+                         reflection_jacobians, reflection_residual, seeds_on_circle, segment_blocked)
 from .roots import aberth_roots, companion_qr_roots
 from .types import mat83d, vec8d
 
@@ -33,9 +34,6 @@ SOLVER_COMPANION_QR = wp.constant(0)
 SOLVER_ABERTH = wp.constant(1)
 
 POLISH_ITERATIONS = wp.constant(30)
-SURFACE_TOL = wp.constant(wp.float64(1e-10))
-REFLECTION_TOL = wp.constant(wp.float64(1e-8))
-CLIP_TOL = wp.constant(wp.float64(1e-12))
 DUPLICATE_TOL = wp.constant(wp.float64(1e-8))
 IMAG_TOL = wp.constant(wp.float64(1e-3))
 PAIR_WINDOW = wp.constant(wp.float64(1e-2))
@@ -304,6 +302,8 @@ def forward_project_kernel(
     solver: int,
     all_solutions: int,
     jacobians: int,
+    fast_path: int,
+    fast_args: wp.vec3d,
     # outputs
     mirror_points: wp.array(dtype=wp.vec3d),
     valid: wp.array(dtype=wp.uint8),
@@ -313,12 +313,16 @@ def forward_project_kernel(
     d_m_d_points: wp.array(dtype=wp.mat33d),
     d_m_d_cop: wp.array(dtype=wp.mat33d),
     d_m_d_mirror: wp.array(dtype=wp.mat33d),
+    certified: wp.array(dtype=wp.uint8),
 ):
     """points: (N,) mirror frame, any length unit; cop, mirror, z range already divided by the mirror size.
 
     Writes the valid reflection with the shortest path |COP - M| + |M - P| (NaN when none), its flag and a
     status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first);
     with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
+    With fast_path != 0 (only for a mirror that bounds a convex solid; ``fast_args`` as in
+    kernels/fast_path.certified_reflection)
+    a point is first tried by the certified fast path; certified[i] = 1 where that sufficed.
     """
     i = wp.tid()
     nan = wp.float64(wp.nan)
@@ -329,13 +333,35 @@ def forward_project_kernel(
         for s0 in range(MAX_SOLUTIONS):
             all_points[i, s0] = nan3
             all_valid[i, s0] = wp.uint8(0)
-    sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-        points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift, solver)
+    shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)
+    fast_m = wp.vec3d()
+    is_certified = int(0)
+    if fast_path != 0:
+        p = points[i]
+        certified[i] = wp.uint8(0)
+        if wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2]):
+            fast_m, is_certified = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max,
+                                                        fast_args)
+    sols = mat83d()
+    count = int(0)
+    code = int(STATUS_VALID)
+    cos_a = wp.float64(1.0)
+    sin_a = wp.float64(0.0)
+    cop_r = cop
+    p_r = (points[i] - shift) * inv_scale
+    if is_certified != 0:
+        certified[i] = wp.uint8(1)
+        count = 1
+        for c in range(3):
+            sols[0, c] = fast_m[c]
+    else:
+        sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
+            points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift,
+            solver)
     status[i] = code
     if count == 0:
         return
     scale = wp.float64(1.0) / inv_scale
-    shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)
     best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
     mirror_points[i] = unrotate_z(best, cos_a, sin_a) * scale + shift
     valid[i] = wp.uint8(1)

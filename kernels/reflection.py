@@ -4,6 +4,11 @@ normalised by the mirror size.
 """
 import warp as wp
 
+# validity tolerances shared by the full solve (kernels/forward.py) and the fast path (kernels/fast_path.py)
+SURFACE_TOL = wp.constant(wp.float64(1e-10))  # |F(M)| / |grad F(M)|: distance to the surface
+REFLECTION_TOL = wp.constant(wp.float64(1e-8))  # reflection_residual
+CLIP_TOL = wp.constant(wp.float64(1e-12))  # beyond z_min, z_max
+
 
 @wp.func
 def mirror_value(m: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
@@ -53,13 +58,11 @@ def seeds_on_circle(z: wp.float64, rho2: wp.float64, c1: wp.float64, c2: wp.floa
 
 
 @wp.func
-def fermat_system(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
-    """The reflection constraints at M and their Jacobian (Fermat: |M - COP| + |M - P| stationary on F = 0).
-
-    G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) with lambda by least squares. Returns the
-    4x4 KKT matrix dG/d(M, lambda), G itself (vec4d), lambda, and the projections (I - a a^T)/|M - COP| and
-    (I - b b^T)/|M - P| (minus dG/dCOP and dG/dP).
-    """
+def lagrange_system(m: wp.vec3d, lam: wp.float64, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
+                    C: wp.float64):
+    """The reflection constraints G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) and their 4x4
+    Jacobian dG/d(M, lambda). Returns (kkt, G as vec4d, (I - a a^T)/|M - COP|, (I - b b^T)/|M - P|), the last two
+    being minus dG/dCOP and dG/dP."""
     two = wp.float64(2.0)
     zero = wp.float64(0.0)
     d_cop = m - cop
@@ -69,7 +72,6 @@ def fermat_system(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B:
     a = d_cop / len_cop
     b = d_point / len_point
     g = mirror_gradient(m, A, B)
-    lam = -wp.dot(a + b, g) / wp.dot(g, g)
     eye = wp.identity(n=3, dtype=wp.float64)
     proj_cop = (eye - wp.outer(a, a)) / len_cop
     proj_point = (eye - wp.outer(b, b)) / len_point
@@ -79,7 +81,23 @@ def fermat_system(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B:
                     hess[2, 0], hess[2, 1], hess[2, 2], g[2],
                     g[0], g[1], g[2], zero)
     r = a + b + lam * g
-    residual = wp.vec4d(r[0], r[1], r[2], mirror_value(m, A, B, C))
+    return kkt, wp.vec4d(r[0], r[1], r[2], mirror_value(m, A, B, C)), proj_cop, proj_point
+
+
+@wp.func
+def least_squares_multiplier(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64):
+    """lambda minimising |unit(M - COP) + unit(M - P) + lambda grad F|."""
+    g = mirror_gradient(m, A, B)
+    return -wp.dot(wp.normalize(m - cop) + wp.normalize(m - point), g) / wp.dot(g, g)
+
+
+@wp.func
+def fermat_system(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
+    """The reflection constraints at M and their Jacobian (Fermat: |M - COP| + |M - P| stationary on F = 0),
+    with lambda by least squares. Returns the 4x4 KKT matrix, G (vec4d), lambda and the two projections of
+    lagrange_system."""
+    lam = least_squares_multiplier(m, cop, point, A, B)
+    kkt, residual, proj_cop, proj_point = lagrange_system(m, lam, cop, point, A, B, C)
     return kkt, residual, lam, proj_cop, proj_point
 
 

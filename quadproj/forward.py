@@ -46,7 +46,7 @@ class ForwardProjection:
 
 
 def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None,
-                    jacobians=False):
+                    jacobians=False, fast_path=None):
     """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
 
     For a point P, M is valid when it lies on the clipped mirror, obeys the law of reflection with COP and P
@@ -63,6 +63,10 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
     jacobians: also return, for the returned M, dM/dP, dM/dCOP (N, 3, 3) and dM/d(A, B, C) (N, 3, 3) by the
         implicit function theorem on the reflection constraints (in the kernel; not with all_solutions).
+    fast_path: True or None tries the certified fast path first where the mirror bounds a convex solid
+        (``Mirror.convex_solid_side``; elsewhere the full solve runs alone): Newton from an approximate start,
+        accepted only where every validity rule holds, which proves it the only valid reflection
+        (docs/fast_path.md); other points go through the full solve. Same answers, several times faster.
     Returns a ``ForwardProjection``.
     """
     if not isinstance(mirror, Mirror):
@@ -70,6 +74,7 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     points = as_points(points)
     cop = check_cop(cop, mirror)
     _check_solver_and_threads(solver, threads)
+    fast_path_side(mirror, fast_path)  # checks the argument
     device = resolve_device(device)
     count = len(points)
     k = MAX_SOLUTIONS if all_solutions else 1
@@ -82,7 +87,7 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
         if jacobians else None
     if count:
         _launch(points, cop, mirror, device, all_solutions, SOLVERS[solver], threads, out_points, out_valid, status,
-                jac)
+                jac, fast_path)
     if not all_solutions:
         return ForwardProjection(out_points[:, 0], out_valid[:, 0], status, **(jac or {}))
     return ForwardProjection(out_points, out_valid, status)
@@ -123,14 +128,16 @@ def kernel_arguments(cop, mirror):
 
 
 def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False,
-                         block_dim=256):
+                         fast_path=None, block_dim=256):
     """The kernel on a Warp array of points (dtype wp.vec3d, on any device), results left on that device.
 
     No host copies: for GPU pipelines and for timing the kernel alone. ``cop`` and ``mirror`` are checked as in
     ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
     int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions), and with ``jacobians`` the
     implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop, d_m_d_mirror (N,) mat33d (columns:
-    components of P, of COP, and A, B, C; shape (1,) without ``jacobians``). ``block_dim``: CUDA threads per
+    components of P, of COP, and A, B, C; shape (1,) without ``jacobians``), and ``certified`` (N,) uint8 (1 where
+    the certified fast path gave the answer; shape (1,) unless it ran). ``fast_path`` as in ``forward_project``.
+    ``block_dim``: CUDA threads per
     block (each value compiles the module once more; ignored on the CPU).
     """
     wp = warp()
@@ -149,12 +156,44 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
     jac_shape = n if jacobians else 1
     jac = [wp.full(jac_shape, wp.mat33d(*([np.nan] * 9)), dtype=wp.mat33d, device=dev) for _ in range(3)]
     block_dim = as_positive_int(block_dim, "block_dim")
+    sheet_side = fast_path_side(mirror, fast_path)
+    if sheet_side is not None and not mirror.sees_only_the_outside(cop):
+        sheet_side = None  # the camera may see the mirror from inside the solid (concave): the proof fails
+    use_fast = sheet_side is not None
+    certified = wp.zeros(n if use_fast else 1, dtype=wp.uint8, device=dev)
     if n:
-        scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions), int(jacobians)]
+        scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions), int(jacobians),
+                                                   int(use_fast), fast_path_arguments(mirror, sheet_side)]
         wp.launch(forward_project_kernel, dim=n, inputs=[points] + scalars,
-                  outputs=[best, flag, code, many, many_flag] + jac, device=dev, block_dim=block_dim)
+                  outputs=[best, flag, code, many, many_flag] + jac + [certified], device=dev, block_dim=block_dim)
     return dict(mirror_points=best, valid=flag, status=code, all_points=many, all_valid=many_flag,
-                d_m_d_points=jac[0], d_m_d_cop=jac[1], d_m_d_mirror=jac[2])
+                d_m_d_points=jac[0], d_m_d_cop=jac[1], d_m_d_mirror=jac[2], certified=certified)
+
+
+def fast_path_arguments(mirror, sheet_side):
+    """The kernel's fast_args (sheet_side, focus_z, far_z) in the normalised, centred frame of kernel_arguments:
+    far_z is the rim where the normals turn sideways (the open end of a paraboloid or hyperboloid sheet)."""
+    wp = warp()
+    if sheet_side is None:
+        return wp.vec3d(0.0, 0.0, 0.0)
+    z0, centred = mirror.centred()
+    size = centred.size
+    opens_down = sheet_side < 0 or (mirror.A == 0.0 and mirror.B > 0.0)
+    far_z = mirror.z_min if opens_down else mirror.z_max
+    return wp.vec3d(sheet_side, (mirror.inner_focus_z() - z0) / size, (far_z - z0) / size)
+
+
+def fast_path_side(mirror, fast_path):
+    """None where the certified fast path does not run, else the kernel's ``sheet_side`` (0.0, +1.0 or -1.0).
+
+    ``fast_path``: None (auto: wherever the mirror bounds a convex solid), True (the same; no error elsewhere,
+    the full solve then runs alone) or False (never).
+    """
+    if fast_path is not None and not isinstance(fast_path, (bool, np.bool_)):
+        raise ValueError(f"fast_path must be None, True or False; got {fast_path!r}")
+    if fast_path is False:
+        return None
+    return mirror.convex_solid_side()
 
 
 def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="aberth", threads=None):
@@ -215,7 +254,7 @@ def _split(run, count, device, threads):
 
 
 def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_points, out_valid, status,
-            jacobians=None):
+            jacobians=None, fast_path=False):
     wp = warp()
     solver_name = next(name for name, value in SOLVERS.items() if value == solver)
     count = len(points)
@@ -223,7 +262,7 @@ def _launch(points, cop, mirror, device, all_solutions, solver, threads, out_poi
     def run(start, stop, dev):
         pts = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
         out = forward_project_warp(pts, cop, mirror, all_solutions=all_solutions, solver=solver_name,
-                                   jacobians=jacobians is not None)
+                                   jacobians=jacobians is not None, fast_path=fast_path)
         status[start:stop] = out["status"].numpy()
         if all_solutions:
             out_points[start:stop] = out["all_points"].numpy()

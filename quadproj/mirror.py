@@ -206,6 +206,74 @@ class Mirror:
         C = 0.0 if kind in ("vertex", "apex") else self.C - self.A * z0 * z0 - self.B * z0
         return z0, Mirror(self.A, B, C, self.z_min - z0, self.z_max - z0)
 
+    def convex_solid_side(self):
+        """Whether the clipped mirror lies on the boundary of a convex solid K (the certified fast path's
+        condition, docs/fast_path.md): None where it does not (one-sheet hyperboloid, cone, cylinder, or both
+        sheets of a hyperboloid in the clip range), 0.0 for K = {F <= 0} (sphere, ellipsoid, paraboloid), and for
+        one sheet of a two-sheet hyperboloid +1.0 (the sheet above its centre) or -1.0 (below)."""
+        if self.A > 0.0 or (self.A == 0.0 and self.B != 0.0):
+            return 0.0
+        if self.A == 0.0 or self.is_cone:
+            return None
+        z0 = -self.B / (2.0 * self.A)
+        d = self.C + self.B ** 2 / (4.0 * self.A)
+        if d >= 0.0:  # one sheet
+            return None
+        h = math.sqrt(d / self.A)
+        upper = self.z_max >= z0 + h
+        lower = self.z_min <= z0 - h
+        if upper == lower:
+            return None
+        return 1.0 if upper else -1.0
+
+    def sees_only_the_outside(self, cop):
+        """True where a camera at ``cop`` can reach the mirror only from outside the convex solid of
+        ``convex_solid_side``: where the solid's boundary is cut off below z_min (above z_max), the camera is
+        not below z_min (above z_max), so a camera ray that enters the solid must cross the mirror first."""
+        side = self.convex_solid_side()
+        if side is None or self.solid_contains(cop):
+            return False
+        if self.A > 0.0:
+            z0 = -self.B / (2.0 * self.A)
+            h = math.sqrt((self.C + self.B ** 2 / (4.0 * self.A)) / self.A)
+            low, high = z0 - h, z0 + h
+        elif self.A == 0.0:
+            low, high = (-math.inf, self.C / self.B) if self.B > 0.0 else (self.C / self.B, math.inf)
+        else:
+            z0 = -self.B / (2.0 * self.A)
+            h = math.sqrt((self.C + self.B ** 2 / (4.0 * self.A)) / self.A)
+            low, high = (z0 + h, math.inf) if side > 0 else (-math.inf, z0 - h)
+        z = float(cop[2])
+        cut_below = self.z_min > low
+        cut_above = self.z_max < high
+        return (not cut_below or z >= self.z_min) and (not cut_above or z <= self.z_max)
+
+    def solid_contains(self, point):
+        """True where ``point`` (3,) lies in the convex solid of ``convex_solid_side`` (boundary included);
+        False where it does not or there is no such solid."""
+        side = self.convex_solid_side()
+        if side is None:
+            return False
+        x, y, z = (float(c) for c in point)
+        if x * x + y * y + self.A * z * z + self.B * z - self.C > 0.0:
+            return False
+        return self.A >= 0.0 or side * (z + self.B / (2.0 * self.A)) > 0.0
+
+    def inner_focus_z(self):
+        """Height of a point inside the convex solid of ``convex_solid_side`` (None where there is none): the
+        centre of a sphere or ellipsoid, the focus of a paraboloid or of the hyperboloid's sheet. The fast path
+        starts from the mirror point whose normal bisects the directions from there to the COP and the point."""
+        side = self.convex_solid_side()
+        if side is None:
+            return None
+        if self.A > 0.0:
+            return -self.B / (2.0 * self.A)
+        if self.A == 0.0:
+            return self.C / self.B - self.B / 4.0
+        z0 = -self.B / (2.0 * self.A)
+        d = -(self.C + self.B ** 2 / (4.0 * self.A))  # > 0: (z - z0)^2 / (d / -A) - r^2 / d = 1
+        return z0 + side * math.sqrt(d / -self.A + d)
+
     def contains_height(self, z):
         """True where z_min <= z <= z_max."""
         return self.z_min <= z <= self.z_max

@@ -31,12 +31,13 @@ def recovered_fraction(result, true_m, mirror, all_solutions):
     return np.mean(err[counted] <= 1e-9 * mirror.size)
 
 
-def assert_recovers(mirror, cop, convex, seed, solver="aberth", **trace):
+def assert_recovers(mirror, cop, convex, seed, solver="aberth", fast_path=None, **trace):
     # inside a concave mirror most reflected rays hit the mirror again: keep P close to M there
     trace.setdefault("distance", (0.5, 5.0) if convex else (0.02, 0.5))
     points, true_m = trace_backward(mirror, cop, N_POINTS, seed=seed, **trace)
     assert len(points) > N_POINTS // 20, "ground truth generator produced too few points"
-    result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=not convex, solver=solver)
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=not convex, solver=solver,
+                                      fast_path=fast_path)
     assert recovered_fraction(result, true_m, mirror, not convex) >= TARGET_RECOVERED
     # no valid output breaks the law of reflection (or any other rule)
     flat_m = result.mirror_points.reshape(-1, 3)
@@ -52,8 +53,9 @@ def assert_recovers(mirror, cop, convex, seed, solver="aberth", **trace):
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
 @pytest.mark.parametrize("solver", ["aberth", "qr"])
-def test_off_axis_camera(name, mirror, cop, convex, solver):
-    assert_recovers(mirror, cop, convex, seed=1, solver=solver)
+@pytest.mark.parametrize("fast_path", [None, False], ids=["fast_path", "full_solve"])
+def test_off_axis_camera(name, mirror, cop, convex, solver, fast_path):
+    assert_recovers(mirror, cop, convex, seed=1, solver=solver, fast_path=fast_path)
 
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)

@@ -109,9 +109,22 @@ def test_points_seen_only_beyond_the_rim_are_invalid():
 
 
 def test_camera_and_point_on_the_axis_are_degenerate():
-    result = forward_project([[0.0, 0.0, 5.0], [0.0, 0.0, 2.0]], (0.0, 0.0, 3.0), SPHERE, device="cpu")
+    # the polynomial cannot tell a ring of reflections from one: the full solve says DEGENERATE
+    on_axis = [[0.0, 0.0, 5.0], [0.0, 0.0, 2.0]]
+    result = forward_project(on_axis, (0.0, 0.0, 3.0), SPHERE, device="cpu", fast_path=False)
     np.testing.assert_array_equal(result.status, [Status.DEGENERATE, Status.DEGENERATE])
     assert not result.valid.any()
+    # seen from inside a concave mirror a ring can reflect: DEGENERATE with the fast path too
+    concave = Mirror.paraboloid(0.5, z_max=2.0)
+    result = forward_project([[0.0, 0.0, 1.0]], (0.0, 0.0, 0.5), concave, device="cpu")
+    assert result.status[0] == Status.DEGENERATE
+
+
+def test_fast_path_resolves_the_axial_case_of_a_convex_mirror():
+    # outside a convex mirror the reflection is unique (docs/fast_path.md): the vertex, certified
+    result = forward_project([[0.0, 0.0, 5.0], [0.0, 0.0, 2.0]], (0.0, 0.0, 3.0), SPHERE, device="cpu")
+    np.testing.assert_array_equal(result.status, [Status.VALID, Status.VALID])
+    np.testing.assert_allclose(result.mirror_points, [[0.0, 0.0, 1.0]] * 2, atol=1e-12)
 
 
 def test_status_codes_match_the_kernel_constants():
