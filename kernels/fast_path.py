@@ -2,153 +2,188 @@
 validity rule. A point that passes is the only valid reflection there is (docs/fast_path.md proves it), so the
 polynomial solve is skipped; a point that fails goes on to the full solve.
 
-Frame and units as in kernels/reflection.py: the mirror x^2 + y^2 + A z^2 + B z - C = 0, lengths divided by the
+Frame and units as in kernels/geometry.py: the mirror x^2 + y^2 + A z^2 + B z - C = 0, lengths divided by the
 mirror size. The convex solid is K = {F <= 0} (ellipsoid, paraboloid), or for a two-sheet hyperboloid the part of
 it on the mirror's side of the centre z0 = -B / 2A (``sheet_side`` +1 above, -1 below, 0 when A >= 0).
+Built per precision (kernels/precision.py): float64 inside the forward kernel, float32 as its own kernel.
 """
+from types import SimpleNamespace
+
 import warp as wp
 
-from .reflection import (CLIP_TOL, REFLECTION_TOL, SURFACE_TOL, lagrange_system, least_squares_multiplier,
-                         mirror_gradient, mirror_value, reflection_residual, segment_blocked)
+from .geometry import make_geometry
+from .precision import FLOAT32, FLOAT64
 
-FAST_POLISH_ITERATIONS = wp.constant(16)
-CONVERGED_STEP = wp.constant(wp.float64(1e-13))
-"""Newton must end with a step below this (x (1 + |M|)): then M is the full solve's to rounding."""
+FAST_POLISH_ITERATIONS = 16
 
 
-@wp.func
-def point_with_normal(n: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
-    """The point M of the quadric whose gradient is t n with t > 0 (n the outward normal of K there).
+def make_fast_path(precision):
+    """A namespace with certified_reflection (a ``@wp.func``) and ``kernel`` (fast_path_kernel) in
+    ``precision``."""
+    T = precision.scalar
+    vec2, vec3 = precision.vec2, precision.vec3
+    geometry = make_geometry(precision)
+    mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
+    lagrange_system, least_squares_multiplier = geometry.lagrange_system, geometry.least_squares_multiplier
+    reflection_residual, segment_blocked = geometry.reflection_residual, geometry.segment_blocked
+    surface_tol, reflection_tol, clip_tol = precision.surface_tol, precision.reflection_tol, precision.clip_tol
+    converged_step = precision.converged_step
 
-    With grad F = (2x, 2y, 2Az + B) = t n: for A != 0, F = t^2 q / 4 - D with q = n_x^2 + n_y^2 + n_z^2 / A and
-    D = C + B^2 / 4A, so t = 2 sqrt(D / q); for A = 0 (paraboloid), t = B / n_z. Returns (M, 1), or (0, 0)
-    where no such point exists.
-    """
-    zero = wp.float64(0.0)
-    half = wp.float64(0.5)
-    if A != zero:
-        q = n[0] * n[0] + n[1] * n[1] + n[2] * n[2] / A
-        d = C + B * B / (wp.float64(4.0) * A)
-        if q == zero or d / q <= zero:
-            return wp.vec3d(), int(0)
-        t = wp.float64(2.0) * wp.sqrt(d / q)
-        return wp.vec3d(half * t * n[0], half * t * n[1], (half * t * n[2] - half * B) / A), int(1)
-    if B == zero or n[2] == zero or B / n[2] <= zero:
-        return wp.vec3d(), int(0)
-    t = B / n[2]
-    x = half * t * n[0]
-    y = half * t * n[1]
-    return wp.vec3d(x, y, (C - x * x - y * y) / B), int(1)
+    @wp.func
+    def point_with_normal(n: vec3, A: T, B: T, C: T):
+        """The point M of the quadric whose gradient is t n with t > 0 (n the outward normal of K there).
 
+        With grad F = (2x, 2y, 2Az + B) = t n: for A != 0, F = t^2 q / 4 - D with q = n_x^2 + n_y^2 + n_z^2 / A and
+        D = C + B^2 / 4A, so t = 2 sqrt(D / q); for A = 0 (paraboloid), t = B / n_z. Returns (M, 1), or (0, 0)
+        where no such point exists.
+        """
+        zero = T(0.0)
+        half = T(0.5)
+        if A != zero:
+            q = n[0] * n[0] + n[1] * n[1] + n[2] * n[2] / A
+            d = C + B * B / (T(4.0) * A)
+            if q == zero or d / q <= zero:
+                return vec3(), int(0)
+            t = T(2.0) * wp.sqrt(d / q)
+            return vec3(half * t * n[0], half * t * n[1], (half * t * n[2] - half * B) / A), int(1)
+        if B == zero or n[2] == zero or B / n[2] <= zero:
+            return vec3(), int(0)
+        t = B / n[2]
+        x = half * t * n[0]
+        y = half * t * n[1]
+        return vec3(x, y, (C - x * x - y * y) / B), int(1)
 
-@wp.func
-def start_on_mirror(n: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64, z_min: wp.float64,
-                    z_max: wp.float64, far_z: wp.float64):
-    """A start on the clipped mirror for normal n: point_with_normal, moved along the mirror to the nearest rim
-    where it falls outside the clip range; where no point has that normal (too steep for a hyperboloid's or a
-    paraboloid's normal cone), the rim at ``far_z`` in the azimuth of n. Returns (M, 1), or (0, 0)."""
-    m, ok = point_with_normal(n, A, B, C)
-    z = far_z
-    azimuth = wp.vec2d(n[0], n[1])
-    if ok != 0:
-        if m[2] >= z_min and m[2] <= z_max:
-            return m, int(1)
-        z = wp.clamp(m[2], z_min, z_max)
-        azimuth = wp.vec2d(m[0], m[1])
-    rho2 = C - A * z * z - B * z
-    if not (wp.isfinite(z) and rho2 >= wp.float64(0.0)):
+    @wp.func
+    def start_on_mirror(n: vec3, A: T, B: T, C: T, z_min: T,
+                        z_max: T, far_z: T):
+        """A start on the clipped mirror for normal n: point_with_normal, moved along the mirror to the nearest rim
+        where it falls outside the clip range; where no point has that normal (too steep for a hyperboloid's or a
+        paraboloid's normal cone), the rim at ``far_z`` in the azimuth of n. Returns (M, 1), or (0, 0)."""
+        m, ok = point_with_normal(n, A, B, C)
+        z = far_z
+        azimuth = vec2(n[0], n[1])
+        if ok != 0:
+            if m[2] >= z_min and m[2] <= z_max:
+                return m, int(1)
+            z = wp.clamp(m[2], z_min, z_max)
+            azimuth = vec2(m[0], m[1])
+        rho2 = C - A * z * z - B * z
+        if not (wp.isfinite(z) and rho2 >= T(0.0)):
+            return m, int(0)
+        length = wp.length(azimuth)
+        if length == T(0.0):
+            azimuth = vec2(T(1.0), T(0.0))
+            length = T(1.0)
+        r = wp.sqrt(rho2) / length
+        return vec3(r * azimuth[0], r * azimuth[1], z), int(1)
+
+    @wp.func
+    def inside_solid(x: vec3, A: T, B: T, C: T, sheet_side: T):
+        """1 where x lies in the convex solid K (boundary included), else 0."""
+        if mirror_value(x, A, B, C) > T(0.0):
+            return int(0)
+        if A < T(0.0) and sheet_side * (x[2] + B / (T(2.0) * A)) <= T(0.0):
+            return int(0)
+        return int(1)
+
+    @wp.func
+    def newton_on_mirror(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
+        """Newton on the reflection constraints in (M, lambda) jointly (quadratic convergence; the full solve's
+        polish re-estimates lambda instead). Returns (M, 1) once a step is below T(converged_step), else (M, 0)."""
+        lam = least_squares_multiplier(m, cop, point, A, B)
+        for it in range(FAST_POLISH_ITERATIONS):
+            kkt, residual, proj_cop, proj_point = lagrange_system(m, lam, cop, point, A, B, C)
+            step = wp.inverse(kkt) * (-residual)
+            dm = vec3(step[0], step[1], step[2])
+            m = m + dm
+            lam = lam + step[3]
+            if wp.length(dm) <= T(converged_step) * (T(1.0) + wp.length(m)):
+                return m, int(1)
         return m, int(0)
-    length = wp.length(azimuth)
-    if length == wp.float64(0.0):
-        azimuth = wp.vec2d(wp.float64(1.0), wp.float64(0.0))
-        length = wp.float64(1.0)
-    r = wp.sqrt(rho2) / length
-    return wp.vec3d(r * azimuth[0], r * azimuth[1], z), int(1)
+
+    @wp.func
+    def is_certified(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T,
+                     z_min: T, z_max: T, sheet_side: T):
+        """1 when a converged M passes every validity rule with COP and point strictly in front of the tangent
+        plane (K lies behind it), which makes it the only valid reflection (docs/fast_path.md)."""
+        zero = T(0.0)
+        if not (wp.length(m) < T(1e6)):  # diverged or non-finite
+            return int(0)
+        grad = mirror_gradient(m, A, B)
+        if wp.abs(mirror_value(m, A, B, C)) > T(surface_tol) * wp.length(grad):
+            return int(0)
+        if A < zero and sheet_side * (m[2] + B / (T(2.0) * A)) <= zero:  # the other sheet
+            return int(0)
+        if m[2] < z_min - T(clip_tol) or m[2] > z_max + T(clip_tol):
+            return int(0)
+        if wp.dot(grad, cop - m) <= zero or wp.dot(grad, point - m) <= zero:
+            return int(0)
+        if reflection_residual(m, cop, point, A, B) > T(reflection_tol):
+            return int(0)
+        # implied by convexity (both segments lie in front of the tangent plane), kept so that the answer is the
+        # full solve's to the last rule
+        if segment_blocked(m, cop, A, B, z_min, z_max) != 0 or segment_blocked(m, point, A, B, z_min, z_max) != 0:
+            return int(0)
+        return int(1)
+
+    @wp.func
+    def certify_from(seen_from: vec3, cop: vec3, point: vec3, A: T, B: T,
+                     C: T, z_min: T, z_max: T, fast_args: vec3):
+        """One attempt: start where the normal bisects the directions from ``seen_from`` to COP and point, Newton,
+        is_certified. Returns (start, M, certified)."""
+        start, ok = start_on_mirror(wp.normalize(cop - seen_from) + wp.normalize(point - seen_from), A, B, C, z_min,
+                                    z_max, fast_args[2])
+        if ok == 0:
+            return start, start, int(0)
+        m, converged = newton_on_mirror(start, cop, point, A, B, C)
+        if converged == 0:
+            return start, m, int(0)
+        return start, m, is_certified(m, cop, point, A, B, C, z_min, z_max, fast_args[0])
+
+    @wp.func
+    def certified_reflection(cop: vec3, point: vec3, A: T, B: T, C: T,
+                             z_min: T, z_max: T, fast_args: vec3):
+        """(M, 1) when M is certified as the only valid reflection of ``point`` (normalised mirror frame), else
+        (M, 0). fast_args = (sheet_side, focus_z, far_z): the hyperboloid's sheet (module docstring), the height of a
+        point inside K (Mirror.inner_focus_z) and the rim where normals turn sideways (z_min or z_max).
+
+        Two starts, the second only where the first fails: the mirror point whose normal bisects the directions
+        from (0, 0, focus_z) to COP and point, then the one whose normal bisects them as seen from that first start
+        (one normal-matching step). From each, Newton to convergence, then is_certified.
+        """
+        zero = T(0.0)
+        if inside_solid(point, A, B, C, fast_args[0]) != 0:  # no tangent plane has it in front: not certifiable
+            return point, int(0)
+        first, m, certified = certify_from(vec3(zero, zero, fast_args[1]), cop, point, A, B, C, z_min, z_max,
+                                           fast_args)
+        if certified == 0:
+            second, m, certified = certify_from(first, cop, point, A, B, C, z_min, z_max, fast_args)
+        return m, certified
+
+    @wp.kernel(enable_backward=False)
+    def fast_path_kernel(points: wp.array(dtype=vec3), cop: vec3, A: T, B: T, C: T, z_min: T, z_max: T,
+                         inv_scale: T, z_shift: T, fast_args: vec3,
+                         mirror_points: wp.array(dtype=vec3), certified: wp.array(dtype=wp.uint8)):
+        """The fast path alone: points (N,) in the mirror frame, caller's units; the mirror, cop and z range
+        as for forward_project_kernel. Writes M (caller's units and frame) where certified[i] = 1, else NaN."""
+        i = wp.tid()
+        nan = T(wp.nan)
+        mirror_points[i] = vec3(nan, nan, nan)
+        certified[i] = wp.uint8(0)
+        p = points[i]
+        if not (wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2])):
+            return
+        shift = vec3(T(0.0), T(0.0), z_shift)
+        m, ok = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max, fast_args)
+        if ok != 0:
+            mirror_points[i] = m / inv_scale + shift
+            certified[i] = wp.uint8(1)
+
+    return SimpleNamespace(certified_reflection=certified_reflection, kernel=fast_path_kernel)
 
 
-@wp.func
-def inside_solid(x: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64, sheet_side: wp.float64):
-    """1 where x lies in the convex solid K (boundary included), else 0."""
-    if mirror_value(x, A, B, C) > wp.float64(0.0):
-        return int(0)
-    if A < wp.float64(0.0) and sheet_side * (x[2] + B / (wp.float64(2.0) * A)) <= wp.float64(0.0):
-        return int(0)
-    return int(1)
-
-
-@wp.func
-def newton_on_mirror(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
-    """Newton on the reflection constraints in (M, lambda) jointly (quadratic convergence; the full solve's
-    polish re-estimates lambda instead). Returns (M, 1) once a step is below CONVERGED_STEP, else (M, 0)."""
-    lam = least_squares_multiplier(m, cop, point, A, B)
-    for it in range(FAST_POLISH_ITERATIONS):
-        kkt, residual, proj_cop, proj_point = lagrange_system(m, lam, cop, point, A, B, C)
-        step = wp.inverse(kkt) * (-residual)
-        dm = wp.vec3d(step[0], step[1], step[2])
-        m = m + dm
-        lam = lam + step[3]
-        if wp.length(dm) <= CONVERGED_STEP * (wp.float64(1.0) + wp.length(m)):
-            return m, int(1)
-    return m, int(0)
-
-
-@wp.func
-def is_certified(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
-                 z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
-    """1 when a converged M passes every validity rule with COP and point strictly in front of the tangent
-    plane (K lies behind it), which makes it the only valid reflection (docs/fast_path.md)."""
-    zero = wp.float64(0.0)
-    if not (wp.length(m) < wp.float64(1e6)):  # diverged or non-finite
-        return int(0)
-    grad = mirror_gradient(m, A, B)
-    if wp.abs(mirror_value(m, A, B, C)) > SURFACE_TOL * wp.length(grad):
-        return int(0)
-    if A < zero and sheet_side * (m[2] + B / (wp.float64(2.0) * A)) <= zero:  # the other sheet
-        return int(0)
-    if m[2] < z_min - CLIP_TOL or m[2] > z_max + CLIP_TOL:
-        return int(0)
-    if wp.dot(grad, cop - m) <= zero or wp.dot(grad, point - m) <= zero:
-        return int(0)
-    if reflection_residual(m, cop, point, A, B) > REFLECTION_TOL:
-        return int(0)
-    # implied by convexity (both segments lie in front of the tangent plane), kept so that the answer is the
-    # full solve's to the last rule
-    if segment_blocked(m, cop, A, B, z_min, z_max) != 0 or segment_blocked(m, point, A, B, z_min, z_max) != 0:
-        return int(0)
-    return int(1)
-
-
-@wp.func
-def certify_from(seen_from: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
-                 C: wp.float64, z_min: wp.float64, z_max: wp.float64, fast_args: wp.vec3d):
-    """One attempt: start where the normal bisects the directions from ``seen_from`` to COP and point, Newton,
-    is_certified. Returns (start, M, certified)."""
-    start, ok = start_on_mirror(wp.normalize(cop - seen_from) + wp.normalize(point - seen_from), A, B, C, z_min,
-                                z_max, fast_args[2])
-    if ok == 0:
-        return start, start, int(0)
-    m, converged = newton_on_mirror(start, cop, point, A, B, C)
-    if converged == 0:
-        return start, m, int(0)
-    return start, m, is_certified(m, cop, point, A, B, C, z_min, z_max, fast_args[0])
-
-
-@wp.func
-def certified_reflection(cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
-                         z_min: wp.float64, z_max: wp.float64, fast_args: wp.vec3d):
-    """(M, 1) when M is certified as the only valid reflection of ``point`` (normalised mirror frame), else
-    (M, 0). fast_args = (sheet_side, focus_z, far_z): the hyperboloid's sheet (module docstring), the height of a
-    point inside K (Mirror.inner_focus_z) and the rim where normals turn sideways (z_min or z_max).
-
-    Two starts, the second only where the first fails: the mirror point whose normal bisects the directions
-    from (0, 0, focus_z) to COP and point, then the one whose normal bisects them as seen from that first start
-    (one normal-matching step). From each, Newton to convergence, then is_certified.
-    """
-    zero = wp.float64(0.0)
-    if inside_solid(point, A, B, C, fast_args[0]) != 0:  # no tangent plane has it in front: not certifiable
-        return point, int(0)
-    first, m, certified = certify_from(wp.vec3d(zero, zero, fast_args[1]), cop, point, A, B, C, z_min, z_max,
-                                       fast_args)
-    if certified == 0:
-        second, m, certified = certify_from(first, cop, point, A, B, C, z_min, z_max, fast_args)
-    return m, certified
+_float64 = make_fast_path(FLOAT64)
+certified_reflection = _float64.certified_reflection
+"""float64, called by kernels/forward.forward_project_kernel."""
+fast_path_kernel_float64 = _float64.kernel
+fast_path_kernel_float32 = make_fast_path(FLOAT32).kernel

@@ -4,32 +4,21 @@ normalised by the mirror size.
 """
 import warp as wp
 
-# validity tolerances shared by the full solve (kernels/forward.py) and the fast path (kernels/fast_path.py)
-SURFACE_TOL = wp.constant(wp.float64(1e-10))  # |F(M)| / |grad F(M)|: distance to the surface
-REFLECTION_TOL = wp.constant(wp.float64(1e-8))  # reflection_residual
-CLIP_TOL = wp.constant(wp.float64(1e-12))  # beyond z_min, z_max
+from .geometry import make_geometry
+from .precision import FLOAT64
 
+_geometry = make_geometry(FLOAT64)
+mirror_value = _geometry.mirror_value
+mirror_gradient = _geometry.mirror_gradient
+reflection_residual = _geometry.reflection_residual
+lagrange_system = _geometry.lagrange_system
+least_squares_multiplier = _geometry.least_squares_multiplier
+segment_blocked = _geometry.segment_blocked
 
-@wp.func
-def mirror_value(m: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
-    """F(M) = x^2 + y^2 + A z^2 + B z - C."""
-    return m[0] * m[0] + m[1] * m[1] + A * m[2] * m[2] + B * m[2] - C
-
-
-@wp.func
-def mirror_gradient(m: wp.vec3d, A: wp.float64, B: wp.float64):
-    """grad F = 2 (x, y, A z + B/2): twice the outward normal n of the seed."""
-    two = wp.float64(2.0)
-    return wp.vec3d(two * m[0], two * m[1], two * A * m[2] + B)
-
-
-@wp.func
-def reflection_residual(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64):
-    """|(unit(COP - M) + unit(P - M)) x unit(n)|: 0 when the bisector of the two rays is the normal."""
-    to_cop = wp.normalize(cop - m)
-    to_point = wp.normalize(point - m)
-    n = wp.normalize(mirror_gradient(m, A, B))
-    return wp.length(wp.cross(to_cop + to_point, n))
+# validity tolerances of the full solve (kernels/forward.py); the fast path uses the same (kernels/precision.py)
+SURFACE_TOL = wp.constant(wp.float64(FLOAT64.surface_tol))
+REFLECTION_TOL = wp.constant(wp.float64(FLOAT64.reflection_tol))
+CLIP_TOL = wp.constant(wp.float64(FLOAT64.clip_tol))
 
 
 @wp.func
@@ -58,40 +47,6 @@ def seeds_on_circle(z: wp.float64, rho2: wp.float64, c1: wp.float64, c2: wp.floa
 
 
 @wp.func
-def lagrange_system(m: wp.vec3d, lam: wp.float64, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
-                    C: wp.float64):
-    """The reflection constraints G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) and their 4x4
-    Jacobian dG/d(M, lambda). Returns (kkt, G as vec4d, (I - a a^T)/|M - COP|, (I - b b^T)/|M - P|), the last two
-    being minus dG/dCOP and dG/dP."""
-    two = wp.float64(2.0)
-    zero = wp.float64(0.0)
-    d_cop = m - cop
-    d_point = m - point
-    len_cop = wp.length(d_cop)
-    len_point = wp.length(d_point)
-    a = d_cop / len_cop
-    b = d_point / len_point
-    g = mirror_gradient(m, A, B)
-    eye = wp.identity(n=3, dtype=wp.float64)
-    proj_cop = (eye - wp.outer(a, a)) / len_cop
-    proj_point = (eye - wp.outer(b, b)) / len_point
-    hess = proj_cop + proj_point + lam * wp.mat33d(two, zero, zero, zero, two, zero, zero, zero, two * A)
-    kkt = wp.mat44d(hess[0, 0], hess[0, 1], hess[0, 2], g[0],
-                    hess[1, 0], hess[1, 1], hess[1, 2], g[1],
-                    hess[2, 0], hess[2, 1], hess[2, 2], g[2],
-                    g[0], g[1], g[2], zero)
-    r = a + b + lam * g
-    return kkt, wp.vec4d(r[0], r[1], r[2], mirror_value(m, A, B, C)), proj_cop, proj_point
-
-
-@wp.func
-def least_squares_multiplier(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64):
-    """lambda minimising |unit(M - COP) + unit(M - P) + lambda grad F|."""
-    g = mirror_gradient(m, A, B)
-    return -wp.dot(wp.normalize(m - cop) + wp.normalize(m - point), g) / wp.dot(g, g)
-
-
-@wp.func
 def fermat_system(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
     """The reflection constraints at M and their Jacobian (Fermat: |M - COP| + |M - P| stationary on F = 0),
     with lambda by least squares. Returns the 4x4 KKT matrix, G (vec4d), lambda and the two projections of
@@ -117,33 +72,6 @@ def polish_reflection(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64
         if wp.length(dm) <= wp.float64(1e-14) * (wp.float64(1.0) + wp.length(m)):
             break
     return m
-
-
-@wp.func
-def other_intersection(m: wp.vec3d, d: wp.vec3d, A: wp.float64, B: wp.float64):
-    """The parameter t != 0 where the line M + t d meets the quadric again (M on it); 0 when there is none."""
-    q = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
-    lin = wp.dot(mirror_gradient(m, A, B), d)
-    if wp.abs(q) <= wp.float64(1e-14) * wp.dot(d, d):
-        return wp.float64(0.0)
-    return -lin / q
-
-
-@wp.func
-def segment_blocked(m: wp.vec3d, target: wp.vec3d, A: wp.float64, B: wp.float64,
-                    z_min: wp.float64, z_max: wp.float64):
-    """1 when the open segment from M to target crosses the clipped mirror again, else 0.
-
-    The crossing must be more than 1e-10 mirror sizes from M (an absolute distance, so that a far-away target
-    does not widen the tolerance) and short of the target.
-    """
-    d = target - m
-    t = other_intersection(m, d, A, B)
-    if t * wp.length(d) > wp.float64(1e-10) and t < wp.float64(1.0) - wp.float64(1e-12):
-        z = m[2] + t * d[2]
-        if z >= z_min and z <= z_max:
-            return int(1)
-    return int(0)
 
 
 @wp.func

@@ -78,27 +78,33 @@ class CatadioptricCamera:
         """Mirror frame (N, 3) -> world (N, 3)."""
         return np.asarray(points_mirror, dtype=np.float64) @ self.mirror_R.T + self.mirror_t
 
-    def project(self, points_world, *, device=None, jacobians=False, engine="warp"):
+    def project(self, points_world, *, device=None, jacobians=False, engine="warp", precision="float64"):
         """World points (N, 3) -> pixels: the exact reflection on the mirror, then the pinhole with distortion.
 
         Invalid where the mirror shows no reflection of the point (see forward_project), where that reflection is
         behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE). With ``jacobians``
         also d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24, PARAMETER_NAMES): the
         reflection point's derivatives come from the implicit function theorem in the forward kernel, the rest
-        by the chain rule in kernels/camera.py (on the CPU; the few flops per point do not pay a GPU round trip). ``engine`` "numpy" runs the numpy baseline instead of the Warp kernel (for benchmarks).
+        by the chain rule in kernels/camera.py (on the CPU; the few flops per point do not pay a GPU round trip).
+        ``engine`` "numpy" runs the numpy baseline instead of the Warp kernel (for benchmarks). ``precision``
+        "float32": the reflection by forward_project's float32 path (pixels within 1e-3 px of float64's at 2000 px,
+        docs/perf.md); no jacobians then.
         """
         points_world = as_points(points_world, "points_world")
         cop = self.to_mirror(self.camera.center[None])[0]
         points_mirror = self.to_mirror(points_world)
         if engine == "warp":
-            result = forward_project(points_mirror, cop, self.mirror, device=device, jacobians=jacobians)
+            result = forward_project(points_mirror, cop, self.mirror, device=device, jacobians=jacobians,
+                                     precision=precision)
         elif engine == "numpy":
             from .baseline import forward_project_numpy
 
+            if precision != "float64":
+                raise ValueError(f"engine='numpy' is float64 only; got precision={precision!r}")
             result = forward_project_numpy(points_mirror, cop, self.mirror, jacobians=jacobians)
         else:
             raise ValueError(f"engine must be 'warp' or 'numpy'; got {engine!r}")
-        mirror_world = self.to_world(result.mirror_points)
+        mirror_world = self.to_world(result.mirror_points.astype(np.float64))
         pixels, in_front = self.camera.project(mirror_world)
         status = result.status.copy()
         ok = result.valid

@@ -46,7 +46,7 @@ class ForwardProjection:
 
 
 def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None,
-                    jacobians=False, fast_path=None):
+                    jacobians=False, fast_path=None, precision="float64"):
     """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
 
     For a point P, M is valid when it lies on the clipped mirror, obeys the law of reflection with COP and P
@@ -67,6 +67,9 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
         (``Mirror.convex_solid_side``; elsewhere the full solve runs alone): Newton from an approximate start,
         accepted only where every validity rule holds, which proves it the only valid reflection
         (docs/fast_path.md); other points go through the full solve. Same answers, several times faster.
+    precision: "float64" (default) or "float32": the fast path in float32 where it applies (mirror_points then
+        float32, within ~1e-6 mirror sizes of float64's; docs/perf.md has the figures per mirror family), the
+        float64 solve elsewhere. Not with all_solutions, jacobians or fast_path=False.
     Returns a ``ForwardProjection``.
     """
     if not isinstance(mirror, Mirror):
@@ -75,7 +78,16 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
     cop = check_cop(cop, mirror)
     _check_solver_and_threads(solver, threads)
     fast_path_side(mirror, fast_path)  # checks the argument
+    if precision not in ("float64", "float32"):
+        raise ValueError(f"precision must be 'float64' or 'float32'; got {precision!r}")
+    if precision == "float32" and (all_solutions or jacobians or fast_path is False):
+        raise ValueError("precision='float32' is the float32 fast path: it takes no all_solutions, jacobians or "
+                         "fast_path=False (use precision='float64')")
     device = resolve_device(device)
+    if precision == "float32":
+        from .forward_float32 import forward_project_float32
+
+        return ForwardProjection(*forward_project_float32(points, cop, mirror, device, solver, threads))
     count = len(points)
     k = MAX_SOLUTIONS if all_solutions else 1
     out_points = np.full((count, k, 3), np.nan)

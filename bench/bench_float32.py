@@ -1,0 +1,86 @@
+"""float32 against float64: accuracy per mirror family and points/s, on the same traced points.
+
+    python bench/bench_float32.py [--count 200000] [--device cpu|cuda] [--json out.json]
+
+Pixel error: a pinhole at the COP looking down the mirror axis at the mirror, 2000 px wide, focal length from
+the demo camera's (330 px at 800 px wide) scaled to that width; the error is |pixel(M32) - pixel(M64)| for
+points valid in both. Mirror error: |M32 - M64| / mirror size. Speed: median of warm runs, same points.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+FAMILIES = {
+    "hyperboloid (demo)": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (-0.05, 0.02, 1.0)),
+    "hyperboloid off-axis": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
+    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
+    "ellipsoid": ("Mirror.ellipsoid(1.0, 0.6)", (0.4, -0.3, 2.5)),
+    "paraboloid (convex)": ("Mirror.paraboloid(-0.5, z_min=-2.0)", (0.3, 0.1, 3.0)),
+    "paraboloid (concave: float64 solve)": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0)),
+}
+WIDTH = 2000
+FOCAL = 330.0 * WIDTH / 800
+
+
+def pixels_looking_down(mirror_points, cop):
+    """Pixels of a pinhole at cop looking along -z (x right, y down in the image: R = diag(1, -1, -1))."""
+    import numpy as np
+
+    d = mirror_points - np.asarray(cop)
+    return np.stack([FOCAL * d[:, 0] / -d[:, 2], FOCAL * -d[:, 1] / -d[:, 2]], axis=1)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--count", type=float, default=2e5)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--json")
+    args = parser.parse_args(argv)
+
+    import numpy as np
+
+    import quadproj
+    from bench.timing import timed
+    from quadproj.groundtruth import trace_backward
+
+    print(f"device {args.device}; warp {quadproj.device.warp().__version__}; {time.strftime('%Y-%m-%d')}; "
+          f"pinhole {WIDTH} px wide, f = {FOCAL:g} px")
+    print(f"{'mirror':36s} {'f64 pts/s':>10s} {'f32 pts/s':>10s} {'valid =':>8s} {'M err p99.9':>11s} "
+          f"{'px p50':>8s} {'px p99.9':>8s} {'px max':>8s}")
+    records = []
+    for name, (expression, cop) in FAMILIES.items():
+        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        points, _ = trace_backward(mirror, cop, int(args.count), seed=0)
+        project = lambda precision: quadproj.forward_project(points, cop, mirror, device=args.device,
+                                                             precision=precision)
+        project("float32"), project("float64")  # warm-up (compile)
+        speed64 = len(points) / timed(lambda: project("float64"), args.repeats)
+        speed32 = len(points) / timed(lambda: project("float32"), args.repeats)
+        r64, r32 = project("float64"), project("float32")
+        both = r64.valid & r32.valid
+        m64, m32 = r64.mirror_points[both], r32.mirror_points[both].astype(np.float64)
+        m_err = np.linalg.norm(m32 - m64, axis=1) / mirror.size
+        px = np.linalg.norm(pixels_looking_down(m32, cop) - pixels_looking_down(m64, cop), axis=1)
+        in_view = np.all(np.abs(pixels_looking_down(m64, cop)) < WIDTH / 2, axis=1)
+        px = px[in_view]
+        record = dict(mirror=name, n=len(points), float64_pts_s=speed64, float32_pts_s=speed32,
+                      valid_agreement=float(np.mean(r64.valid == r32.valid)),
+                      mirror_err_p999=float(np.percentile(m_err, 99.9)), px_p50=float(np.median(px)),
+                      px_p999=float(np.percentile(px, 99.9)), px_max=float(px.max()), in_view=int(in_view.sum()))
+        records.append(record)
+        print(f"{name:36s} {speed64:10.3g} {speed32:10.3g} {record['valid_agreement']:8.5f} "
+              f"{record['mirror_err_p999']:11.2e} {record['px_p50']:8.1e} {record['px_p999']:8.1e} "
+              f"{record['px_max']:8.1e}", flush=True)
+    if args.json:
+        with open(args.json, "w") as handle:
+            json.dump(dict(date=time.strftime("%Y-%m-%d"), device=args.device, records=records), handle, indent=1)
+    return records
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,92 @@
+"""The mirror x^2 + y^2 + A z^2 + B z - C = 0 and the reflection constraints on it, built once per precision
+(kernels/precision.py). Any frame in which the mirror has that equation; lengths normalised by its size."""
+from types import SimpleNamespace
+
+import warp as wp
+
+
+def make_geometry(precision):
+    """A namespace of ``@wp.func`` s in ``precision``: mirror_value, mirror_gradient, reflection_residual,
+    lagrange_system, least_squares_multiplier, other_intersection, segment_blocked."""
+    T = precision.scalar
+    vec3, vec4, mat33, mat44 = precision.vec3, precision.vec4, precision.mat33, precision.mat44
+    blocking_tol = precision.blocking_tol
+
+    @wp.func
+    def mirror_value(m: vec3, A: T, B: T, C: T):
+        """F(M) = x^2 + y^2 + A z^2 + B z - C."""
+        return m[0] * m[0] + m[1] * m[1] + A * m[2] * m[2] + B * m[2] - C
+
+    @wp.func
+    def mirror_gradient(m: vec3, A: T, B: T):
+        """grad F = 2 (x, y, A z + B/2): along the outward normal of the solid F <= 0."""
+        two = T(2.0)
+        return vec3(two * m[0], two * m[1], two * A * m[2] + B)
+
+    @wp.func
+    def reflection_residual(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """|(unit(COP - M) + unit(P - M)) x unit(n)|: 0 when the bisector of the two rays is the normal."""
+        to_cop = wp.normalize(cop - m)
+        to_point = wp.normalize(point - m)
+        n = wp.normalize(mirror_gradient(m, A, B))
+        return wp.length(wp.cross(to_cop + to_point, n))
+
+    @wp.func
+    def lagrange_system(m: vec3, lam: T, cop: vec3, point: vec3, A: T, B: T, C: T):
+        """The reflection constraints G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) and
+        their 4x4 Jacobian dG/d(M, lambda). Returns (kkt, G, (I - a a^T)/|M - COP|, (I - b b^T)/|M - P|), the
+        last two being minus dG/dCOP and dG/dP."""
+        two = T(2.0)
+        zero = T(0.0)
+        d_cop = m - cop
+        d_point = m - point
+        len_cop = wp.length(d_cop)
+        len_point = wp.length(d_point)
+        a = d_cop / len_cop
+        b = d_point / len_point
+        g = mirror_gradient(m, A, B)
+        eye = wp.identity(n=3, dtype=T)
+        proj_cop = (eye - wp.outer(a, a)) / len_cop
+        proj_point = (eye - wp.outer(b, b)) / len_point
+        hess = proj_cop + proj_point + lam * mat33(two, zero, zero, zero, two, zero, zero, zero, two * A)
+        kkt = mat44(hess[0, 0], hess[0, 1], hess[0, 2], g[0],
+                    hess[1, 0], hess[1, 1], hess[1, 2], g[1],
+                    hess[2, 0], hess[2, 1], hess[2, 2], g[2],
+                    g[0], g[1], g[2], zero)
+        r = a + b + lam * g
+        return kkt, vec4(r[0], r[1], r[2], mirror_value(m, A, B, C)), proj_cop, proj_point
+
+    @wp.func
+    def least_squares_multiplier(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """lambda minimising |unit(M - COP) + unit(M - P) + lambda grad F|."""
+        g = mirror_gradient(m, A, B)
+        return -wp.dot(wp.normalize(m - cop) + wp.normalize(m - point), g) / wp.dot(g, g)
+
+    @wp.func
+    def other_intersection(m: vec3, d: vec3, A: T, B: T):
+        """The parameter t != 0 where the line M + t d meets the quadric again (M on it); 0 when none."""
+        q = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
+        lin = wp.dot(mirror_gradient(m, A, B), d)
+        if wp.abs(q) <= T(1e-14) * wp.dot(d, d):
+            return T(0.0)
+        return -lin / q
+
+    @wp.func
+    def segment_blocked(m: vec3, target: vec3, A: T, B: T, z_min: T, z_max: T):
+        """1 when the open segment from M to target crosses the clipped mirror again, else 0.
+
+        The crossing must be more than blocking_tol mirror sizes from M (an absolute distance, so that a
+        far-away target does not widen the tolerance) and short of the target.
+        """
+        d = target - m
+        t = other_intersection(m, d, A, B)
+        if t * wp.length(d) > T(blocking_tol) and t < T(1.0) - T(1e-12):
+            z = m[2] + t * d[2]
+            if z >= z_min and z <= z_max:
+                return int(1)
+        return int(0)
+
+    return SimpleNamespace(mirror_value=mirror_value, mirror_gradient=mirror_gradient,
+                           reflection_residual=reflection_residual, lagrange_system=lagrange_system,
+                           least_squares_multiplier=least_squares_multiplier,
+                           other_intersection=other_intersection, segment_blocked=segment_blocked)

@@ -1,0 +1,72 @@
+"""precision="float32": the float32 fast path against float64 on the same points."""
+import numpy as np
+import pytest
+
+import quadproj
+import quadproj.demo
+from quadproj.groundtruth import trace_backward
+
+from .conftest import CONFIGURATIONS, IDS
+
+WIDTH_PX, FOCAL_PX = 2000, 825.0  # the demo camera's focal length scaled to a 2000 px wide image
+
+
+def pinhole_pixels(mirror_points, cop, forward):
+    """Pixels of an ideal pinhole at cop looking along ``forward`` (FOCAL_PX, principal point at 0)."""
+    forward = forward / np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 0.0, 1.0] if abs(forward[2]) < 0.9 else [1.0, 0.0, 0.0])
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    d = np.asarray(mirror_points, dtype=np.float64) - np.asarray(cop)
+    depth = d @ forward
+    return FOCAL_PX * np.stack([d @ right / depth, d @ down / depth], axis=1)
+
+
+@pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS, ids=IDS)
+def test_float32_agrees_with_float64(name, mirror, cop, convex):
+    points, _ = trace_backward(mirror, cop, 4000, seed=21, distance=(0.5, 5.0) if convex else (0.02, 0.5))
+    r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
+    r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
+    assert r32.mirror_points.dtype == np.float32
+    assert np.mean(r32.valid == r64.valid) >= 0.999
+    both = r32.valid & r64.valid
+    error = np.linalg.norm(r32.mirror_points[both] - r64.mirror_points[both], axis=1) / mirror.size
+    assert error.max() <= 5e-4  # measured up to 1.3e-4 (sphere, near grazing); p99.9 <= 1.1e-5
+    forward = np.mean(r64.mirror_points[both], axis=0) - cop  # aimed at the middle of the mirror's image
+    pixels = pinhole_pixels(r64.mirror_points[both], cop, forward)
+    in_view = np.all(np.abs(pixels) < WIDTH_PX / 2, axis=1)
+    assert in_view.mean() > 0.5
+    pixel_error = np.linalg.norm(pinhole_pixels(r32.mirror_points[both], cop, forward) - pixels, axis=1)[in_view]
+    assert pixel_error.max() <= 1e-3  # the issue's bound; measured <= 5e-4
+    assert np.all(np.isnan(r32.mirror_points[~r32.valid]))
+
+
+def test_float32_on_the_demo_camera_within_a_thousandth_of_a_pixel():
+    camera = quadproj.demo.default_camera()
+    points = quadproj.demo.demo_scene(20000, seed=3)
+    p64 = camera.project(points, device="cpu")
+    p32 = camera.project(points, device="cpu", precision="float32")
+    assert np.mean(p64.valid == p32.valid) >= 0.999
+    both = p64.valid & p32.valid
+    scale = 2000 / camera.camera.width  # the same field of view on a 2000 px wide sensor
+    assert np.max(np.abs(p32.pixels[both] - p64.pixels[both])) * scale <= 1e-3
+
+
+def test_float32_handles_non_finite_points_and_misses():
+    mirror, cop = quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0)
+    points = np.array([[np.nan, 0.0, 0.0], [0.0, 0.0, 0.0], [0.1, 0.1, 0.1], [2.0, 0.5, 1.0]])
+    r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
+    r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
+    np.testing.assert_array_equal(r32.valid, r64.valid)
+    np.testing.assert_array_equal(r32.status, r64.status)
+
+
+@pytest.mark.parametrize("options, message", [
+    (dict(precision="float16"), "precision"),
+    (dict(precision="float32", jacobians=True), "float32"),
+    (dict(precision="float32", all_solutions=True), "float32"),
+    (dict(precision="float32", fast_path=False), "float32"),
+])
+def test_float32_bad_options(options, message):
+    with pytest.raises(ValueError, match=message):
+        quadproj.forward_project([[1.0, 2.0, 3.0]], (0.3, 0.2, 3.0), quadproj.Mirror.sphere(1.0), **options)
