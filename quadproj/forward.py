@@ -141,9 +141,11 @@ def kernel_arguments(cop, mirror):
 
 def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False,
                          fast_path=None, block_dim=256):
-    """The kernel on a Warp array of points (dtype wp.vec3d, on any device), results left on that device.
+    """The kernel on device-resident points, results left on that device (no host copies: for GPU pipelines
+    and for timing the kernel alone).
 
-    No host copies: for GPU pipelines and for timing the kernel alone. ``cop`` and ``mirror`` are checked as in
+    points: a Warp array of vec3d, or a float64 (N, 3) array from PyTorch, CuPy, JAX or anything with
+    ``__dlpack__`` / ``__cuda_array_interface__``, used in place (quadproj.interop.as_warp_points). ``cop`` and ``mirror`` are checked as in
     ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
     int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions), and with ``jacobians`` the
     implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop, d_m_d_mirror (N,) mat33d (columns:
@@ -153,9 +155,11 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
     block (each value compiles the module once more; ignored on the CPU).
     """
     wp = warp()
+    from .interop import as_warp_points
     from .kernels.forward import forward_project_kernel
 
     _check_solver_and_threads(solver, None)
+    points = as_warp_points(points)
     cop = as_finite_vector3(cop, "cop")
     dev = points.device
     n = points.shape[0]
@@ -248,10 +252,16 @@ def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="abert
     return out_points, out_valid, status
 
 
+GPU_CHUNK = 1 << 24
+"""Points per launch on a GPU (about 1.4 GB of device memory for the kernel's inputs and outputs)."""
+
+
 def _split(run, count, device, threads):
-    """Run ``run(start, stop, device)`` once on a GPU, or over CPU threads on slices of the points."""
+    """Run ``run(start, stop, device)`` over chunks of GPU_CHUNK points on a GPU (device memory stays bounded
+    for any N), or over CPU threads on slices of the points."""
     if device != "cpu":
-        run(0, count, device)
+        for start in range(0, count, GPU_CHUNK):
+            run(start, min(start + GPU_CHUNK, count), device)
         return
     workers = max(1, min(threads or cpu_threads(), count // _MIN_POINTS_PER_THREAD))
     if workers == 1:

@@ -1,0 +1,157 @@
+"""GPU run of the fast paths: float64 and float32 fast-path kernels alone, float32 end to end, 1e8 points in
+chunks, and zero-copy PyTorch / CuPy inputs.
+
+    python bench/bench_gpu_fast.py [--sizes 4e6 1.6e7] [--large 1e8] [--out DIR]
+
+Kernel-only: points already on the device (normalised float32 for the float32 kernel), median of 5 warm
+launches with wp.synchronize() around each. Certified: fraction answered by the fast path (the rest would take
+the full solve). Large: forward_project from host numpy arrays, chunked (quadproj.forward.GPU_CHUNK points per
+launch), with the device memory high-water mark.
+"""
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+MIRRORS = {
+    "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
+    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
+    "paraboloid_convex": ("Mirror.paraboloid(-0.5, z_min=-2.0)", (0.3, 0.1, 3.0)),
+}
+
+
+def median_launch_seconds(wp, launch, repeats=5):
+    launch()
+    wp.synchronize()
+    times = []
+    for _ in range(repeats):
+        wp.synchronize()
+        t0 = time.perf_counter()
+        launch()
+        wp.synchronize()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", nargs="+", type=float, default=[4e6, 1.6e7])
+    parser.add_argument("--large", type=float, default=1e8)
+    parser.add_argument("--device", default="cuda", help="'cuda' (default) or 'cpu' for a dry run")
+    parser.add_argument("--out", default=".")
+    args = parser.parse_args(argv)
+
+    import numpy as np
+
+    import quadproj
+    from quadproj.forward import fast_path_arguments, forward_project_warp, kernel_arguments
+    from quadproj.forward_float32 import fast_path_float32_arguments
+    from quadproj.groundtruth import trace_backward
+    from quadproj.kernels.fast_path import fast_path_kernel_float32, fast_path_kernel_float64
+
+    wp = quadproj.device.warp()
+    device = quadproj.device.resolve_device(args.device)
+    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    records = []
+
+    def save(record):
+        records.append(record)
+        print(json.dumps(record), flush=True)
+        with open(os.path.join(args.out, "gpu_fast_records.json"), "w") as handle:
+            json.dump(records, handle, indent=1)
+
+    for name, (expression, cop) in MIRRORS.items():
+        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        pool, _ = trace_backward(mirror, cop, int(1.5 * max(args.sizes)), seed=0)
+        side = mirror.convex_solid_side()
+        z0, centred = mirror.centred()
+        for size in args.sizes:
+            n = min(int(size), len(pool))
+            points = pool[:n]
+            p64 = wp.array(points, dtype=wp.vec3d, device=device)
+            p32 = wp.array(((points - [0.0, 0.0, z0]) / centred.size).astype(np.float32), dtype=wp.vec3f,
+                           device=device)
+            m64, m32 = wp.empty(n, dtype=wp.vec3d, device=device), wp.empty(n, dtype=wp.vec3f, device=device)
+            c64, c32 = wp.empty(n, dtype=wp.uint8, device=device), wp.empty(n, dtype=wp.uint8, device=device)
+            scalars64 = kernel_arguments(cop, mirror)
+            inputs64 = [p64] + scalars64[:6] + [scalars64[6], scalars64[11], fast_path_arguments(mirror, side)]
+            inputs32 = [p32] + fast_path_float32_arguments(cop, mirror, side)
+            t0 = time.perf_counter()
+            wp.launch(fast_path_kernel_float64, dim=n, inputs=inputs64, outputs=[m64, c64], device=device)
+            wp.synchronize()
+            first = time.perf_counter() - t0
+            fast64 = median_launch_seconds(wp, lambda: wp.launch(fast_path_kernel_float64, dim=n, inputs=inputs64,
+                                                                 outputs=[m64, c64], device=device))
+            fast32 = median_launch_seconds(wp, lambda: wp.launch(fast_path_kernel_float32, dim=n, inputs=inputs32,
+                                                                 outputs=[m32, c32], device=device))
+            combined = median_launch_seconds(wp, lambda: forward_project_warp(p64, cop, mirror))
+            full = median_launch_seconds(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
+            t0 = time.perf_counter()
+            r32 = quadproj.forward_project(points, cop, mirror, device=device, precision="float32")
+            end_to_end32 = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            r64 = quadproj.forward_project(points, cop, mirror, device=device)
+            end_to_end64 = time.perf_counter() - t0
+            both = r32.valid & r64.valid
+            err = np.linalg.norm(r32.mirror_points[both] - r64.mirror_points[both], axis=1) / mirror.size
+            save(dict(kind="fast", mirror=name, n=n, first_launch_s=first,
+                      fast64_kernel_pts_s=n / fast64, fast32_kernel_pts_s=n / fast32,
+                      forward_kernel_fast_path_pts_s=n / combined, forward_kernel_full_solve_pts_s=n / full,
+                      certified64=float(c64.numpy().mean()), certified32=float(c32.numpy().mean()),
+                      end_to_end_float64_pts_s=n / end_to_end64, end_to_end_float32_pts_s=n / end_to_end32,
+                      float32_valid_agreement=float(np.mean(r32.valid == r64.valid)),
+                      float32_err_p999=float(np.percentile(err, 99.9)), float32_err_max=float(err.max())))
+
+    # 1e8 points from the host, chunked
+    name = "hyperboloid"
+    expression, cop = MIRRORS[name]
+    mirror = eval(expression, {"Mirror": quadproj.Mirror})
+    pool, _ = trace_backward(mirror, cop, int(1e7), seed=2)
+    large = np.tile(pool, (int(np.ceil(args.large / len(pool))), 1))[:int(args.large)]
+    quadproj.forward_project(large[:1000], cop, mirror, device=device)
+    t0 = time.perf_counter()
+    result = quadproj.forward_project(large, cop, mirror, device=device)
+    seconds = time.perf_counter() - t0
+    high = getattr(wp, "get_mempool_used_mem_high", None)
+    save(dict(kind="large", mirror=name, n=len(large), end_to_end_pts_s=len(large) / seconds,
+              valid=float(result.valid.mean()), chunk=quadproj.forward.GPU_CHUNK,
+              device_mempool_high_bytes=int(high(device)) if high and device != "cpu" else None,
+              host_input_bytes=int(large.nbytes)))
+
+    # zero-copy inputs from PyTorch and CuPy
+    points = pool[:100000]
+    reference = quadproj.forward_project(points, cop, mirror, device=device)
+    for library in ("torch", "cupy") if device != "cpu" else ():
+        try:
+            module = __import__(library)
+        except ImportError:
+            save(dict(kind="interop", library=library, available=False))
+            continue
+        source = module.asarray(points, device="cuda") if library == "torch" else module.asarray(points)
+        pointer = source.data_ptr() if library == "torch" else source.data.ptr
+        view = quadproj.interop.as_warp_points(source)
+        out = forward_project_warp(source, cop, mirror)
+        back = wp.to_torch(out["mirror_points"]) if library == "torch" else module.from_dlpack(out["mirror_points"])
+        got = back.cpu().numpy() if library == "torch" else module.asnumpy(back)
+        same = np.allclose(np.nan_to_num(got), np.nan_to_num(reference.mirror_points), atol=1e-12)
+        save(dict(kind="interop", library=library, version=module.__version__, zero_copy_in=view.ptr == pointer,
+                  same_answers=bool(same), output_shape=list(got.shape)))
+
+    print(f"{'mirror':18s} {'N':>9s} {'fast64 kern':>11s} {'fast32 kern':>11s} {'fwd+fast':>10s} {'fwd full':>10s} "
+          f"{'cert64':>8s} {'e2e f64':>9s} {'e2e f32':>9s} {'f32 err p99.9':>13s}")
+    for r in records:
+        if r["kind"] == "fast":
+            print(f"{r['mirror']:18s} {r['n']:9d} {r['fast64_kernel_pts_s']:11.3g} {r['fast32_kernel_pts_s']:11.3g} "
+                  f"{r['forward_kernel_fast_path_pts_s']:10.3g} {r['forward_kernel_full_solve_pts_s']:10.3g} "
+                  f"{r['certified64']:8.5f} {r['end_to_end_float64_pts_s']:9.3g} "
+                  f"{r['end_to_end_float32_pts_s']:9.3g} {r['float32_err_p999']:13.2e}")
+        else:
+            print(json.dumps(r))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+"""Zero-copy inputs (quadproj.interop) and chunked launches."""
+import numpy as np
+import pytest
+
+import quadproj
+from quadproj.forward import forward_project_warp
+from quadproj.interop import as_warp_points
+
+MIRROR, COP = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
+
+
+def some_points(count=500, seed=0):
+    return np.random.default_rng(seed).uniform(-3.0, 3.0, (count, 3))
+
+
+def test_dlpack_input_is_used_in_place_and_gives_the_same_answers():
+    wp = quadproj.device.warp()
+    points = some_points()
+    view = as_warp_points(points)  # numpy speaks DLPack on the CPU, as torch and cupy do on the GPU
+    assert view.ptr == points.ctypes.data and view.dtype == wp.vec3d and view.shape == (len(points),)
+    out = forward_project_warp(points, COP, MIRROR)
+    reference = quadproj.forward_project(points, COP, MIRROR, device="cpu")
+    np.testing.assert_array_equal(out["valid"].numpy().astype(bool), reference.valid)
+    np.testing.assert_allclose(out["mirror_points"].numpy(), reference.mirror_points, atol=1e-12)
+    # the results are Warp arrays that other libraries view without a copy
+    assert np.from_dlpack(out["mirror_points"]).shape == (len(points), 3)
+
+
+def test_warp_float64_matrix_input():
+    wp = quadproj.device.warp()
+    points = some_points(50)
+    as_matrix = wp.array(points, dtype=wp.float64, device="cpu")
+    view = as_warp_points(as_matrix)
+    assert view.ptr == as_matrix.ptr
+    np.testing.assert_array_equal(view.numpy(), points)
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.zeros((5, 3), dtype=np.float32), "float64"),
+    (np.zeros((5, 4)), "inner shape"),
+    (np.zeros((5, 6))[:, ::2], "contiguous"),
+    ([[1.0, 2.0, 3.0]], "list"),
+])
+def test_bad_device_inputs_are_refused(bad, message):
+    with pytest.raises(ValueError, match=message):
+        forward_project_warp(bad, COP, MIRROR)
+
+
+def test_bad_warp_array_is_refused():
+    wp = quadproj.device.warp()
+    with pytest.raises(ValueError, match="float64"):
+        as_warp_points(wp.zeros(5, dtype=wp.vec3f, device="cpu"))
+
+
+def test_chunked_launches_give_the_same_answers(monkeypatch):
+    # the GPU path launches GPU_CHUNK points at a time; exercise that loop with a tiny chunk on the CPU
+    import quadproj.forward as forward
+
+    calls = []
+
+    def run(start, stop, device):
+        calls.append((start, stop))
+
+    monkeypatch.setattr(forward, "GPU_CHUNK", 7)
+    forward._split(run, 30, "cuda:0", None)
+    assert calls == [(0, 7), (7, 14), (14, 21), (21, 28), (28, 30)]
