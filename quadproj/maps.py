@@ -5,6 +5,8 @@ surface: each target pixel's ray (quadproj.views) meets the scene (SceneSphere, 
 at a world point, and the exact forward projection turns that point into a source pixel. Maps follow OpenCV's
 cv2.remap convention: float32 map_x, map_y with pixel centres at integers; NaN where the target pixel has no
 source (plus a validity mask).
+
+``ray_map`` is the other direction: per source pixel, the reflected ray it sees (docs/maps.md).
 """
 from dataclasses import dataclass
 
@@ -119,6 +121,46 @@ def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False
         map_y[rows] = np.where(good, source[..., 1], np.nan)
         valid[rows] = good
     return RemapMaps(map_x, map_y, valid)
+
+
+@dataclass
+class RayMap:
+    """Per source pixel (pixel centres at integers, row v, column u) the ray the catadioptric camera sees:
+    mirror_points (H, W, 3) float64, world frame, metres: where the pixel's camera ray first meets the mirror;
+    directions (H, W, 3) float64: the unit reflected direction (world); valid (H, W) bool. NaN where invalid."""
+
+    mirror_points: np.ndarray
+    directions: np.ndarray
+    valid: np.ndarray
+
+
+def ray_map(camera, *, tile_rows=64, device=None, progress=False):
+    """The RayMap of every pixel of ``camera``'s image, by CatadioptricCamera.backproject in tiles of
+    ``tile_rows`` image rows (memory of the Warp arrays bounded by the tile). ``progress`` shows a tqdm bar."""
+    if not isinstance(camera, CatadioptricCamera):
+        raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
+    if isinstance(tile_rows, (bool, np.bool_)) or int(tile_rows) != tile_rows or int(tile_rows) < 1:
+        raise ValueError(f"tile_rows must be a positive integer; got {tile_rows!r}")
+    height, width = camera.camera.height, camera.camera.width
+    points = np.full((height, width, 3), np.nan)
+    directions = np.full((height, width, 3), np.nan)
+    valid = np.zeros((height, width), dtype=bool)
+    starts = range(0, height, int(tile_rows))
+    if progress:
+        from tqdm import tqdm
+
+        starts = tqdm(starts, desc="ray map", unit="tile")
+    for start in starts:
+        rows = slice(start, min(start + int(tile_rows), height))
+        v, u = np.mgrid[rows, 0:width]
+        rays = camera.backproject(np.column_stack([u.ravel(), v.ravel()]).astype(np.float64), device=device)
+        shape = v.shape
+        points[rows] = rays.origins.reshape(shape + (3,))
+        directions[rows] = rays.directions.reshape(shape + (3,))
+        valid[rows] = rays.valid.reshape(shape)
+    points[~valid] = np.nan
+    directions[~valid] = np.nan
+    return RayMap(points, directions, valid)
 
 
 def st_map(maps, source_width, source_height, *, orientation="oiio"):

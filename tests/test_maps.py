@@ -174,3 +174,32 @@ def test_fixed_point_maps_hold_the_coordinates_to_a_32nd_of_a_pixel():
     y = xy[..., 1] + (fraction // 32) / 32.0
     assert np.abs(x - map_x)[valid].max() <= 1 / 64 + 1e-6 and np.abs(y - map_y)[valid].max() <= 1 / 64 + 1e-6
     assert np.all(xy[~valid] == -32768)
+
+
+def test_ray_map_equals_single_pixel_backprojection_and_projects_back():
+    from quadproj.maps import RayMap, ray_map
+
+    cat = camera()
+    rays = ray_map(cat, tile_rows=37)
+    assert isinstance(rays, RayMap) and rays.mirror_points.shape == (600, 800, 3) and rays.valid.shape == (600, 800)
+    assert 0.05 < rays.valid.mean() < 0.999  # the mirror fills part of the image
+    rng = np.random.default_rng(8)
+    picks = np.column_stack([rng.integers(0, 800, 50), rng.integers(0, 600, 50)])
+    for u, v in picks:
+        one = cat.backproject(np.array([[u, v]], dtype=np.float64))
+        assert rays.valid[v, u] == one.valid[0]
+        np.testing.assert_array_equal(rays.mirror_points[v, u], one.origins[0])
+        np.testing.assert_array_equal(rays.directions[v, u], one.directions[0])
+    assert np.all(np.isnan(rays.mirror_points[~rays.valid])) and np.all(np.isnan(rays.directions[~rays.valid]))
+    np.testing.assert_allclose(np.linalg.norm(rays.directions[rays.valid], axis=1), 1.0, atol=1e-12)
+    # a point anywhere on the reflected ray of a valid pixel projects back onto that pixel
+    vs, us = np.nonzero(rays.valid)
+    pick = rng.choice(len(vs), 3000, replace=False)
+    vs, us = vs[pick], us[pick]
+    points = rays.mirror_points[vs, us] + rng.uniform(0.3, 8.0, (len(vs), 1)) * rays.directions[vs, us]
+    projected = cat.project(points)
+    assert projected.valid.all()
+    error = np.abs(projected.pixels[projected.valid] - np.column_stack([us, vs])[projected.valid])
+    assert error.max() < 1e-3, error.max()
+    with pytest.raises(ValueError, match="tile_rows must be a positive integer"):
+        ray_map(cat, tile_rows=0)
