@@ -30,10 +30,12 @@ class SceneSphere:
         self.center = as_finite_vector3(self.center, "center")
 
     def distance(self, origin, directions, rows=None):
-        """Ray parameter t >= 0 of the far intersection (the sphere seen from inside); NaN where none."""
+        """Ray parameter t >= 0 of the far intersection (the sphere seen from inside); NaN where none.
+
+        origin: (3,) or one per ray (N, 3); directions: (N, 3) unit vectors; returns t (N,) in metres."""
         oc = origin - self.center
-        b = directions @ oc
-        disc = b * b - (oc @ oc - self.radius ** 2)
+        b = np.sum(directions * oc, axis=-1)
+        disc = b * b - (np.sum(oc * oc, axis=-1) - self.radius ** 2)
         with np.errstate(invalid="ignore"):
             t = -b + np.sqrt(disc)
         return np.where((disc >= 0) & (t >= 0), t, np.nan)

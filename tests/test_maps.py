@@ -203,3 +203,71 @@ def test_ray_map_equals_single_pixel_backprojection_and_projects_back():
     assert error.max() < 1e-3, error.max()
     with pytest.raises(ValueError, match="tile_rows must be a positive integer"):
         ray_map(cat, tile_rows=0)
+
+
+def small_default_camera(scale=0.25):
+    """The shipped default camera with its image scaled down by ``scale`` (same rays, fewer pixels)."""
+    import quadproj
+    from quadproj.demo import default_camera
+
+    cat = default_camera()
+    pin = cat.camera
+    K = pin.K.copy()
+    K[:2] *= scale
+    K[:2, 2] = (pin.K[:2, 2] + 0.5) * scale - 0.5  # pixel centres at integers
+    small = quadproj.PinholeCamera(K, round(pin.width * scale), round(pin.height * scale), dist=pin.dist, R=pin.R,
+                                   t=pin.t)
+    return quadproj.CatadioptricCamera(cat.mirror, small, cat.mirror_R, cat.mirror_t)
+
+
+def test_point_cloud_render_agrees_with_backward_traced_environment_render():
+    from quadproj.maps import ray_map
+    from quadproj.render import environment_point_cloud, procedural_environment, render_environment, render_point_cloud
+
+    cat = small_default_camera()
+    env = procedural_environment(1024, 512)
+    center, radius = cat.camera.center, 10.0
+    points, colours = environment_point_cloud(env, 150_000, radius, center=center,
+                                              elevation_range=(np.radians(-42.0), np.radians(90.0)))
+    np.testing.assert_allclose(np.linalg.norm(points - center, axis=1), radius, rtol=1e-12)
+    image, depth = render_point_cloud(cat, points, colours, background=-1.0, return_depth=True)
+    hit = np.isfinite(depth)
+    assert np.all(image[~hit] == -1.0)
+    seen = ray_map(cat).valid
+    assert (hit & ~seen).sum() <= 0.005 * hit.sum()  # a point can round onto a rim pixel whose centre misses
+    both = hit & seen
+    assert both.sum() > 0.6 * seen.sum()  # measured 0.73 of the mirror's pixels get a point
+    finite = render_environment(cat, env, radius=radius, center=center)
+    psnr = 10 * np.log10(1.0 / np.mean((image[both] - finite[both]) ** 2))
+    assert psnr >= 30.0, psnr  # measured 34.8 dB (mean abs 0.011); the difference is the rounding to pixel centres
+    # the environment at infinity is another picture at 10 m (measured 16.6 dB): the radius matters
+    infinite = render_environment(cat, env)
+    psnr_infinite = 10 * np.log10(1.0 / np.mean((image[both] - infinite[both]) ** 2))
+    assert psnr_infinite < psnr - 10.0, (psnr, psnr_infinite)
+    far = render_environment(cat, env, radius=1e7, center=center)
+    np.testing.assert_allclose(far[seen], infinite[seen], atol=1e-4)  # measured 7e-7
+
+
+def test_point_cloud_z_buffer_keeps_the_shortest_light_path():
+    from quadproj.maps import ray_map
+    from quadproj.render import render_point_cloud
+
+    cat = small_default_camera()
+    rays = ray_map(cat)
+    vs, us = np.nonzero(rays.valid)
+    pick = np.random.default_rng(2).choice(len(vs), 200, replace=False)
+    vs, us = vs[pick], us[pick]
+    origins, directions = rays.mirror_points[vs, us], rays.directions[vs, us]
+    near, far = origins + 3.0 * directions, origins + 6.0 * directions
+    # near points first for half of the pixels, far first for the others; chunks of 150 split the pairs
+    first_near = np.arange(200) % 2 == 0
+    points = np.concatenate([np.where(first_near[:, None], near, far), np.where(first_near[:, None], far, near)])
+    colours = np.concatenate([np.where(first_near, 1.0, 2.0), np.where(first_near, 2.0, 1.0)])
+    for chunk in (1000, 150):
+        image, depth = render_point_cloud(cat, points, colours, chunk=chunk, return_depth=True)
+        np.testing.assert_array_equal(image[vs, us, 0], 1.0)  # the near colour everywhere
+        path = np.linalg.norm(origins - cat.camera.center, axis=1) + 3.0
+        np.testing.assert_allclose(depth[vs, us], path, rtol=1e-9)
+        assert np.isfinite(depth).sum() == 200 and image.shape == (150, 200, 1)
+    with pytest.raises(ValueError, match="colours must have shape"):
+        render_point_cloud(cat, points, colours[:-1])
