@@ -64,7 +64,7 @@ def write_demo_pictures(out_dir, device=None, progress=True):
     from .maps import SceneSphere, remap_maps
     from .render import procedural_environment, render_environment
     from .unwarp import unwarp
-    from .views import EquirectangularView, PerspectiveView
+    from .views import EquirectangularView, PerspectiveView, look_rotation
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -87,11 +87,7 @@ def write_demo_pictures(out_dir, device=None, progress=True):
                         maps.valid.astype(np.float32)], axis=-1)
     written.append(_png(out / "panorama_maps_preview.png", preview))
     # a perspective view looking sideways and 20 degrees up (OpenCV: z forward, y down)
-    forward = np.array([np.cos(0.35), 0.0, np.sin(0.35)])
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    R = np.stack([right, np.cross(forward, right), forward])
-    side = PerspectiveView(640, 480, R=R, center=center,
+    side = PerspectiveView(640, 480, R=look_rotation(0.0, 0.35), center=center,
                            K=np.array([[320.0, 0, 319.5], [0, 320.0, 239.5], [0, 0, 1]]))
     side_maps = remap_maps(cat, side, scene, device=device, progress=progress)
     written.append(_png(out / "perspective.png", unwarp(image, side_maps, method="oiio")))

@@ -85,11 +85,15 @@ class RemapMaps:
     valid: np.ndarray
 
 
-def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False):
+def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False, engine="warp"):
     """Maps that take the catadioptric ``camera``'s image to ``view`` for the scene surface ``scene``.
 
     Works in tiles of ``tile_rows`` target rows (memory bounded by the tile). ``progress`` shows a tqdm bar.
+    ``engine`` "warp" projects with the Warp kernels on ``device``; "numpy" with the numpy baseline
+    (quadproj.baseline, on the CPU; for benchmarks and cross-checks).
     """
+    if engine not in ("warp", "numpy"):
+        raise ValueError(f"engine must be 'warp' or 'numpy'; got {engine!r}")
     if not isinstance(camera, CatadioptricCamera):
         raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
     if not hasattr(view, "directions"):
@@ -116,7 +120,7 @@ def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False
         t = scene.distance(view.center, directions, rows)
         points = view.center + t[:, None] * directions
         ok = seen & np.isfinite(t)
-        result = camera.project(np.where(ok[:, None], points, np.nan), device=device)
+        result = camera.project(np.where(ok[:, None], points, np.nan), device=device, engine=engine)
         good = (result.valid & ok).reshape(len(rows), view.width)
         source = result.pixels.reshape(len(rows), view.width, 2)
         map_x[rows] = np.where(good, source[..., 0], np.nan)

@@ -34,6 +34,16 @@ class _View:
         return d_view @ self.R  # R maps world to view coordinates: world = R^T view
 
 
+def look_rotation(azimuth, elevation):
+    """R (3, 3) of a PerspectiveView looking at ``azimuth`` (radians, from world +x towards +y) and ``elevation``
+    (radians, up positive) with the image's x to the right and y down, level with the horizon (OpenCV:
+    x_view = R (X - center), rows of R = right, down, forward in world coordinates)."""
+    a, e = float(azimuth), float(elevation)
+    forward = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    right = np.array([np.sin(a), -np.cos(a), 0.0])  # forward x z, normalised (its limit straight up or down)
+    return np.stack([right, np.cross(forward, right), forward])
+
+
 @dataclass
 class PerspectiveView(_View):
     """Pinhole view: K (3, 3), no distortion; x_view = R (X - center), z forward, y down (OpenCV)."""

@@ -271,3 +271,29 @@ def test_point_cloud_z_buffer_keeps_the_shortest_light_path():
         assert np.isfinite(depth).sum() == 200 and image.shape == (150, 200, 1)
     with pytest.raises(ValueError, match="colours must have shape"):
         render_point_cloud(cat, points, colours[:-1])
+
+
+def test_numpy_engine_gives_the_same_maps():
+    cat = camera()
+    view = EquirectangularView(48, 24, center=cat.to_world(np.array([[0.0, 0.0, -1.5]]))[0])
+    scene = SceneSphere(20.0, center=view.center)
+    by_warp = remap_maps(cat, view, scene)
+    by_numpy = remap_maps(cat, view, scene, engine="numpy")
+    np.testing.assert_array_equal(by_numpy.valid, by_warp.valid)
+    assert by_warp.valid.sum() > 50
+    assert np.abs(by_numpy.map_x - by_warp.map_x)[by_warp.valid].max() < 1e-3
+    assert np.abs(by_numpy.map_y - by_warp.map_y)[by_warp.valid].max() < 1e-3
+    with pytest.raises(ValueError, match="engine must be"):
+        remap_maps(cat, view, scene, engine="torch")
+
+
+def test_look_rotation():
+    from quadproj.views import look_rotation
+
+    for azimuth, elevation in ((0.0, 0.0), (1.0, 0.35), (-2.0, -np.pi / 2), (0.5, np.pi / 2)):
+        R = look_rotation(azimuth, elevation)
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) > 0
+        forward = [np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth), np.sin(elevation)]
+        np.testing.assert_allclose(R[2], forward, atol=1e-12)
+        assert abs(R[0, 2]) < 1e-12 and R[1, 2] <= 1e-12  # x level with the horizon, y pointing down
