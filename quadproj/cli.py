@@ -3,7 +3,8 @@
 Commands:
   quadproj demo     project a built-in scene through a built-in mirror camera, print a summary, write pictures
   quadproj project  project points (.npy, .csv, .ply) through a camera file to pixels
-  quadproj maps     remap maps (EXR) from a camera file's image to a virtual view
+  quadproj maps     remap maps (EXR) from a camera file's image to a virtual view of a scene surface
+  quadproj render   a camera file's image of an environment (EXR, HDR, PNG, ...) or a coloured point cloud
   quadproj unwarp   resample an image with maps (OpenImageIO st_warp or the Warp sampler)
   quadproj info     versions and the devices Warp sees
 
@@ -60,8 +61,34 @@ def _info(args):
     return 0
 
 
+MAPS_EXAMPLES = """examples:
+  quadproj maps --camera cam.toml --out pano.exr                        # full panorama of a far scene
+  quadproj maps --camera cam.toml --look 0 22.5 --fov 360 135 --width 1024 --height 384 --out pano.exr
+  quadproj maps --camera cam.toml --view perspective --look 90 20 --fov 80 --width 640 --height 480 --out side.exr
+  quadproj maps --camera cam.toml --view stereographic --focal 150 --scene plane --plane-point 0 0 -4 --out floor.exr
+  quadproj maps --camera cam.toml --view perspective --width 640 --height 480 --scene depth --depth range.exr
+then: quadproj unwarp image.png --maps pano.exr --out pano.png
+"""
+
+RENDER_EXAMPLES = """examples:
+  quadproj render --camera cam.toml --out cata.png                          # the built-in environment
+  quadproj render --camera cam.toml --environment studio.exr --radius 8 --out cata.exr
+  quadproj render --camera cam.toml --points scan.ply --out cata.png
+"""
+
+
+class _UsageError(Exception):
+    """A command line that argparse rejects; main() prints it as one line and returns 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        command = self.prog.removeprefix("quadproj").strip()
+        raise _UsageError(f"{command + ': ' if command else ''}{message} (see '{self.prog} --help')")
+
+
 def build_parser():
-    parser = argparse.ArgumentParser(prog="quadproj", description=__doc__,
+    parser = _Parser(prog="quadproj", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     demo = commands.add_parser("demo", help="project a built-in scene and print a summary",
@@ -72,7 +99,7 @@ def build_parser():
     demo.add_argument("--out", default="quadproj-demo",
                       help="folder for the pictures and maps (default ./quadproj-demo; '' writes none)")
     demo.set_defaults(run=_demo)
-    from .cli_commands import maps_command, project_command, unwarp_command
+    from .cli_commands import maps_command, project_command, render_command, unwarp_command
 
     project = commands.add_parser("project", help="points -> pixels through a camera file",
                                   description="Project world points through a catadioptric camera file (TOML).")
@@ -81,19 +108,62 @@ def build_parser():
     project.add_argument("--out", default="pixels.csv", help="pixels .csv or .npy: columns u, v, valid, status")
     project.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N'")
     project.set_defaults(run=project_command)
-    maps = commands.add_parser("maps", help="remap maps to a virtual view, as EXR",
-                               description="Maps from a camera file's image to a virtual view centred at the camera, "
-                                           "for a scene sphere of --radius metres around it (OpenCV remap convention).")
-    maps.add_argument("--camera", required=True, help="camera file (quadproj TOML)")
+    maps = commands.add_parser(
+        "maps", help="remap maps to a virtual view, as EXR", formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="Maps from a camera file's image to a virtual view centred at the camera's centre (OpenCV remap "
+                    "convention: map_x, map_y in source pixels, (0, 0) the centre of the top-left pixel, NaN where "
+                    "the view sees no mirror; docs/maps.md). A non-central camera has no single viewpoint, so the "
+                    "maps hold for one scene surface: a sphere, a plane, or a range image of the view.",
+        epilog=MAPS_EXAMPLES)
+    maps.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
     maps.add_argument("--view", default="equirectangular",
                       choices=["equirectangular", "cylindrical", "stereographic", "perspective"])
-    maps.add_argument("--width", type=int, default=1024)
-    maps.add_argument("--height", type=int, default=512)
-    maps.add_argument("--focal", type=float, default=300.0, help="pixels (perspective, stereographic)")
-    maps.add_argument("--radius", type=float, default=1e4, help="scene sphere radius, metres")
-    maps.add_argument("--out", default="maps.exr")
-    maps.add_argument("--device", default=None)
+    maps.add_argument("--width", type=int, default=1024, help="view width, pixels (default 1024)")
+    maps.add_argument("--height", type=int, default=512, help="view height, pixels (default 512)")
+    maps.add_argument("--look", type=float, nargs=2, default=(0.0, 0.0), metavar=("AZIMUTH", "ELEVATION"),
+                      help="degrees: where the perspective view looks, or the centre of an equirectangular / "
+                           "cylindrical view's field of view (azimuth from world +x towards +y; default 0 0)")
+    maps.add_argument("--fov", type=float, nargs="+", default=None, metavar="DEG",
+                      help="field of view, degrees: equirectangular / cylindrical 'H V' (default 360 180; "
+                           "cylindrical V default 90), perspective 'H' (horizontal; overrides --focal)")
+    maps.add_argument("--focal", type=float, default=300.0, help="pixels (perspective, stereographic; default 300)")
+    maps.add_argument("--scene", default="sphere", choices=["sphere", "plane", "depth"],
+                      help="the scene surface (default sphere)")
+    maps.add_argument("--radius", type=float, default=1e4, help="sphere: radius, metres (default 1e4: far away)")
+    maps.add_argument("--centre", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                      help="sphere: centre, world metres (default the camera's centre)")
+    maps.add_argument("--plane-point", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                      help="plane: a point on it, world metres")
+    maps.add_argument("--plane-normal", type=float, nargs=3, default=(0.0, 0.0, 1.0), metavar=("X", "Y", "Z"),
+                      help="plane: its normal, world (default 0 0 1)")
+    maps.add_argument("--depth", default=None, metavar="FILE",
+                      help="depth: an image of the view's size (EXR, ...) whose first channel is the distance in "
+                           "metres along each view pixel's ray from the camera centre (<= 0, NaN or inf: no scene)")
+    maps.add_argument("--out", default="maps.exr", help="the maps, OpenEXR (default maps.exr)")
+    maps.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
     maps.set_defaults(run=maps_command)
+    render = commands.add_parser(
+        "render", help="render an environment or a point cloud through a camera file",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="The camera file's image of a scene. An equirectangular environment (longitude -180..180 deg "
+                    "left to right, latitude 90..-90 deg top to bottom) is traced backwards from every pixel: at "
+                    "infinity, or painted on a sphere of --radius metres about the camera centre. A coloured point "
+                    "cloud is projected exactly, one pixel per point, the nearest point winning each pixel.",
+        epilog=RENDER_EXAMPLES)
+    render.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+    render.add_argument("--environment", default=None, metavar="FILE",
+                        help="equirectangular image (any format OpenImageIO reads), or 'procedural' for the built-in "
+                             "test environment (the default when --points is not given)")
+    render.add_argument("--radius", type=float, default=None,
+                        help="environment: sphere radius, metres (default: at infinity)")
+    render.add_argument("--points", default=None, metavar="FILE",
+                        help="coloured point cloud: .npy / .csv with columns x, y, z, colours..., or ASCII .ply with "
+                             "x, y, z, red, green, blue (uchar colours are divided by 255)")
+    render.add_argument("--background", type=float, default=0.0, help="value of pixels that see nothing (default 0)")
+    render.add_argument("--out", default="render.png", help="image file; the format follows the name (default "
+                                                            "render.png; use .exr to keep floats)")
+    render.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
+    render.set_defaults(run=render_command)
     unwarp = commands.add_parser("unwarp", help="resample an image with EXR maps",
                                  description="Resample an image (any format OpenImageIO reads) with maps from "
                                              "'quadproj maps'.")
@@ -110,7 +180,11 @@ def build_parser():
 
 def main(argv=None):
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        print(f"quadproj: error: {exc}", file=sys.stderr)
+        return 2
     if args.command is None:
         parser.print_help()
         return 2

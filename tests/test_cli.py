@@ -94,3 +94,121 @@ def test_file_commands_fail_cleanly(argv, message, capsys, tmp_path, monkeypatch
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
+
+
+@pytest.fixture
+def camera_file(tmp_path):
+    from quadproj.camera_file import save_camera
+    from quadproj.demo import default_camera
+
+    path = tmp_path / "camera.toml"
+    save_camera(path, default_camera())
+    return path
+
+
+def test_render_environment_and_point_cloud(tmp_path, camera_file, capsys):
+    import numpy as np
+    import OpenImageIO as oiio
+
+    from quadproj.demo import default_camera
+    from quadproj.render import environment_point_cloud, procedural_environment, render_environment, render_point_cloud
+
+    def read(path):
+        return oiio.ImageBuf(str(path)).get_pixels(oiio.FLOAT)
+
+    cat = default_camera()
+    assert main(["render", "--camera", str(camera_file), "--out", str(tmp_path / "a.exr")]) == 0
+    np.testing.assert_allclose(read(tmp_path / "a.exr"), render_environment(cat, procedural_environment(2048, 1024)),
+                               atol=1e-6)
+    env = procedural_environment(256, 128)
+    oiio.ImageBuf(env).write(str(tmp_path / "env.exr"))
+    assert main(["render", "--camera", str(camera_file), "--environment", str(tmp_path / "env.exr"), "--radius", "6",
+                 "--out", str(tmp_path / "b.exr")]) == 0
+    np.testing.assert_allclose(read(tmp_path / "b.exr"), render_environment(cat, env, radius=6.0), atol=1e-6)
+    points, colours = environment_point_cloud(env, 3000, 6.0, center=cat.camera.center)
+    expected = render_point_cloud(cat, points, colours)
+    np.save(tmp_path / "cloud.npy", np.column_stack([points, colours]))
+    with open(tmp_path / "cloud.ply", "w") as handle:
+        handle.write(f"ply\nformat ascii 1.0\nelement vertex {len(points)}\nproperty double x\nproperty double y\n"
+                     "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n")
+        for p, c in zip(points, np.rint(colours * 255).astype(int)):
+            handle.write(f"{p[0]:.17g} {p[1]:.17g} {p[2]:.17g} {c[0]} {c[1]} {c[2]}\n")
+    assert main(["render", "--camera", str(camera_file), "--points", str(tmp_path / "cloud.npy"),
+                 "--out", str(tmp_path / "c.exr")]) == 0
+    np.testing.assert_allclose(read(tmp_path / "c.exr"), expected, atol=1e-6)
+    assert main(["render", "--camera", str(camera_file), "--points", str(tmp_path / "cloud.ply"),
+                 "--out", str(tmp_path / "d.png")]) == 0
+    assert np.abs(read(tmp_path / "d.png") - expected).max() <= 1.01 / 255  # uchar colours, 8-bit PNG
+    assert (expected.max(axis=2) > 0).sum() > 1000
+    out = capsys.readouterr().out
+    assert "3,000 points" in out and "on a sphere of 6 m" in out
+
+
+def test_maps_scenes_and_fields_of_view(tmp_path, camera_file, capsys):
+    import numpy as np
+    import OpenImageIO as oiio
+
+    from quadproj.demo import default_camera
+    from quadproj.map_files import read_maps_exr
+    from quadproj.maps import ScenePlane, SceneSphere, remap_maps
+    from quadproj.views import EquirectangularView, PerspectiveView, look_rotation
+
+    cat = default_camera()
+    c = cat.camera.center
+    base = ["maps", "--camera", str(camera_file), "--width", "96", "--height", "48"]
+
+    def run(*extra):
+        out = tmp_path / f"maps{len(list(tmp_path.glob('maps*.exr')))}.exr"
+        assert main(base + list(extra) + ["--out", str(out)]) == 0
+        return read_maps_exr(out)
+
+    maps, meta = run("--look", "0", "22.5", "--fov", "360", "135", "--centre", "0", "0", "0", "--radius", "30")
+    view = EquirectangularView(96, 48, center=c, lat_range=(np.radians(-45.0), np.radians(90.0)))
+    expected = remap_maps(cat, view, SceneSphere(30.0))
+    np.testing.assert_array_equal(maps.valid, expected.valid)
+    np.testing.assert_array_equal(maps.map_x[maps.valid], expected.map_x[expected.valid])
+    assert meta["scene"]["sphere_radius"] == 30.0 and maps.valid.mean() > 0.8
+    floor = ScenePlane((0.0, 0.0, -4.0), (0.0, 0.0, 1.0))
+    plane_maps, _ = run("--view", "perspective", "--look", "45", "-30", "--fov", "90", "--scene", "plane",
+                        "--plane-point", "0", "0", "-4")
+    persp = PerspectiveView(96, 48, R=look_rotation(np.radians(45.0), np.radians(-30.0)), center=c,
+                            K=np.array([[48.0, 0, 47.5], [0, 48.0, 23.5], [0, 0, 1]]))
+    expected = remap_maps(cat, persp, floor)
+    np.testing.assert_array_equal(plane_maps.valid, expected.valid)
+    np.testing.assert_array_equal(plane_maps.map_y[expected.valid], expected.map_y[expected.valid])
+    assert plane_maps.valid.mean() > 0.5
+    # the floor's range image as a depth file gives the floor's maps
+    d, _ = persp.directions(persp.pixel_grid(np.arange(48)))
+    ranges = floor.distance(c, d).reshape(48, 96).astype(np.float32)
+    oiio.ImageBuf(np.ascontiguousarray(ranges[..., None])).write(str(tmp_path / "range.exr"))
+    depth_maps, _ = run("--view", "perspective", "--look", "45", "-30", "--fov", "90", "--scene", "depth",
+                        "--depth", str(tmp_path / "range.exr"))
+    np.testing.assert_array_equal(depth_maps.valid, expected.valid)
+    assert np.abs(depth_maps.map_x - expected.map_x)[expected.valid].max() < 1e-2  # float32 ranges
+    assert "plane scene" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["render", "--camera", "missing.toml"], "missing.toml: no such file"),
+    (["render", "--camera", "{bad}", "--points", "missing.ply"], "missing.ply: no such file"),
+    (["render", "--camera", "{bad}", "--environment", "missing.exr"], "missing.exr: no such file"),
+    (["render", "--camera", "{garbage}"], "not valid TOML"),
+    (["render", "--camera", "{bad}", "--environment", "procedural", "--points", "x.npy"], "not both"),
+    (["maps", "--camera", "{bad}", "--view", "fisheye"], "maps: argument --view: invalid choice: 'fisheye'"),
+    (["maps", "--camera", "{bad}", "--scene", "depth"], "--scene depth needs --depth"),
+    (["maps", "--camera", "{bad}", "--scene", "depth", "--depth", "nope.exr"], "nope.exr: no such file"),
+    (["maps", "--camera", "{bad}", "--scene", "plane"], "--scene plane needs --plane-point"),
+    (["maps", "--camera", "{bad}", "--fov", "360", "200"], "must stay within -90..90"),
+    (["maps", "--camera", "{bad}", "--view", "perspective", "--fov", "190"], "below 180 degrees"),
+    (["maps", "--camera", "{bad}", "--radius", "-1"], "radius must be positive"),
+    (["maps", "--camera", "{bad}", "--radius", "far"], "argument --radius: invalid float value"),
+    (["render"], "the following arguments are required: --camera"),
+])
+def test_render_and_maps_fail_cleanly(argv, message, capsys, tmp_path, monkeypatch, camera_file):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "garbage.toml").write_text("this is [not toml\n")
+    argv = [a.replace("{bad}", str(camera_file)).replace("{garbage}", "garbage.toml") for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert err.startswith("quadproj: error: ") and err.count("\n") == 1, err
