@@ -26,15 +26,15 @@ def main(argv=None):
     cat = default_camera()
     print(f"default camera, {args.points:,} random points, {time.strftime('%Y-%m-%d')}\n")
     print("| elevation (deg) | shape (na, ne, nd) | nodes | median px | p99 px | max px | valid both ways | "
-          "valid one way only |")
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+          "valid in the LUT only | valid exactly only |")
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
     for low, high in ELEVATIONS:
         for shape in SHAPES:
             lut = ForwardLUT.build(cat, cat.camera.center, (-np.pi, np.pi), (np.radians(low), np.radians(high)),
                                    (1 / 20, 1 / 2), shape, progress=False)
             e = interpolation_error(lut, cat, args.points, seed=0)
             print(f"| {low:g}..{high:g} | {shape} | {np.prod(shape):,} | {e['median']:.4f} | {e['p99']:.4f} | "
-                  f"{e['max']:.4f} | {e['both_valid']:.2%} | {e['disagree']:.2%} |", flush=True)
+                  f"{e['max']:.4f} | {e['both_valid']:.2%} | {e['lut_only']:.2%} | {e['exact_only']:.2%} |", flush=True)
 
 
 if __name__ == "__main__":

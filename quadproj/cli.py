@@ -87,6 +87,14 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(f"{command + ': ' if command else ''}{message} (see '{self.prog} --help')")
 
 
+def _camera_command(commands, name, examples, **kwargs):
+    """A sub-command with examples in its epilog and the required --camera option."""
+    command = commands.add_parser(name, formatter_class=argparse.RawDescriptionHelpFormatter, epilog=examples,
+                                  **kwargs)
+    command.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+    return command
+
+
 def build_parser():
     parser = _Parser(prog="quadproj", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -108,14 +116,12 @@ def build_parser():
     project.add_argument("--out", default="pixels.csv", help="pixels .csv or .npy: columns u, v, valid, status")
     project.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N'")
     project.set_defaults(run=project_command)
-    maps = commands.add_parser(
-        "maps", help="remap maps to a virtual view, as EXR", formatter_class=argparse.RawDescriptionHelpFormatter,
+    maps = _camera_command(
+        commands, "maps", MAPS_EXAMPLES, help="remap maps to a virtual view, as EXR",
         description="Maps from a camera file's image to a virtual view centred at the camera's centre (OpenCV remap "
                     "convention: map_x, map_y in source pixels, (0, 0) the centre of the top-left pixel, NaN where "
                     "the view sees no mirror; docs/maps.md). A non-central camera has no single viewpoint, so the "
-                    "maps hold for one scene surface: a sphere, a plane, or a range image of the view.",
-        epilog=MAPS_EXAMPLES)
-    maps.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+                    "maps hold for one scene surface: a sphere, a plane, or a range image of the view.")
     maps.add_argument("--view", default="equirectangular",
                       choices=["equirectangular", "cylindrical", "stereographic", "perspective"])
     maps.add_argument("--width", type=int, default=1024, help="view width, pixels (default 1024)")
@@ -142,15 +148,12 @@ def build_parser():
     maps.add_argument("--out", default="maps.exr", help="the maps, OpenEXR (default maps.exr)")
     maps.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
     maps.set_defaults(run=maps_command)
-    render = commands.add_parser(
-        "render", help="render an environment or a point cloud through a camera file",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+    render = _camera_command(
+        commands, "render", RENDER_EXAMPLES, help="render an environment or a point cloud through a camera file",
         description="The camera file's image of a scene. An equirectangular environment (longitude -180..180 deg "
                     "left to right, latitude 90..-90 deg top to bottom) is traced backwards from every pixel: at "
                     "infinity, or painted on a sphere of --radius metres about the camera centre. A coloured point "
-                    "cloud is projected exactly, one pixel per point, the nearest point winning each pixel.",
-        epilog=RENDER_EXAMPLES)
-    render.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+                    "cloud is projected exactly, one pixel per point, the nearest point winning each pixel.")
     render.add_argument("--environment", default=None, metavar="FILE",
                         help="equirectangular image (any format OpenImageIO reads), or 'procedural' for the built-in "
                              "test environment (the default when --points is not given)")

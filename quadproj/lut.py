@@ -193,12 +193,14 @@ def to_points(centre, azimuth, elevation, inverse_depth):
 
 def interpolation_error(lut, camera, count=100_000, seed=0, device=None):
     """Pixel distance |lookup - exact projection| on ``count`` random points inside the grid, where both are valid:
-    dict(median, p99, max (px), both_valid (fraction of the points valid both ways), disagree (fraction valid one
-    way only), errors (the array, px))."""
+    dict(median, p99, max (px), both_valid (fraction of the points valid both ways), lut_only and exact_only
+    (fractions valid in the LUT only / in exact projection only), disagree (their sum), errors (the array, px))."""
     points = lut.random_points(count, seed)
     pixels, valid = lut.lookup(points)
     exact = camera.project(points, device=device)
     both = valid & exact.valid
     errors = np.linalg.norm(pixels[both] - exact.pixels[both], axis=1)
     return dict(median=float(np.median(errors)), p99=float(np.percentile(errors, 99)), max=float(errors.max()),
-                both_valid=float(both.mean()), disagree=float(np.mean(valid != exact.valid)), errors=errors)
+                both_valid=float(both.mean()), lut_only=float(np.mean(valid & ~exact.valid)),
+                exact_only=float(np.mean(~valid & exact.valid)), disagree=float(np.mean(valid != exact.valid)),
+                errors=errors)

@@ -228,19 +228,19 @@ def test_point_cloud_render_agrees_with_backward_traced_environment_render():
     env = procedural_environment(1024, 512)
     center, radius = cat.camera.center, 10.0
     points, colours = environment_point_cloud(env, 150_000, radius, center=center,
-                                              elevation_range=(np.radians(-42.0), np.radians(90.0)))
+                                              elevation_range=(np.radians(-55.0), np.radians(90.0)))
     np.testing.assert_allclose(np.linalg.norm(points - center, axis=1), radius, rtol=1e-12)
     image, depth = render_point_cloud(cat, points, colours, background=-1.0, return_depth=True)
     hit = np.isfinite(depth)
     assert np.all(image[~hit] == -1.0)
     seen = ray_map(cat).valid
-    assert (hit & ~seen).sum() <= 0.005 * hit.sum()  # a point can round onto a rim pixel whose centre misses
+    assert (hit & ~seen).sum() <= 0.03 * hit.sum()  # rim pixels whose centre misses the mirror: measured 1.0%
     both = hit & seen
-    assert both.sum() > 0.6 * seen.sum()  # measured 0.73 of the mirror's pixels get a point
+    assert both.sum() > 0.95 * seen.sum()  # measured 0.99 of the mirror's pixels get a point
     finite = render_environment(cat, env, radius=radius, center=center)
     psnr = 10 * np.log10(1.0 / np.mean((image[both] - finite[both]) ** 2))
-    assert psnr >= 30.0, psnr  # measured 34.8 dB (mean abs 0.011); the difference is the rounding to pixel centres
-    # the environment at infinity is another picture at 10 m (measured 16.6 dB): the radius matters
+    assert psnr >= 30.0, psnr  # measured 36.0 dB (mean abs 0.009); the difference is the rounding to pixel centres
+    # the environment at infinity is another picture at 10 m (measured 17.0 dB): the radius matters
     infinite = render_environment(cat, env)
     psnr_infinite = 10 * np.log10(1.0 / np.mean((image[both] - infinite[both]) ** 2))
     assert psnr_infinite < psnr - 10.0, (psnr, psnr_infinite)
