@@ -89,6 +89,9 @@ class _Parser(argparse.ArgumentParser):
 
 def _camera_command(commands, name, examples, **kwargs):
     """A sub-command with examples in its epilog and the required --camera option."""
+    import textwrap
+
+    kwargs["description"] = textwrap.fill(kwargs["description"], 100)  # the raw formatter keeps the examples' lines
     command = commands.add_parser(name, formatter_class=argparse.RawDescriptionHelpFormatter, epilog=examples,
                                   **kwargs)
     command.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
