@@ -20,13 +20,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-MIRRORS = {
-    # name: (constructor call, COP) -- general off-axis cameras, degree-8 and reduced cases
-    "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
-    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
-    "paraboloid": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0)),
-    "ellipsoid": ("Mirror.ellipsoid(1.0, 0.6)", (0.4, -0.3, 2.5)),
-}
+from quadproj.benchmark import MIRRORS  # noqa: E402  (name: (constructor call, COP); shared with quadproj bench)
 
 COMPILE_SNIPPET = """
 import time, quadproj

@@ -5,6 +5,7 @@ Commands:
   quadproj project  project points (.npy, .csv, .ply) through a camera file to pixels
   quadproj maps     remap maps (EXR) from a camera file's image to a virtual view
   quadproj unwarp   resample an image with maps (OpenImageIO st_warp or the Warp sampler)
+  quadproj bench    the benchmark suite: every method on the same ground-truth points -> JSON, Markdown, plots
   quadproj info     versions and the devices Warp sees
 
 Run `quadproj COMMAND --help` for the options of each command. Exit code 2 means bad input.
@@ -103,6 +104,15 @@ def build_parser():
     unwarp.add_argument("--method", default="oiio", choices=["oiio", "warp"])
     unwarp.add_argument("--device", default=None)
     unwarp.set_defaults(run=unwarp_command)
+    from .benchmark import add_arguments as add_bench_arguments
+    from .benchmark import run_from_args as bench_command
+
+    bench = commands.add_parser("bench", help="benchmark suite -> bench.json, bench.md, plots",
+                                description="Run every projection method on the same ground-truth points of each "
+                                            "mirror and camera and write bench.json, bench.md and PNG plots "
+                                            "(docs/perf.md explains the columns).")
+    add_bench_arguments(bench)
+    bench.set_defaults(run=bench_command)
     info = commands.add_parser("info", help="versions and devices")
     info.set_defaults(run=_info)
     return parser

@@ -1,0 +1,17 @@
+"""The whole benchmark suite in one command (the same as ``quadproj bench``):
+
+    python -m bench                      # N = 1e3, 1e4, 1e5; sphere, paraboloid, hyperboloid; off-axis and axial
+    python -m bench --quick --out /tmp/b # seconds-long smoke run
+    python -m bench --help
+
+The suite itself lives in the package (quadproj/benchmark.py) so that the installed CLI can run it.
+"""
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from quadproj.benchmark import main  # noqa: E402
+
+if __name__ == "__main__":
+    sys.exit(main(prog="python -m bench"))
