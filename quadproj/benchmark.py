@@ -224,10 +224,13 @@ class Accuracy:
 class PeakMemory:
     """Extra resident memory (MiB) of the calls it times: Linux's peak RSS (VmHWM) reset through
     /proc/self/clear_refs before each call, minus the RSS just before it. Counts numpy, Warp and LAPACK
-    allocations alike (host memory only). ``available`` is False where the kernel does not allow the reset."""
+    allocations alike (host memory only). Before each call glibc's malloc_trim hands freed memory back to the
+    system, so that memory freed by an earlier call and reused does not hide. ``available`` is False where the
+    kernel does not allow the reset."""
 
     def __init__(self):
         self.available = self._reset()
+        self._trim = _malloc_trim()
 
     @staticmethod
     def _reset():
@@ -250,6 +253,7 @@ class PeakMemory:
         """(seconds, extra MiB or None, return value) of ``run()``."""
         before = None
         if self.available:
+            self._trim()
             self._reset()
             before = self._status_kib("VmRSS")
         start = time.perf_counter()
@@ -257,6 +261,17 @@ class PeakMemory:
         seconds = time.perf_counter() - start
         extra = (self._status_kib("VmHWM") - before) / 1024 if self.available else None
         return seconds, extra, value
+
+
+def _malloc_trim():
+    """glibc's malloc_trim(0) as a no-argument function (a no-op elsewhere)."""
+    try:
+        import ctypes
+
+        trim = ctypes.CDLL("libc.so.6").malloc_trim
+    except (OSError, AttributeError):
+        return lambda: None
+    return lambda: trim(0)
 
 
 def process_peak_rss_mib():
@@ -594,7 +609,8 @@ def run_suite(options, log=print):
     return dict(suite="quadproj.benchmark", format_version=1, started_utc=_utc(started), finished_utc=_utc(time.time()),
                 seconds=time.time() - started, options=_options_dict(options), machine=machine,
                 machine_after=dict(load_average=load_average()), process_peak_rss_mib=process_peak_rss_mib(),
-                memory_measure="peak RSS (VmHWM, reset per call) minus RSS before the call" if memory.available
+                memory_measure="peak RSS (VmHWM, reset per call, after malloc_trim) minus RSS before the call"
+                if memory.available
                 else "not measured (no /proc/self/clear_refs)",
                 cold_compile_s=cold, first_call_s=first_calls, configurations=configurations, records=records,
                 skipped=skipped)
