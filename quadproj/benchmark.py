@@ -296,7 +296,8 @@ class Method:
     solutions(points, cop, mirror, device) -> (n, K, 3): every reflection the method finds, for the accuracy
         columns (untimed). None: the (n, 3) answer of the first timed run is used.
     target: "cpu" or "cuda" for Warp methods (what --device selects); "host" for numpy and the peers.
-    max_points: run on at most this many points (slow methods; --peer-points overrides); None: all N.
+    subset_only: a slow method (one point at a time): it runs once per configuration, on the first --peer-points
+        points (or the largest N, if smaller), next to numpy on those same points, instead of on every N.
     accuracy_key: methods with the same key give the same answers, so their accuracy is computed once.
     unavailable() -> None, or why the method cannot run here (a missing package or device).
     """
@@ -306,7 +307,7 @@ class Method:
     prepare: Callable
     solutions: Callable = None
     target: str = "host"
-    max_points: int = None
+    subset_only: bool = False
     accuracy_key: str = None
     unavailable: Callable = lambda: None
 
@@ -416,8 +417,8 @@ register(Method("warp-cuda", "quadproj, CUDA float64, end to end", _warp_cuda_en
 #   - the certified fast path: like "warp-cpu" with forward_project(..., fast_path=True) in prepare and
 #     solutions, target="cpu" (and a "cuda" twin), accuracy_key of its own.
 register(Method("numpy", "numpy baseline", _numpy_baseline, _numpy_solutions, accuracy_key="numpy"))
-register(Method("toolbox", "toolbox one-at-a-time", _toolbox, max_points=PEER_POINTS))
-register(Method("iterative", "iterative least squares", _iterative, max_points=PEER_POINTS, unavailable=_needs_scipy))
+register(Method("toolbox", "toolbox one-at-a-time", _toolbox, subset_only=True))
+register(Method("iterative", "iterative least squares", _iterative, subset_only=True, unavailable=_needs_scipy))
 
 
 # options -------------------------------------------------------------------------------------------------------
@@ -444,7 +445,7 @@ class Options:
     sizes: tuple = DEFAULT_SIZES
     mirrors: tuple = ("hyperboloid", "sphere", "paraboloid")
     cameras: tuple = CAMERAS
-    methods: tuple = tuple(METHODS)
+    methods: tuple = None  # None: every registered method
     device: str = "auto"
     repeats: int = 3
     chunk: int = 1_000_000
@@ -458,6 +459,8 @@ class Options:
         if isinstance(self.sizes, (str, int, float)):
             self.sizes = (self.sizes,)
         self.sizes = tuple(sorted({parse_count(s, "--sizes") for s in self.sizes}))
+        if self.methods is None:
+            self.methods = tuple(METHODS)
         self.mirrors, self.cameras, self.methods = (tuple(dict.fromkeys([names] if isinstance(names, str) else names))
                                                     for names in (self.mirrors, self.cameras, self.methods))
         if not self.sizes:
@@ -486,11 +489,11 @@ class Options:
 
 def add_arguments(parser):
     """The suite's options on an argparse parser (shared by ``quadproj bench`` and ``python -m bench``)."""
-    parser.add_argument("--sizes", nargs="+", help=f"numbers of points N (default {' '.join(map(str, DEFAULT_SIZES))}; "
+    parser.add_argument("--sizes", nargs="+", metavar="N", help=f"numbers of points N (default {' '.join(map(str, DEFAULT_SIZES))}; "
                                                    "1e6 and more run in chunks of --chunk points)")
-    parser.add_argument("--mirrors", nargs="+", help=f"of {', '.join(MIRRORS)} (default hyperboloid sphere paraboloid)")
-    parser.add_argument("--cameras", nargs="+", help="off-axis and/or axial (COP on the mirror axis); default both")
-    parser.add_argument("--methods", nargs="+", help=f"of {', '.join(METHODS)} (default all)")
+    parser.add_argument("--mirrors", nargs="+", metavar="MIRROR", help=f"of {', '.join(MIRRORS)} (default hyperboloid sphere paraboloid)")
+    parser.add_argument("--cameras", nargs="+", metavar="CAMERA", help="off-axis and/or axial (COP on the mirror axis); default both")
+    parser.add_argument("--methods", nargs="+", metavar="METHOD", help=f"of {', '.join(METHODS)} (default all)")
     parser.add_argument("--device", default="auto",
                         help="Warp methods to run: 'auto' (CPU, and CUDA when present), 'cpu', 'cuda' or 'cuda:N'")
     parser.add_argument("--repeats", help="warm runs per measurement, median reported (default 3)")
@@ -502,7 +505,8 @@ def add_arguments(parser):
     parser.add_argument("--no-cold-compile", action="store_true",
                         help="skip timing a kernel compile in a fresh process with an empty cache")
     parser.add_argument("--quick", action="store_true", help="a seconds-long smoke run (N = 1000, 1 run, 60 peer points)")
-    parser.add_argument("--out", default="bench-results", help="folder for bench.json, bench.md and plots")
+    parser.add_argument("--out", default="bench-results",
+                        help="folder for bench.json, bench.md and plots (default ./bench-results)")
     return parser
 
 
@@ -544,9 +548,10 @@ def selected_methods(options, log=print):
     return chosen, skipped
 
 
-def measure(method, device, truth, options, memory, accuracy_cache, log=print):
+def measure(method, device, truth, options, memory, accuracy_cache):
     """Times ``method`` on every point of ``truth``: one warm-up call (timed apart), then up to options.repeats
-    passes over all chunks (the median pass reported), the first pass also scoring the answers. Returns a record
+    passes over all chunks (the median pass reported), the first pass also scoring the answers unless
+    ``accuracy_cache`` (a dict) already holds the summary for the method's accuracy_key and N. Returns a record
     dict, or one with an ``error`` where the method failed."""
     config = truth.config
     cop, mirror = config.cop, config.mirror
@@ -558,10 +563,8 @@ def measure(method, device, truth, options, memory, accuracy_cache, log=print):
         return dict(error=f"{type(exc).__name__}: {exc}".splitlines()[0])
     first_call_s = time.perf_counter() - start
     key = (method.accuracy_key or method.name, truth.count)
-    accuracy = accuracy_cache.get(key)
-    fresh_accuracy = accuracy is None
-    if fresh_accuracy:
-        accuracy = Accuracy()
+    fresh_accuracy = key not in accuracy_cache
+    accuracy = Accuracy()
     passes, peak_extra = [], None
     for repeat in range(options.repeats):
         seconds = 0.0
@@ -579,10 +582,11 @@ def measure(method, device, truth, options, memory, accuracy_cache, log=print):
         passes.append(seconds)
         if sum(passes) >= options.max_seconds:
             break
-    accuracy_cache[key] = accuracy
+    if fresh_accuracy:
+        accuracy_cache[key] = accuracy.summary()
     median = statistics.median(passes)
     return dict(points_per_s=truth.count / median, median_s=median, runs_s=passes, first_call_s=first_call_s,
-                peak_extra_rss_mib=peak_extra, chunks=truth.chunk_count, **accuracy.summary())
+                peak_extra_rss_mib=peak_extra, chunks=truth.chunk_count, **accuracy_cache[key])
 
 
 def run_suite(options, log=print):
@@ -617,25 +621,25 @@ def run_suite(options, log=print):
 
 
 def _run_configuration(config, chosen, options, memory, first_calls, log):
-    """Records of every (size, method) of one configuration. The capped methods run once, on
+    """Records of every (size, method) of one configuration. The subset_only methods run once, on
     min(peer_points, largest N) points, together with numpy on those same points (the reference of their ratio)."""
     subset = min(options.peer_points, max(options.sizes))
     records, accuracy_cache = [], {}
     sizes = list(options.sizes)  # then the subset, unless it is one of the sizes
-    if any(method.max_points for method, _ in chosen) and subset not in sizes:
+    if any(method.subset_only for method, _ in chosen) and subset not in sizes:
         sizes.append(subset)
     for n in sizes:
         seed = (options.seed, list(MIRRORS).index(config.mirror_name), CAMERAS.index(config.camera))
         truth = GroundTruth(config, n, options.chunk, seed=seed)
         numpy_speed = None
         for method, device in chosen:
-            capped = method.max_points is not None
-            runs_here = (n == subset) if capped else (n in options.sizes or (method.name == "numpy" and n == subset))
+            runs_here = (n == subset) if method.subset_only else (
+                n in options.sizes or (method.name == "numpy" and n == subset))
             if not runs_here or (method.name == "numpy" and n > options.numpy_max):
                 continue
-            result = measure(method, device, truth, options, memory, accuracy_cache, log)
+            result = measure(method, device, truth, options, memory, accuracy_cache)
             record = dict(configuration=config.name, mirror=config.mirror_name, camera=config.camera, n=n,
-                          subset=capped or n not in options.sizes, method=method.name, label=method.label,
+                          subset=method.subset_only or n not in options.sizes, method=method.name, label=method.label,
                           device=device, **result)
             if "error" not in result:
                 first_calls.setdefault(method.name, result["first_call_s"])

@@ -187,7 +187,7 @@ def write_reports(report, out_dir):
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = [out / "bench.json", out / "bench.md"]
-    paths[0].write_text(json.dumps(report, indent=1, default=_json_value) + "\n")
+    paths[0].write_text(json.dumps(_strict_json(report), indent=1, allow_nan=False) + "\n")
     paths[1].write_text(markdown(report))
     try:
         import matplotlib
@@ -197,11 +197,18 @@ def write_reports(report, out_dir):
     return paths + plot_throughput(report, out / "throughput.png") + plot_accuracy(report, out / "accuracy.png")
 
 
-def _json_value(value):
-    """numpy scalars and arrays in the report as plain JSON numbers and lists (inf stays Infinity)."""
+def _strict_json(value):
+    """The report with numpy values as plain numbers and lists, and inf / NaN as the strings "inf", "-inf",
+    "nan" (strict JSON has no such numbers; an inf error means more than 0.1% of the points got no answer)."""
+    if isinstance(value, dict):
+        return {key: _strict_json(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict_json(item) for item in value]
     if hasattr(value, "tolist"):
-        return value.tolist()
-    raise TypeError(f"cannot write {type(value).__name__} to JSON")
+        return _strict_json(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return value
 
 
 def _by_configuration(report):

@@ -20,7 +20,11 @@ REPO = Path(__file__).resolve().parents[1]
 def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     code = cli_main(["bench", "--quick", "--out", str(out)])
-    return code, out, json.loads((out / "bench.json").read_text())
+    return code, out, json.loads((out / "bench.json").read_text(), parse_constant=_not_json)
+
+
+def _not_json(constant):
+    raise ValueError(f"{constant} is not strict JSON")
 
 
 def test_quick_suite_exits_0_and_writes_json_markdown_and_plots(quick_run):
