@@ -101,7 +101,7 @@ def format_fraction(value):
     """Percent with 3 decimals, rounded down: 99.9996% shows as 99.999%, never as 100.000%."""
     if value is None:
         return "-"
-    return f"{math.floor(value * 1e5) / 1e3:.3f}%"
+    return f"{math.floor(round(value * 1e5, 6)) / 1e3:.3f}%"  # round first: 0.145 * 1e5 is 14499.999...
 
 
 def format_ratio(value):

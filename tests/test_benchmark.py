@@ -183,3 +183,12 @@ def test_a_new_method_is_one_registered_function():
         assert len(mine) == 1 and mine[0]["recovered"] == 1.0 and mine[0]["ratio_to_numpy"] > 0
     finally:
         del benchmark.METHODS["numpy-again"]
+
+
+def test_recovered_fraction_is_rounded_down_but_not_below_its_value():
+    from quadproj.benchmark_report import format_fraction
+
+    assert format_fraction(1.0) == "100.000%"
+    assert format_fraction(0.999996) == "99.999%"
+    assert format_fraction(0.145) == "14.500%"
+    assert format_fraction(None) == "-"
