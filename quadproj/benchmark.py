@@ -23,6 +23,8 @@ from .mirror import Mirror
 
 RECOVERED_TOLERANCE = 1e-9
 """A ground-truth mirror point counts as recovered when a method returns one within this (x mirror size)."""
+FLOAT32_TOLERANCE = 1e-4
+"""The same for float32 methods (they stop at float32 resolution: p99.9 1e-6 to 1e-5, max 2e-4 mirror sizes)."""
 IMAGE_SIZE_PX = 2000
 """Width in pixels of the ideal image used for pixel errors (see ``BenchPinhole``)."""
 
@@ -197,6 +199,7 @@ class Accuracy:
 
     count: int = 0
     recovered: int = 0
+    tolerance: float = RECOVERED_TOLERANCE
     mirror_errors: ErrorPercentile = field(default_factory=ErrorPercentile)
     pixel_errors: ErrorPercentile = field(default_factory=ErrorPercentile)
 
@@ -209,7 +212,7 @@ class Accuracy:
         rows = np.arange(len(distance))
         error = distance[rows, nearest]
         self.count += len(error)
-        self.recovered += int(np.sum(error <= RECOVERED_TOLERANCE))
+        self.recovered += int(np.sum(error <= self.tolerance))
         self.mirror_errors.add(error)
         self.pixel_errors.add(pinhole.pixel_errors(solutions[rows, nearest], true_mirror_points))
 
@@ -299,6 +302,7 @@ class Method:
     subset_only: a slow method (one point at a time): it runs once per configuration, on the first --peer-points
         points (or the largest N, if smaller), next to numpy on those same points, instead of on every N.
     accuracy_key: methods with the same key give the same answers, so their accuracy is computed once.
+    recovered_tolerance: "recovered" within this many mirror sizes (float32 methods: FLOAT32_TOLERANCE).
     unavailable() -> None, or why the method cannot run here (a missing package or device).
     """
 
@@ -310,6 +314,7 @@ class Method:
     subset_only: bool = False
     accuracy_key: str = None
     unavailable: Callable = lambda: None
+    recovered_tolerance: float = RECOVERED_TOLERANCE
 
 
 METHODS = {}
@@ -324,45 +329,72 @@ def register(method):
     return method
 
 
-def _warp_cpu(threads, solver):
+def _warp_cpu(threads, solver, fast_path=False, precision="float64"):
+    """Warp on the CPU: the full solve (fast_path=False), the certified fast path (None) or float32."""
+    options = dict(solver=solver, fast_path=fast_path, precision=precision)
+
     def prepare(points, cop, mirror, device):
         from .forward import forward_project
 
-        return lambda: forward_project(points, cop, mirror, device="cpu", threads=threads, solver=solver).mirror_points
+        return lambda: forward_project(points, cop, mirror, device="cpu", threads=threads, **options).mirror_points
 
     def solutions(points, cop, mirror, device):
         from .forward import forward_project
 
-        return forward_project(points, cop, mirror, device="cpu", solver=solver, all_solutions=True).mirror_points
+        if precision == "float32":
+            return _float32_solutions(points, cop, mirror, "cpu")
+        return forward_project(points, cop, mirror, device="cpu", solver=solver, all_solutions=True,
+                               fast_path=fast_path).mirror_points
 
     return prepare, solutions
 
 
-def _warp_cuda_kernel(points, cop, mirror, device):
-    """Points copied to the device first; the timed run is the launch and its completion (no host copies)."""
-    from .forward import forward_project_warp
+def _float32_solutions(points, cop, mirror, device):
+    """float32 gives one answer per point; where it runs the float64 solve instead (no convex solid seen from
+    outside: concave views, where points show several times) every float64 reflection is scored, as for the
+    float64 methods."""
+    from .forward import forward_project
 
-    wp = warp()
-    on_device = wp.array(points, dtype=wp.vec3d, device=device)
-    wp.synchronize_device(device)
+    if mirror.convex_solid_side() is None or not mirror.sees_only_the_outside(cop):
+        return forward_project(points, cop, mirror, device=device, all_solutions=True).mirror_points
+    return forward_project(points, cop, mirror, device=device, precision="float32").mirror_points[:, None]
 
-    def run():
-        forward_project_warp(on_device, cop, mirror)
+
+def _warp_cuda_kernel(fast_path):
+    def prepare(points, cop, mirror, device):
+        """Points copied to the device first; the timed run is the launch and its completion (no host copies)."""
+        from .forward import forward_project_warp
+
+        wp = warp()
+        on_device = wp.array(points, dtype=wp.vec3d, device=device)
         wp.synchronize_device(device)
 
-    return run
+        def run():
+            forward_project_warp(on_device, cop, mirror, fast_path=fast_path)
+            wp.synchronize_device(device)
+
+        return run
+
+    return prepare
 
 
-def _warp_cuda_end_to_end(points, cop, mirror, device):
-    from .forward import forward_project
+def _warp_cuda_end_to_end(precision):
+    def prepare(points, cop, mirror, device):
+        from .forward import forward_project
 
-    return lambda: forward_project(points, cop, mirror, device=device).mirror_points
+        return lambda: forward_project(points, cop, mirror, device=device, precision=precision).mirror_points
+
+    return prepare
 
 
-def _warp_cuda_solutions(points, cop, mirror, device):
-    from .forward import forward_project
+def _warp_cuda_solutions(fast_path):
+    def solutions(points, cop, mirror, device):
+        from .forward import forward_project
 
-    return forward_project(points, cop, mirror, device=device, all_solutions=True).mirror_points
+        return forward_project(points, cop, mirror, device=device, all_solutions=True,
+                               fast_path=fast_path).mirror_points
+
+    return solutions
 
 
 def _numpy_baseline(points, cop, mirror, device):
@@ -400,22 +432,27 @@ def _needs_scipy():
 PEER_POINTS = 2000
 """Default subset size of the one-point-at-a-time methods (about 1000x slower than quadproj)."""
 
-register(Method("warp-cpu-1", "quadproj, CPU, 1 thread", *_warp_cpu(1, "aberth"), target="cpu",
+register(Method("warp-cpu-1", "quadproj, CPU, 1 thread, full solve", *_warp_cpu(1, "aberth"), target="cpu",
                 accuracy_key="warp-cpu-aberth"))
-register(Method("warp-cpu", "quadproj, CPU, all cores", *_warp_cpu(None, "aberth"), target="cpu",
+register(Method("warp-cpu", "quadproj, CPU, all cores, full solve", *_warp_cpu(None, "aberth"), target="cpu",
                 accuracy_key="warp-cpu-aberth"))
-register(Method("warp-cpu-qr", "quadproj, CPU, all cores, QR", *_warp_cpu(None, "qr"), target="cpu",
+register(Method("warp-cpu-qr", "quadproj, CPU, all cores, full solve, QR", *_warp_cpu(None, "qr"), target="cpu",
                 accuracy_key="warp-cpu-qr"))
-register(Method("warp-cuda-kernel", "quadproj, CUDA float64, kernel only", _warp_cuda_kernel, _warp_cuda_solutions,
-                target="cuda", accuracy_key="warp-cuda-aberth"))
-register(Method("warp-cuda", "quadproj, CUDA float64, end to end", _warp_cuda_end_to_end, _warp_cuda_solutions,
-                target="cuda", accuracy_key="warp-cuda-aberth"))
-# Slot for future methods: one register(Method(...)) each, placed here so the table keeps quadproj rows together.
-#   - a float32 GPU kernel: like "warp-cuda-kernel" with its own prepare(...), target="cuda",
-#     e.g. register(Method("warp-cuda-f32", "quadproj, CUDA float32, kernel only", _warp_cuda_f32_kernel,
-#                          _warp_cuda_f32_solutions, target="cuda"));
-#   - the certified fast path: like "warp-cpu" with forward_project(..., fast_path=True) in prepare and
-#     solutions, target="cpu" (and a "cuda" twin), accuracy_key of its own.
+register(Method("warp-cpu-fast-1", "quadproj, CPU, 1 thread, fast path", *_warp_cpu(1, "aberth", None),
+                target="cpu", accuracy_key="warp-cpu-fast"))
+register(Method("warp-cpu-fast", "quadproj, CPU, all cores, fast path (default)", *_warp_cpu(None, "aberth", None),
+                target="cpu", accuracy_key="warp-cpu-fast"))
+register(Method("warp-cpu-f32", "quadproj, CPU, all cores, float32 (recovered: within 1e-4)",
+                *_warp_cpu(None, "aberth", None, "float32"), target="cpu", recovered_tolerance=FLOAT32_TOLERANCE))
+register(Method("warp-cuda-kernel", "quadproj, CUDA float64, full solve, kernel only", _warp_cuda_kernel(False),
+                _warp_cuda_solutions(False), target="cuda", accuracy_key="warp-cuda-aberth"))
+register(Method("warp-cuda-fast-kernel", "quadproj, CUDA float64, fast path, kernel only", _warp_cuda_kernel(None),
+                _warp_cuda_solutions(None), target="cuda", accuracy_key="warp-cuda-fast"))
+register(Method("warp-cuda", "quadproj, CUDA float64, fast path, end to end", _warp_cuda_end_to_end("float64"),
+                _warp_cuda_solutions(None), target="cuda", accuracy_key="warp-cuda-fast"))
+register(Method("warp-cuda-f32", "quadproj, CUDA float32, end to end (recovered: within 1e-4)",
+                _warp_cuda_end_to_end("float32"), _float32_solutions, target="cuda",
+                recovered_tolerance=FLOAT32_TOLERANCE))
 register(Method("numpy", "numpy baseline", _numpy_baseline, _numpy_solutions, accuracy_key="numpy"))
 register(Method("toolbox", "toolbox one-at-a-time", _toolbox, subset_only=True))
 register(Method("iterative", "iterative least squares", _iterative, subset_only=True, unavailable=_needs_scipy))
@@ -564,7 +601,7 @@ def measure(method, device, truth, options, memory, accuracy_cache):
     first_call_s = time.perf_counter() - start
     key = (method.accuracy_key or method.name, truth.count)
     fresh_accuracy = key not in accuracy_cache
-    accuracy = Accuracy()
+    accuracy = Accuracy(tolerance=method.recovered_tolerance)
     passes, peak_extra = [], None
     for repeat in range(options.repeats):
         seconds = 0.0

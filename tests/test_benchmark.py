@@ -60,12 +60,18 @@ def test_every_method_ran_or_is_skipped_with_a_reason(quick_run):
 
 def test_quadproj_recovers_every_ground_truth_point_on_the_quick_set(quick_run):
     _, _, report = quick_run
-    exact = [r for r in report["records"] if r["method"].startswith("warp-") or r["method"] == "numpy"]
+    exact = [r for r in report["records"] if (r["method"].startswith("warp-") or r["method"] == "numpy")
+             and not r["method"].endswith("-f32")]
     assert exact
     for record in exact:
         assert record["recovered"] == 1.0, (record["configuration"], record["method"])
         assert record["p999_mirror_error"] <= benchmark.RECOVERED_TOLERANCE
         assert record["p999_pixel_error"] < 1e-6
+    single = [r for r in report["records"] if r["method"].endswith("-f32")]
+    assert single
+    for record in single:  # float32: recovered within FLOAT32_TOLERANCE, pixels within the 1e-3 px
+        assert record["recovered"] == 1.0, (record["configuration"], record["method"])
+        assert record["p999_pixel_error"] < 1e-3
 
 
 def test_ratio_column_is_points_per_second_over_numpy_on_the_same_points(quick_run):
