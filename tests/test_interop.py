@@ -64,3 +64,22 @@ def test_chunked_launches_give_the_same_answers(monkeypatch):
     monkeypatch.setattr(forward, "GPU_CHUNK", 7)
     forward._split(run, 30, "cuda:0", None)
     assert calls == [(0, 7), (7, 14), (14, 21), (21, 28), (28, 30)]
+
+
+@pytest.mark.parametrize("library", ["torch", "cupy"])
+def test_torch_and_cupy_inputs_are_used_in_place(library):
+    module = pytest.importorskip(library)  # not installed in CI: run where the library exists (the GPU bench does)
+    wp = quadproj.device.warp()
+    points = some_points(200)
+    if library == "torch":
+        device = "cuda" if module.cuda.is_available() else "cpu"
+        source = module.asarray(points, device=device)
+        pointer = source.data_ptr()
+    else:
+        source = module.asarray(points)
+        pointer = source.data.ptr
+    view = as_warp_points(source)
+    assert view.ptr == pointer and view.dtype == wp.vec3d
+    out = forward_project_warp(source, COP, MIRROR)
+    reference = quadproj.forward_project(points, COP, MIRROR, device="cpu")
+    np.testing.assert_allclose(out["mirror_points"].numpy(), reference.mirror_points, atol=1e-12)
