@@ -76,9 +76,38 @@ def main(argv=None):
         print(f"{name:36s} {speed64:10.3g} {speed32:10.3g} {record['valid_agreement']:8.5f} "
               f"{record['mirror_err_p999']:11.2e} {record['px_p50']:8.1e} {record['px_p999']:8.1e} "
               f"{record['px_max']:8.1e}", flush=True)
+    records += full_solve_alone(args, quadproj, np, trace_backward)
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(dict(date=time.strftime("%Y-%m-%d"), device=args.device, records=records), handle, indent=1)
+    return records
+
+
+def full_solve_alone(args, quadproj, np, trace_backward):
+    """The float32 polynomial solve without the fast path, against float64's full solve: how often the valid
+    flags agree and the same reflection comes out (within 1e-4 mirror sizes). Why precision="float32" uses it
+    only on convex views (quadproj/forward_float32.py)."""
+    import sys
+
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    from quadproj.forward_float32 import full_solve_float32
+    from tests.conftest import CONFIGURATIONS
+
+    print(f"\nfloat32 full solve alone (no fast path), tests/conftest.py configurations, {int(args.count) // 4} points")
+    print(f"{'configuration':22s} {'valid agree':>11s} {'same M':>8s} {'err p99.9':>9s}")
+    records = []
+    for name, mirror, cop, convex in CONFIGURATIONS:
+        points, _ = trace_backward(mirror, cop, int(args.count) // 4, seed=21,
+                                   distance=(0.5, 5.0) if convex else (0.02, 0.5))
+        r64 = quadproj.forward_project(points, cop, mirror, device=args.device, fast_path=False)
+        m32, v32 = full_solve_float32(points, cop, mirror, device=args.device)
+        both = v32 & r64.valid
+        err = np.linalg.norm(m32[both] - r64.mirror_points[both], axis=1) / mirror.size
+        record = dict(kind="full_solve_float32", configuration=name, n=len(points),
+                      valid_agreement=float(np.mean(v32 == r64.valid)), same_point=float(np.mean(err < 1e-4)),
+                      err_p999=float(np.percentile(err, 99.9)))
+        records.append(record)
+        print(f"{name:22s} {record['valid_agreement']:11.5f} {record['same_point']:8.5f} {record['err_p999']:9.1e}")
     return records
 
 

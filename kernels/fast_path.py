@@ -7,16 +7,18 @@ mirror size. The convex solid is K = {F <= 0} (ellipsoid, paraboloid), or for a 
 it on the mirror's side of the centre z0 = -B / 2A (``sheet_side`` +1 above, -1 below, 0 when A >= 0).
 Built per precision (kernels/precision.py): float64 inside the forward kernel, float32 as its own kernel.
 """
+from functools import lru_cache
 from types import SimpleNamespace
 
 import warp as wp
 
 from .geometry import make_geometry
-from .precision import FLOAT32, FLOAT64
+from .precision import FLOAT32, FLOAT64, func_decorator, kernel_decorator
 
 FAST_POLISH_ITERATIONS = 16
 
 
+@lru_cache(maxsize=None)
 def make_fast_path(precision):
     """A namespace with certified_reflection (a ``@wp.func``) and ``kernel`` (fast_path_kernel) in
     ``precision``."""
@@ -28,8 +30,9 @@ def make_fast_path(precision):
     reflection_residual, segment_blocked = geometry.reflection_residual, geometry.segment_blocked
     surface_tol, reflection_tol, clip_tol = precision.surface_tol, precision.reflection_tol, precision.clip_tol
     converged_step = precision.converged_step
+    func = func_decorator(precision)
 
-    @wp.func
+    @func
     def point_with_normal(n: vec3, A: T, B: T, C: T):
         """The point M of the quadric whose gradient is t n with t > 0 (n the outward normal of K there).
 
@@ -53,7 +56,7 @@ def make_fast_path(precision):
         y = half * t * n[1]
         return vec3(x, y, (C - x * x - y * y) / B), int(1)
 
-    @wp.func
+    @func
     def start_on_mirror(n: vec3, A: T, B: T, C: T, z_min: T,
                         z_max: T, far_z: T):
         """A start on the clipped mirror for normal n: point_with_normal, moved along the mirror to the nearest rim
@@ -77,7 +80,7 @@ def make_fast_path(precision):
         r = wp.sqrt(rho2) / length
         return vec3(r * azimuth[0], r * azimuth[1], z), int(1)
 
-    @wp.func
+    @func
     def inside_solid(x: vec3, A: T, B: T, C: T, sheet_side: T):
         """1 where x lies in the convex solid K (boundary included), else 0."""
         if mirror_value(x, A, B, C) > T(0.0):
@@ -86,7 +89,7 @@ def make_fast_path(precision):
             return int(0)
         return int(1)
 
-    @wp.func
+    @func
     def newton_on_mirror(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
         """Newton on the reflection constraints in (M, lambda) jointly (quadratic convergence; the full solve's
         polish re-estimates lambda instead). Returns (M, 1) once a step is below T(converged_step), else (M, 0)."""
@@ -101,7 +104,7 @@ def make_fast_path(precision):
                 return m, int(1)
         return m, int(0)
 
-    @wp.func
+    @func
     def is_certified(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T,
                      z_min: T, z_max: T, sheet_side: T):
         """1 when a converged M passes every validity rule with COP and point strictly in front of the tangent
@@ -126,7 +129,7 @@ def make_fast_path(precision):
             return int(0)
         return int(1)
 
-    @wp.func
+    @func
     def certify_from(seen_from: vec3, cop: vec3, point: vec3, A: T, B: T,
                      C: T, z_min: T, z_max: T, fast_args: vec3):
         """One attempt: start where the normal bisects the directions from ``seen_from`` to COP and point, Newton,
@@ -140,7 +143,7 @@ def make_fast_path(precision):
             return start, m, int(0)
         return start, m, is_certified(m, cop, point, A, B, C, z_min, z_max, fast_args[0])
 
-    @wp.func
+    @func
     def certified_reflection(cop: vec3, point: vec3, A: T, B: T, C: T,
                              z_min: T, z_max: T, fast_args: vec3):
         """(M, 1) when M is certified as the only valid reflection of ``point`` (normalised mirror frame), else
@@ -160,7 +163,7 @@ def make_fast_path(precision):
             second, m, certified = certify_from(first, cop, point, A, B, C, z_min, z_max, fast_args)
         return m, certified
 
-    @wp.kernel(enable_backward=False)
+    @kernel_decorator(precision, enable_backward=False)
     def fast_path_kernel(points: wp.array(dtype=vec3), cop: vec3, A: T, B: T, C: T, z_min: T, z_max: T,
                          inv_scale: T, z_shift: T, fast_args: vec3,
                          mirror_points: wp.array(dtype=vec3), certified: wp.array(dtype=wp.uint8)):

@@ -1,21 +1,25 @@
 """The forward projection kernel: for each 3D point, every valid reflection point on a quadric mirror.
 
 Host wrapper: ``quadproj.forward.forward_project``. Lengths inside the kernel are normalised by the mirror
-size (the host passes the mirror and COP already divided by it, and ``inv_scale`` for the points).
+size (the host passes the mirror and COP already divided by it, and ``inv_scale`` for the points). The
+per-point solve (reflections_of_point and its helpers) is built per precision by make_forward; the kernels here
+are float64, kernels/forward_float32.py holds the float32 one.
 """
+from functools import lru_cache
+from types import SimpleNamespace
+
 import warp as wp
 
 # Constant loops up to 16 trips are unrolled by default; here that copies the polish-and-validate code 12x
 # (cluster seeds) and made the CUDA build take over a minute (NVRTC, sm_90). Four keeps the small loops unrolled.
 wp.set_module_options({"max_unroll": 4})
 
-from .polynomial import (deflate_linear, e3_coefficients, effective_degree, forward_polynomial, normalise,
-                         plane_coefficients, poly_eval)
-from .fast_path import certified_reflection
-from .reflection import (CLIP_TOL, REFLECTION_TOL, SURFACE_TOL, mirror_gradient, mirror_value, polish_reflection,
-                         reflection_jacobians, reflection_residual, seeds_on_circle, segment_blocked)
-from .roots import aberth_roots, companion_qr_roots
-from .types import mat83d, vec8d
+from .fast_path import certified_reflection  # noqa: E402
+from .polynomial import make_polynomial  # noqa: E402
+from .precision import FLOAT64, func_decorator  # noqa: E402
+from .reflection import make_reflection, reflection_jacobians  # noqa: E402
+from .roots import make_roots  # noqa: E402
+from .types import mat83d  # noqa: E402
 
 MAX_SOLUTIONS = wp.constant(8)
 
@@ -34,254 +38,292 @@ SOLVER_COMPANION_QR = wp.constant(0)
 SOLVER_ABERTH = wp.constant(1)
 
 POLISH_ITERATIONS = wp.constant(30)
-DUPLICATE_TOL = wp.constant(wp.float64(1e-8))
-IMAG_TOL = wp.constant(wp.float64(1e-3))
-PAIR_WINDOW = wp.constant(wp.float64(1e-2))
-CLIP_MARGIN = wp.constant(wp.float64(1e-2))
-CLUSTER_WINDOW = wp.constant(wp.float64(1e-2))
 CLUSTER_SEEDS = wp.constant(12)
-SIDE_TOL = wp.constant(wp.float64(1e-6))
-SEED_TOL = wp.constant(wp.float64(1e-2))
-NEAR_DISTANCE = wp.constant(wp.float64(1e-3))
-DEGREE_TOL = wp.constant(wp.float64(1e-12))
+
+FULL_SOLVE_TOLERANCES = {
+    # seeds this close are one solution; roots with |imaginary part| below imag x (1 + |z|) count as real; a
+    # root within pair_window of c1's root also gets E3 seeds; roots within clip_margin outside the rim are still
+    # polished; three roots within cluster_window form a cluster (multi-start); seeds with COP and P more than
+    # side on opposite sides, or a reflection residual above seed, are rejected before the polish unless within
+    # near_distance of COP or P; coefficients below degree x max are dropped
+    "float64": dict(duplicate=1e-8, imag=1e-3, pair_window=1e-2, clip_margin=1e-2, cluster_window=1e-2,
+                    side=1e-6, seed=1e-2, near_distance=1e-3, degree=1e-12),
+    # float32 roots are ~1e-4 accurate where float64's are ~1e-8: wider windows, looser pre-checks
+    "float32": dict(duplicate=1e-5, imag=1e-2, pair_window=3e-2, clip_margin=1e-2, cluster_window=3e-2,
+                    side=1e-4, seed=3e-2, near_distance=1e-3, degree=1e-6),
+}
 
 
-@wp.func
-def check_and_insert(m0: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
-                     C: wp.float64, z_min: wp.float64, z_max: wp.float64,
-                     sols: mat83d, lens: vec8d, count: int, fail: int, precheck: int):
-    """Polish a seed, apply every validity rule, and insert a new valid M into the list sorted by path length.
+@lru_cache(maxsize=None)
+def make_forward(precision):
+    """The @wp.func s of this module in ``precision`` (kernels/precision.py), as a namespace."""
+    T = precision.scalar
+    vec3, vec8, mat83 = precision.vec3, precision.vec8, precision.mat83
+    func = func_decorator(precision)
+    RIM_SLACK, POLISH_STEP = precision.rim_slack, precision.polish_step
+    tolerances = FULL_SOLVE_TOLERANCES[precision.name]
+    DUPLICATE_TOL, IMAG_TOL, PAIR_WINDOW = (tolerances[k] for k in ("duplicate", "imag", "pair_window"))
+    CLIP_MARGIN, CLUSTER_WINDOW, SIDE_TOL = (tolerances[k] for k in ("clip_margin", "cluster_window", "side"))
+    SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = (tolerances[k] for k in ("seed", "near_distance", "degree"))
+    SURFACE_TOL, REFLECTION_TOL, CLIP_TOL = precision.surface_tol, precision.reflection_tol, precision.clip_tol
+    polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
+    deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
+    poly_eval = polynomial.poly_eval
+    effective_degree, forward_polynomial = polynomial.effective_degree, polynomial.forward_polynomial
+    normalise, plane_coefficients = polynomial.normalise, polynomial.plane_coefficients
+    aberth_roots, companion_qr_roots = roots.aberth_roots, roots.companion_qr_roots
+    mirror_gradient, mirror_value = reflection.mirror_gradient, reflection.mirror_value
+    polish_reflection, reflection_residual = reflection.polish_reflection, reflection.reflection_residual
+    seeds_on_circle, segment_blocked = reflection.seeds_on_circle, reflection.segment_blocked
 
-    ``fail`` is the largest status code among rejected seeds (how far the best candidate got). ``precheck`` 1
-    rejects seeds that are clearly no reflection before polishing them (for seeds from accurate roots).
-    """
-    # refraction-like roots (COP and P on opposite sides) and roots of the reflected ray pointing away from P
-    # (residual O(1)) are no reflections; no polish repairs them
-    g0 = mirror_gradient(m0, A, B)
-    side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
-    # (angles at a seed err by seed error / distance: trust them only away from the COP and the point)
-    far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > NEAR_DISTANCE
-    if precheck != 0 and far and (side0 < -SIDE_TOL or reflection_residual(m0, cop, point, A, B) > SEED_TOL):
-        return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
-    m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
-    # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
-    if not (wp.length(m) < wp.float64(1e6)):
-        return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
-    grad = mirror_gradient(m, A, B)
-    if wp.abs(mirror_value(m, A, B, C)) > SURFACE_TOL * wp.length(grad):
-        return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
-    if m[2] < z_min - CLIP_TOL or m[2] > z_max + CLIP_TOL:
-        return sols, lens, count, wp.max(fail, STATUS_OFF_MIRROR)
-    side_cop = wp.dot(grad, cop - m)
-    side_point = wp.dot(grad, point - m)
-    if side_cop * side_point <= wp.float64(0.0) or reflection_residual(m, cop, point, A, B) > REFLECTION_TOL:
-        return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
-    if segment_blocked(m, cop, A, B, z_min, z_max) != 0:
-        return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)
-    if segment_blocked(m, point, A, B, z_min, z_max) != 0:
-        return sols, lens, count, wp.max(fail, STATUS_POINT_RAY_BLOCKED)
-    for j in range(count):
-        if wp.length(m - wp.vec3d(sols[j, 0], sols[j, 1], sols[j, 2])) <= DUPLICATE_TOL:
+    @func
+    def check_and_insert(m0: vec3, cop: vec3, point: vec3, A: T, B: T,
+                         C: T, z_min: T, z_max: T,
+                         sols: mat83, lens: vec8, count: int, fail: int, precheck: int):
+        """Polish a seed, apply every validity rule, and insert a new valid M into the list sorted by path length.
+
+        ``fail`` is the largest status code among rejected seeds (how far the best candidate got). ``precheck`` 1
+        rejects seeds that are clearly no reflection before polishing them (for seeds from accurate roots).
+        """
+        # refraction-like roots (COP and P on opposite sides) and roots of the reflected ray pointing away from P
+        # (residual O(1)) are no reflections; no polish repairs them
+        g0 = mirror_gradient(m0, A, B)
+        side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
+        # (angles at a seed err by seed error / distance: trust them only away from the COP and the point)
+        far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > T(NEAR_DISTANCE)
+        if precheck != 0 and far and (side0 < -T(SIDE_TOL) or reflection_residual(m0, cop, point, A, B) > T(SEED_TOL)):
+            return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
+        m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
+        # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
+        if not (wp.length(m) < T(1e6)):
+            return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
+        grad = mirror_gradient(m, A, B)
+        if wp.abs(mirror_value(m, A, B, C)) > T(SURFACE_TOL) * wp.length(grad):
+            return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
+        if m[2] < z_min - T(CLIP_TOL) or m[2] > z_max + T(CLIP_TOL):
+            return sols, lens, count, wp.max(fail, STATUS_OFF_MIRROR)
+        side_cop = wp.dot(grad, cop - m)
+        side_point = wp.dot(grad, point - m)
+        if side_cop * side_point <= T(0.0) or reflection_residual(m, cop, point, A, B) > T(REFLECTION_TOL):
+            return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
+        if segment_blocked(m, cop, A, B, z_min, z_max) != 0:
+            return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)
+        if segment_blocked(m, point, A, B, z_min, z_max) != 0:
+            return sols, lens, count, wp.max(fail, STATUS_POINT_RAY_BLOCKED)
+        for j in range(count):
+            if wp.length(m - vec3(sols[j, 0], sols[j, 1], sols[j, 2])) <= T(DUPLICATE_TOL):
+                return sols, lens, count, fail
+        path = wp.length(m - cop) + wp.length(point - m)
+        if count == MAX_SOLUTIONS and path >= lens[MAX_SOLUTIONS - 1]:
             return sols, lens, count, fail
-    path = wp.length(m - cop) + wp.length(point - m)
-    if count == MAX_SOLUTIONS and path >= lens[MAX_SOLUTIONS - 1]:
+        # insertion: shift longer paths one slot down
+        slot = wp.min(count, MAX_SOLUTIONS - 1)
+        while slot > 0 and lens[slot - 1] > path:
+            lens[slot] = lens[slot - 1]
+            for c in range(3):
+                sols[slot, c] = sols[slot - 1, c]
+            slot -= 1
+        lens[slot] = path
+        for c2 in range(3):
+            sols[slot, c2] = m[c2]
+        return sols, lens, wp.min(count + 1, MAX_SOLUTIONS), fail
+
+    @func
+    def seeds_from_e3(z: T, A: T, B: T, C: T, d_y: T,
+                      d_z: T, v: T, w: T, cop: vec3, point: vec3,
+                      z_min: T, z_max: T, sols: mat83, lens: vec8, count: int, fail: int):
+        """Seeds at height z when the plane of reflection is undetermined: y from E3, x = +-sqrt(rho2 - y^2)."""
+        k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
+        qa, _da = poly_eval(k31, 1, z)
+        qb, _db = poly_eval(k32, 3, z)
+        qc, _dc = poly_eval(k33, 3, z)
+        rho2 = C - A * z * z - B * z
+        disc = qb * qb - T(4.0) * qa * qc
+        if wp.abs(qa) <= T(POLISH_STEP) or disc < T(0.0):
+            return sols, lens, count, fail
+        root_disc = wp.sqrt(disc)
+        for k in range(2):
+            y = (-qb + T(2 * k - 1) * root_disc) / (T(2.0) * qa)
+            x2 = rho2 - y * y
+            if x2 >= T(-RIM_SLACK):
+                x = wp.sqrt(wp.max(x2, T(0.0)))
+                sols, lens, count, fail = check_and_insert(vec3(x, y, z), cop, point, A, B, C, z_min, z_max,
+                                                           sols, lens, count, fail, 1)
+                sols, lens, count, fail = check_and_insert(vec3(-x, y, z), cop, point, A, B, C, z_min, z_max,
+                                                           sols, lens, count, fail, 1)
         return sols, lens, count, fail
-    # insertion: shift longer paths one slot down
-    slot = wp.min(count, MAX_SOLUTIONS - 1)
-    while slot > 0 and lens[slot - 1] > path:
-        lens[slot] = lens[slot - 1]
-        for c in range(3):
-            sols[slot, c] = sols[slot - 1, c]
-        slot -= 1
-    lens[slot] = path
-    for c2 in range(3):
-        sols[slot, c2] = m[c2]
-    return sols, lens, wp.min(count + 1, MAX_SOLUTIONS), fail
 
-
-@wp.func
-def seeds_from_e3(z: wp.float64, A: wp.float64, B: wp.float64, C: wp.float64, d_y: wp.float64,
-                  d_z: wp.float64, v: wp.float64, w: wp.float64, cop: wp.vec3d, point: wp.vec3d,
-                  z_min: wp.float64, z_max: wp.float64, sols: mat83d, lens: vec8d, count: int, fail: int):
-    """Seeds at height z when the plane of reflection is undetermined: y from E3, x = +-sqrt(rho2 - y^2)."""
-    k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
-    qa, _da = poly_eval(k31, 1, z)
-    qb, _db = poly_eval(k32, 3, z)
-    qc, _dc = poly_eval(k33, 3, z)
-    rho2 = C - A * z * z - B * z
-    disc = qb * qb - wp.float64(4.0) * qa * qc
-    if wp.abs(qa) <= wp.float64(1e-14) or disc < wp.float64(0.0):
+    @func
+    def seeds_around_circle(z: T, rho2: T, cop: vec3, point: vec3, A: T,
+                            B: T, C: T, z_min: T, z_max: T,
+                            sols: mat83, lens: vec8, count: int, fail: int):
+        """Multi-start for a cluster of roots (their z and plane are inaccurate): seeds all around the circle at z."""
+        radius = wp.sqrt(wp.max(rho2, T(0.0)))
+        for k in range(CLUSTER_SEEDS):
+            angle = T(6.283185307179586) * T(k) / T(CLUSTER_SEEDS)
+            seed = vec3(radius * wp.cos(angle), radius * wp.sin(angle), z)
+            sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols, lens, count,
+                                                       fail, 0)
         return sols, lens, count, fail
-    root_disc = wp.sqrt(disc)
-    for k in range(2):
-        y = (-qb + wp.float64(2 * k - 1) * root_disc) / (wp.float64(2.0) * qa)
-        x2 = rho2 - y * y
-        if x2 >= wp.float64(-1e-9):
-            x = wp.sqrt(wp.max(x2, wp.float64(0.0)))
-            sols, lens, count, fail = check_and_insert(wp.vec3d(x, y, z), cop, point, A, B, C, z_min, z_max,
-                                                       sols, lens, count, fail, 1)
-            sols, lens, count, fail = check_and_insert(wp.vec3d(-x, y, z), cop, point, A, B, C, z_min, z_max,
-                                                       sols, lens, count, fail, 1)
-    return sols, lens, count, fail
 
+    @func
+    def rotate_z(p: vec3, cos_a: T, sin_a: T):
+        """Rotation about z taking (sin_a, cos_a, .) * r to (0, r, .)."""
+        return vec3(p[0] * cos_a - p[1] * sin_a, p[0] * sin_a + p[1] * cos_a, p[2])
 
-@wp.func
-def seeds_around_circle(z: wp.float64, rho2: wp.float64, cop: wp.vec3d, point: wp.vec3d, A: wp.float64,
-                        B: wp.float64, C: wp.float64, z_min: wp.float64, z_max: wp.float64,
-                        sols: mat83d, lens: vec8d, count: int, fail: int):
-    """Multi-start for a cluster of roots (their z and plane are inaccurate): seeds all around the circle at z."""
-    radius = wp.sqrt(wp.max(rho2, wp.float64(0.0)))
-    for k in range(CLUSTER_SEEDS):
-        angle = wp.float64(6.283185307179586) * wp.float64(k) / wp.float64(CLUSTER_SEEDS)
-        seed = wp.vec3d(radius * wp.cos(angle), radius * wp.sin(angle), z)
-        sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols, lens, count,
-                                                   fail, 0)
-    return sols, lens, count, fail
+    @func
+    def unrotate_z(p: vec3, cos_a: T, sin_a: T):
+        """Inverse of rotate_z."""
+        return vec3(p[0] * cos_a + p[1] * sin_a, -p[0] * sin_a + p[1] * cos_a, p[2])
 
+    @func
+    def reflections_of_point(p_in: vec3, cop: vec3, A: T, B: T, C: T,
+                             z_min: T, z_max: T, inv_scale: T, is_cone: int,
+                             apex_z: T, axial_tol: T, plane_tol: T, z_shift: T,
+                             solver: int):
+        """Every valid reflection of one point (mirror frame, caller's units), shortest path first.
 
-@wp.func
-def rotate_z(p: wp.vec3d, cos_a: wp.float64, sin_a: wp.float64):
-    """Rotation about z taking (sin_a, cos_a, .) * r to (0, r, .)."""
-    return wp.vec3d(p[0] * cos_a - p[1] * sin_a, p[0] * sin_a + p[1] * cos_a, p[2])
+        Returns (sols, count, status, cos_a, sin_a, cop_r, p_r): the solutions in the rotated, normalised frame
+        (rows of sols, ``count`` of them), the status code, the rotation about z used and the COP and point in
+        that frame (for the Jacobians).
+        """
+        if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
+            return mat83(), int(0), STATUS_INVALID_POINT, T(1.0), T(0.0), vec3(), vec3()
+        p = (p_in - vec3(T(0.0), T(0.0), z_shift)) * inv_scale
 
+        # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
+        d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
+        axial = d_y <= axial_tol
+        cos_a = T(1.0)
+        sin_a = T(0.0)
+        if not axial:
+            cos_a = cop[1] / d_y
+            sin_a = cop[0] / d_y
+        else:
+            r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
+            if r_point <= axial_tol:
+                # camera and point on the axis: a whole ring reflects
+                return mat83(), int(0), STATUS_DEGENERATE, T(1.0), T(0.0), vec3(), vec3()
+            cos_a = p[1] / r_point
+            sin_a = p[0] / r_point
+        cop_r = rotate_z(cop, cos_a, sin_a)
+        p_r = rotate_z(p, cos_a, sin_a)
+        d_y_poly = cop_r[1]
+        u_poly = p_r[0]
+        in_plane = (not axial) and wp.abs(u_poly) <= plane_tol
+        if axial:
+            d_y_poly = T(0.0)
+            u_poly = T(0.0)
+        if in_plane:
+            u_poly = T(0.0)
+        d_z = cop_r[2]
+        v = p_r[1]
+        w = p_r[2]
 
-@wp.func
-def unrotate_z(p: wp.vec3d, cos_a: wp.float64, sin_a: wp.float64):
-    """Inverse of rotate_z."""
-    return wp.vec3d(p[0] * cos_a + p[1] * sin_a, -p[0] * sin_a + p[1] * cos_a, p[2])
-
-
-@wp.func
-def reflections_of_point(p_in: wp.vec3d, cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
-                         z_min: wp.float64, z_max: wp.float64, inv_scale: wp.float64, is_cone: int,
-                         apex_z: wp.float64, axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64,
-                         solver: int):
-    """Every valid reflection of one point (mirror frame, caller's units), shortest path first.
-
-    Returns (sols, count, status, cos_a, sin_a, cop_r, p_r): the solutions in the rotated, normalised frame
-    (rows of sols, ``count`` of them), the status code, the rotation about z used and the COP and point in
-    that frame (for the Jacobians).
-    """
-    if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
-        return mat83d(), int(0), STATUS_INVALID_POINT, wp.float64(1.0), wp.float64(0.0), wp.vec3d(), wp.vec3d()
-    p = (p_in - wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)) * inv_scale
-
-    # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
-    d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
-    axial = d_y <= axial_tol
-    cos_a = wp.float64(1.0)
-    sin_a = wp.float64(0.0)
-    if not axial:
-        cos_a = cop[1] / d_y
-        sin_a = cop[0] / d_y
-    else:
-        r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
-        if r_point <= axial_tol:
-            # camera and point on the axis: a whole ring reflects
-            return mat83d(), int(0), STATUS_DEGENERATE, wp.float64(1.0), wp.float64(0.0), wp.vec3d(), wp.vec3d()
-        cos_a = p[1] / r_point
-        sin_a = p[0] / r_point
-    cop_r = rotate_z(cop, cos_a, sin_a)
-    p_r = rotate_z(p, cos_a, sin_a)
-    d_y_poly = cop_r[1]
-    u_poly = p_r[0]
-    in_plane = (not axial) and wp.abs(u_poly) <= plane_tol
-    if axial:
-        d_y_poly = wp.float64(0.0)
-        u_poly = wp.float64(0.0)
-    if in_plane:
-        u_poly = wp.float64(0.0)
-    d_z = cop_r[2]
-    v = p_r[1]
-    w = p_r[2]
-
-    fp, c1 = forward_polynomial(A, B, C, d_y_poly, d_z, u_poly, v, w)
-    poly = normalise(fp, 10)
-    degree = int(10)
-    deflations = int(2)
-    if axial or in_plane:
-        deflations = 4  # FP = c1^4 F6 there
-    for k_def in range(deflations):
-        poly = deflate_linear(poly, degree, c1[1], c1[0])
-        degree -= 1
-    if is_cone != 0:
-        for k_apex in range(4):
-            poly = deflate_linear(poly, degree, wp.float64(1.0), -apex_z)
+        fp, c1 = forward_polynomial(A, B, C, d_y_poly, d_z, u_poly, v, w)
+        poly = normalise(fp, 10)
+        degree = int(10)
+        deflations = int(2)
+        if axial or in_plane:
+            deflations = 4  # FP = c1^4 F6 there
+        for k_def in range(deflations):
+            poly = deflate_linear(poly, degree, c1[1], c1[0])
             degree -= 1
-    poly = normalise(poly, degree)
-    degree = effective_degree(poly, degree, DEGREE_TOL)
+        if is_cone != 0:
+            for k_apex in range(4):
+                poly = deflate_linear(poly, degree, T(1.0), -apex_z)
+                degree -= 1
+        poly = normalise(poly, degree)
+        degree = effective_degree(poly, degree, T(DEGREE_TOL))
 
-    sols = mat83d()
-    lens = vec8d()
-    count = int(0)
-    fail = int(STATUS_NO_REAL_ROOT)
-    solver_ok = int(1)
-    if degree >= 1:
-        roots_re = vec8d()
-        roots_im = vec8d()
-        if solver == SOLVER_ABERTH:
-            roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
-        if solver != SOLVER_ABERTH or solver_ok == 0:  # QR is also the fallback when Aberth did not converge
-            roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
-        if solver_ok != 0:
-            for k in range(degree):
-                z = roots_re[k]
-                if wp.abs(roots_im[k]) <= IMAG_TOL * (wp.float64(1.0) + wp.abs(z)):
-                    # Newton on the polynomial, kept only where it lowers |F|
-                    for it in range(2):
-                        value, slope = poly_eval(poly, degree, z)
-                        if slope != wp.float64(0.0):
-                            z_new = z - value / slope
-                            value_new, slope_new = poly_eval(poly, degree, z_new)
-                            if wp.abs(value_new) < wp.abs(value):
-                                z = z_new
-                    rho2 = C - A * z * z - B * z
-                    off_rim = z < z_min - CLIP_MARGIN or z > z_max + CLIP_MARGIN
-                    if rho2 >= wp.float64(-1e-9) and off_rim:
-                        fail = wp.max(fail, STATUS_OFF_MIRROR)  # far outside the rim: not worth a polish
-                    if rho2 >= wp.float64(-1e-9) and not off_rim:
-                        pc1, pc2, pc3 = plane_coefficients(A, B, d_y_poly, d_z, u_poly, v, w)
-                        e1, _s1 = poly_eval(pc1, 1, z)
-                        e2, _s2 = poly_eval(pc2, 1, z)
-                        e3, _s3 = poly_eval(pc3, 1, z)
-                        best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop_r, p_r, A, B)
-                        if seed_ok != 0:
-                            sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
-                                                                       sols, lens, count, fail, 1)
-                            if roots_im[k] != wp.float64(0.0):
-                                # a nearly real pair may be two close real roots on either side of the circle
-                                sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
-                                                                           z_max, sols, lens, count, fail, 1)
-                        # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
-                        near_pair = c1[1] != wp.float64(0.0) and wp.abs(z + c1[0] / c1[1]) <= PAIR_WINDOW
-                        if seed_ok == 0 or near_pair:
-                            sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
-                                                                    z_min, z_max, sols, lens, count, fail)
-                        # three or more roots within 1e-2: none is accurate (e.g. a cylinder seen at the height of
-                        # the point), so start the polish all around the circle, once per cluster
-                        neighbours = int(0)
-                        first_of_cluster = int(1)
-                        for j in range(degree):
-                            close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
-                            if j != k and close <= CLUSTER_WINDOW * (wp.float64(1.0) + wp.abs(roots_re[k])):
-                                neighbours += 1
-                                if j < k:
-                                    first_of_cluster = 0
-                        if neighbours >= 2 and first_of_cluster != 0:
-                            sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min, z_max,
-                                                                          sols, lens, count, fail)
-    if in_plane and c1[1] != wp.float64(0.0):
-        # the deflated factor c1^2 holds the mirror-symmetric pair of reflections off the plane
-        z_pair = -c1[0] / c1[1]
-        sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
-                                                z_min, z_max, sols, lens, count, fail)
+        sols = mat83()
+        lens = vec8()
+        count = int(0)
+        fail = int(STATUS_NO_REAL_ROOT)
+        solver_ok = int(1)
+        if degree >= 1:
+            roots_re = vec8()
+            roots_im = vec8()
+            if solver == SOLVER_ABERTH:
+                roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
+            if solver != SOLVER_ABERTH or solver_ok == 0:  # QR is also the fallback when Aberth did not converge
+                roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
+            if solver_ok != 0:
+                for k in range(degree):
+                    z = roots_re[k]
+                    if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)):
+                        # Newton on the polynomial, kept only where it lowers |F|
+                        for it in range(2):
+                            value, slope = poly_eval(poly, degree, z)
+                            if slope != T(0.0):
+                                z_new = z - value / slope
+                                value_new, slope_new = poly_eval(poly, degree, z_new)
+                                if wp.abs(value_new) < wp.abs(value):
+                                    z = z_new
+                        rho2 = C - A * z * z - B * z
+                        off_rim = z < z_min - T(CLIP_MARGIN) or z > z_max + T(CLIP_MARGIN)
+                        if rho2 >= T(-RIM_SLACK) and off_rim:
+                            fail = wp.max(fail, STATUS_OFF_MIRROR)  # far outside the rim: not worth a polish
+                        if rho2 >= T(-RIM_SLACK) and not off_rim:
+                            pc1, pc2, pc3 = plane_coefficients(A, B, d_y_poly, d_z, u_poly, v, w)
+                            e1, _s1 = poly_eval(pc1, 1, z)
+                            e2, _s2 = poly_eval(pc2, 1, z)
+                            e3, _s3 = poly_eval(pc3, 1, z)
+                            best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop_r, p_r, A, B)
+                            if seed_ok != 0:
+                                sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
+                                                                           sols, lens, count, fail, 1)
+                                if roots_im[k] != T(0.0):
+                                    # a nearly real pair may be two close real roots on either side of the circle
+                                    sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
+                                                                               z_max, sols, lens, count, fail, 1)
+                            # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
+                            near_pair = c1[1] != T(0.0) and wp.abs(z + c1[0] / c1[1]) <= T(PAIR_WINDOW)
+                            if seed_ok == 0 or near_pair:
+                                sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
+                                                                        z_min, z_max, sols, lens, count, fail)
+                            # three or more roots within 1e-2: none is accurate (e.g. a cylinder seen at the height of
+                            # the point), so start the polish all around the circle, once per cluster
+                            neighbours = int(0)
+                            first_of_cluster = int(1)
+                            for j in range(degree):
+                                close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
+                                if j != k and close <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(roots_re[k])):
+                                    neighbours += 1
+                                    if j < k:
+                                        first_of_cluster = 0
+                            if neighbours >= 2 and first_of_cluster != 0:
+                                sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min,
+                                                                              z_max,
+                                                                              sols, lens, count, fail)
+        if in_plane and c1[1] != T(0.0):
+            # the deflated factor c1^2 holds the mirror-symmetric pair of reflections off the plane
+            z_pair = -c1[0] / c1[1]
+            sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
+                                                    z_min, z_max, sols, lens, count, fail)
 
-    code = int(STATUS_VALID)
-    if count == 0:
-        code = fail
-        if solver_ok == 0:
-            code = STATUS_SOLVER_FAILED
-    return sols, count, code, cos_a, sin_a, cop_r, p_r
+        code = int(STATUS_VALID)
+        if count == 0:
+            code = fail
+            if solver_ok == 0:
+                code = STATUS_SOLVER_FAILED
+        return sols, count, code, cos_a, sin_a, cop_r, p_r
+
+    return SimpleNamespace(check_and_insert=check_and_insert,
+                           seeds_from_e3=seeds_from_e3,
+                           seeds_around_circle=seeds_around_circle,
+                           rotate_z=rotate_z,
+                           unrotate_z=unrotate_z,
+                           reflections_of_point=reflections_of_point)
+
+
+_float64 = make_forward(FLOAT64)
+check_and_insert = _float64.check_and_insert
+seeds_from_e3 = _float64.seeds_from_e3
+seeds_around_circle = _float64.seeds_around_circle
+rotate_z = _float64.rotate_z
+unrotate_z = _float64.unrotate_z
+reflections_of_point = _float64.reflections_of_point
 
 
 @wp.kernel(enable_backward=False)

@@ -1,29 +1,34 @@
 """The mirror x^2 + y^2 + A z^2 + B z - C = 0 and the reflection constraints on it, built once per precision
 (kernels/precision.py). Any frame in which the mirror has that equation; lengths normalised by its size."""
+from functools import lru_cache
 from types import SimpleNamespace
 
 import warp as wp
 
+from .precision import func_decorator
 
+
+@lru_cache(maxsize=None)
 def make_geometry(precision):
     """A namespace of ``@wp.func`` s in ``precision``: mirror_value, mirror_gradient, reflection_residual,
     lagrange_system, least_squares_multiplier, other_intersection, segment_blocked."""
     T = precision.scalar
     vec3, vec4, mat33, mat44 = precision.vec3, precision.vec4, precision.mat33, precision.mat44
     blocking_tol = precision.blocking_tol
+    func = func_decorator(precision)
 
-    @wp.func
+    @func
     def mirror_value(m: vec3, A: T, B: T, C: T):
         """F(M) = x^2 + y^2 + A z^2 + B z - C."""
         return m[0] * m[0] + m[1] * m[1] + A * m[2] * m[2] + B * m[2] - C
 
-    @wp.func
+    @func
     def mirror_gradient(m: vec3, A: T, B: T):
         """grad F = 2 (x, y, A z + B/2): along the outward normal of the solid F <= 0."""
         two = T(2.0)
         return vec3(two * m[0], two * m[1], two * A * m[2] + B)
 
-    @wp.func
+    @func
     def reflection_residual(m: vec3, cop: vec3, point: vec3, A: T, B: T):
         """|(unit(COP - M) + unit(P - M)) x unit(n)|: 0 when the bisector of the two rays is the normal."""
         to_cop = wp.normalize(cop - m)
@@ -31,7 +36,7 @@ def make_geometry(precision):
         n = wp.normalize(mirror_gradient(m, A, B))
         return wp.length(wp.cross(to_cop + to_point, n))
 
-    @wp.func
+    @func
     def lagrange_system(m: vec3, lam: T, cop: vec3, point: vec3, A: T, B: T, C: T):
         """The reflection constraints G(M, lambda) = (grad |M - COP| + grad |M - P| + lambda grad F, F) and
         their 4x4 Jacobian dG/d(M, lambda). Returns (kkt, G, (I - a a^T)/|M - COP|, (I - b b^T)/|M - P|), the
@@ -56,13 +61,13 @@ def make_geometry(precision):
         r = a + b + lam * g
         return kkt, vec4(r[0], r[1], r[2], mirror_value(m, A, B, C)), proj_cop, proj_point
 
-    @wp.func
+    @func
     def least_squares_multiplier(m: vec3, cop: vec3, point: vec3, A: T, B: T):
         """lambda minimising |unit(M - COP) + unit(M - P) + lambda grad F|."""
         g = mirror_gradient(m, A, B)
         return -wp.dot(wp.normalize(m - cop) + wp.normalize(m - point), g) / wp.dot(g, g)
 
-    @wp.func
+    @func
     def other_intersection(m: vec3, d: vec3, A: T, B: T):
         """The parameter t != 0 where the line M + t d meets the quadric again (M on it); 0 when none."""
         q = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
@@ -71,7 +76,7 @@ def make_geometry(precision):
             return T(0.0)
         return -lin / q
 
-    @wp.func
+    @func
     def segment_blocked(m: vec3, target: vec3, A: T, B: T, z_min: T, z_max: T):
         """1 when the open segment from M to target crosses the clipped mirror again, else 0.
 

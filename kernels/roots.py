@@ -1,4 +1,4 @@
-"""Per-thread root finders for real polynomials of degree <= 8 (float64).
+"""Per-thread root finders for real polynomials of degree <= 8 (built per precision by make_roots).
 
 ``companion_qr_roots``: eigenvalues of the balanced upper-Hessenberg companion matrix by the Francis
 double-shift QR iteration (the algorithm of EISPACK's ``hqr``), eigenvalues only.
@@ -8,309 +8,330 @@ Both take coefficients in ascending order (``coeffs[k]`` multiplies z**k) with `
 return ``(real parts, imaginary parts, ok)`` as ``vec8d``; entries past ``degree`` are 0. ``ok`` is 0 when the
 iteration did not converge (the roots are then unusable).
 """
+from functools import lru_cache
+from types import SimpleNamespace
+
 import warp as wp
 
-from .types import mat88d, vec8d, vec11d
+from .precision import FLOAT64, func_decorator
+from .types import vec8d, vec11d
 
-EPS = wp.constant(wp.float64(2.220446049250313e-16))
-RADIX = wp.constant(wp.float64(2.0))
 MAX_QR_ITERATIONS = wp.constant(60)
+MAX_ABERTH_ITERATIONS = wp.constant(80)
 
 
-@wp.func
-def companion_matrix(coeffs: vec11d, degree: int):
-    """Upper-Hessenberg companion matrix: first row -c[n-1]/c[n] ... -c[0]/c[n], ones below the diagonal."""
-    h = mat88d()
-    lead = coeffs[degree]
-    for col in range(degree):
-        h[0, col] = -coeffs[degree - 1 - col] / lead
-    for row in range(1, degree):
-        h[row, row - 1] = wp.float64(1.0)
-    return h
+@lru_cache(maxsize=None)
+def make_roots(precision):
+    """The @wp.func s of this module in ``precision`` (kernels/precision.py), as a namespace."""
+    T = precision.scalar
+    vec2, vec8, vec11, mat88 = precision.vec2, precision.vec8, precision.vec11, precision.mat88
+    EPS, RADIX, TWO_PI = precision.eps, 2.0, 6.283185307179586
+    func = func_decorator(precision)
 
+    @func
+    def companion_matrix(coeffs: vec11, degree: int):
+        """Upper-Hessenberg companion matrix: first row -c[n-1]/c[n] ... -c[0]/c[n], ones below the diagonal."""
+        h = mat88()
+        lead = coeffs[degree]
+        for col in range(degree):
+            h[0, col] = -coeffs[degree - 1 - col] / lead
+        for row in range(1, degree):
+            h[row, row - 1] = T(1.0)
+        return h
 
-@wp.func
-def balance(h: mat88d, n: int):
-    """Diagonal similarity by powers of 2 that equalises row and column norms (EISPACK ``balanc``)."""
-    sqrdx = RADIX * RADIX
-    done = int(0)
-    sweeps = int(0)
-    while done == 0 and sweeps < 20:
-        done = int(1)
-        sweeps += 1
-        for i in range(n):
-            r = wp.float64(0.0)
-            c = wp.float64(0.0)
-            for j in range(n):
-                if j != i:
-                    c += wp.abs(h[j, i])
-                    r += wp.abs(h[i, j])
-            if c != wp.float64(0.0) and r != wp.float64(0.0):
-                g = r / RADIX
-                f = wp.float64(1.0)
-                s = c + r
-                while c < g:
-                    f *= RADIX
-                    c *= sqrdx
-                g = r * RADIX
-                while c > g:
-                    f /= RADIX
-                    c /= sqrdx
-                if (c + r) / f < wp.float64(0.95) * s:
-                    done = int(0)
-                    g = wp.float64(1.0) / f
-                    for jr in range(n):
-                        h[i, jr] = h[i, jr] * g
-                    for jc in range(n):
-                        h[jc, i] = h[jc, i] * f
-    return h
+    @func
+    def balance(h: mat88, n: int):
+        """Diagonal similarity by powers of 2 that equalises row and column norms (EISPACK ``balanc``)."""
+        sqrdx = T(RADIX) * T(RADIX)
+        done = int(0)
+        sweeps = int(0)
+        while done == 0 and sweeps < 20:
+            done = int(1)
+            sweeps += 1
+            for i in range(n):
+                r = T(0.0)
+                c = T(0.0)
+                for j in range(n):
+                    if j != i:
+                        c += wp.abs(h[j, i])
+                        r += wp.abs(h[i, j])
+                if c != T(0.0) and r != T(0.0):
+                    g = r / T(RADIX)
+                    f = T(1.0)
+                    s = c + r
+                    while c < g:
+                        f *= T(RADIX)
+                        c *= sqrdx
+                    g = r * T(RADIX)
+                    while c > g:
+                        f /= T(RADIX)
+                        c /= sqrdx
+                    if (c + r) / f < T(0.95) * s:
+                        done = int(0)
+                        g = T(1.0) / f
+                        for jr in range(n):
+                            h[i, jr] = h[i, jr] * g
+                        for jc in range(n):
+                            h[jc, i] = h[jc, i] * f
+        return h
 
+    @func
+    def sign_of(a: T, b: T):
+        """|a| with the sign of b (Fortran SIGN)."""
+        if b >= T(0.0):
+            return wp.abs(a)
+        return -wp.abs(a)
 
-@wp.func
-def sign_of(a: wp.float64, b: wp.float64):
-    """|a| with the sign of b (Fortran SIGN)."""
-    if b >= wp.float64(0.0):
-        return wp.abs(a)
-    return -wp.abs(a)
-
-
-@wp.func
-def hessenberg_qr_eigenvalues(a: mat88d, n: int):
-    """Eigenvalues of an upper-Hessenberg matrix by Francis double-shift QR (EISPACK hqr, eigenvalues only)."""
-    wr = vec8d()
-    wi = vec8d()
-    ok = int(1)
-    anorm = wp.float64(0.0)
-    for i0 in range(n):
-        for j0 in range(n):
-            if j0 >= i0 - 1:
-                anorm += wp.abs(a[i0, j0])
-    nn = n - 1
-    t = wp.float64(0.0)
-    x = wp.float64(0.0)
-    y = wp.float64(0.0)
-    z = wp.float64(0.0)
-    w = wp.float64(0.0)
-    p = wp.float64(0.0)
-    q = wp.float64(0.0)
-    r = wp.float64(0.0)
-    s = wp.float64(0.0)
-    its = int(0)
-    while nn >= 0:
-        # find a small subdiagonal element a[l, l-1]
-        l = int(0)
-        ll = nn
-        while ll >= 1:
-            s = wp.abs(a[ll - 1, ll - 1]) + wp.abs(a[ll, ll])
-            if s == wp.float64(0.0):
-                s = anorm
-            if wp.abs(a[ll, ll - 1]) <= EPS * s:
-                a[ll, ll - 1] = wp.float64(0.0)
-                l = ll
-                break
-            ll -= 1
-        x = a[nn, nn]
-        if l == nn:
-            # one root found
-            wr[nn] = x + t
-            wi[nn] = wp.float64(0.0)
-            nn -= 1
-            its = int(0)
-        else:
-            y = a[nn - 1, nn - 1]
-            w = a[nn, nn - 1] * a[nn - 1, nn]
-            if l == nn - 1:
-                # two roots found
-                p = wp.float64(0.5) * (y - x)
-                q = p * p + w
-                z = wp.sqrt(wp.abs(q))
-                x += t
-                if q >= wp.float64(0.0):
-                    z = p + sign_of(z, p)
-                    wr[nn - 1] = x + z
-                    wr[nn] = x + z
-                    if z != wp.float64(0.0):
-                        wr[nn] = x - w / z
-                    wi[nn - 1] = wp.float64(0.0)
-                    wi[nn] = wp.float64(0.0)
-                else:
-                    wr[nn - 1] = x + p
-                    wr[nn] = x + p
-                    wi[nn - 1] = -z
-                    wi[nn] = z
-                nn -= 2
+    @func
+    def hessenberg_qr_eigenvalues(a: mat88, n: int):
+        """Eigenvalues of an upper-Hessenberg matrix by Francis double-shift QR (EISPACK hqr, eigenvalues only)."""
+        wr = vec8()
+        wi = vec8()
+        ok = int(1)
+        anorm = T(0.0)
+        for i0 in range(n):
+            for j0 in range(n):
+                if j0 >= i0 - 1:
+                    anorm += wp.abs(a[i0, j0])
+        nn = n - 1
+        t = T(0.0)
+        x = T(0.0)
+        y = T(0.0)
+        z = T(0.0)
+        w = T(0.0)
+        p = T(0.0)
+        q = T(0.0)
+        r = T(0.0)
+        s = T(0.0)
+        its = int(0)
+        while nn >= 0:
+            # find a small subdiagonal element a[l, l-1]
+            l = int(0)
+            ll = nn
+            while ll >= 1:
+                s = wp.abs(a[ll - 1, ll - 1]) + wp.abs(a[ll, ll])
+                if s == T(0.0):
+                    s = anorm
+                if wp.abs(a[ll, ll - 1]) <= T(EPS) * s:
+                    a[ll, ll - 1] = T(0.0)
+                    l = ll
+                    break
+                ll -= 1
+            x = a[nn, nn]
+            if l == nn:
+                # one root found
+                wr[nn] = x + t
+                wi[nn] = T(0.0)
+                nn -= 1
                 its = int(0)
             else:
-                if its >= MAX_QR_ITERATIONS:
-                    ok = int(0)
-                    break
-                if its == 10 or its == 20 or its == 40:
-                    # exceptional shift
-                    t += x
-                    for i1 in range(nn + 1):
-                        a[i1, i1] = a[i1, i1] - x
-                    s = wp.abs(a[nn, nn - 1]) + wp.abs(a[nn - 1, nn - 2])
-                    x = wp.float64(0.75) * s
-                    y = x
-                    w = wp.float64(-0.4375) * s * s
-                its += 1
-                # look for two consecutive small subdiagonal elements
-                m = nn - 2
-                while m >= l:
-                    z = a[m, m]
-                    r = x - z
-                    s = y - z
-                    p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
-                    q = a[m + 1, m + 1] - z - r - s
-                    r = a[m + 2, m + 1]
-                    s = wp.abs(p) + wp.abs(q) + wp.abs(r)
-                    p /= s
-                    q /= s
-                    r /= s
-                    if m == l:
-                        break
-                    u = wp.abs(a[m, m - 1]) * (wp.abs(q) + wp.abs(r))
-                    v = wp.abs(p) * (wp.abs(a[m - 1, m - 1]) + wp.abs(z) + wp.abs(a[m + 1, m + 1]))
-                    if u <= EPS * v:
-                        break
-                    m -= 1
-                for i2 in range(m + 2, nn + 1):
-                    a[i2, i2 - 2] = wp.float64(0.0)
-                    if i2 != m + 2:
-                        a[i2, i2 - 3] = wp.float64(0.0)
-                # double QR step on rows l..nn and columns m..nn
-                for k in range(m, nn):
-                    if k != m:
-                        p = a[k, k - 1]
-                        q = a[k + 1, k - 1]
-                        r = wp.float64(0.0)
-                        if k != nn - 1:
-                            r = a[k + 2, k - 1]
-                        x = wp.abs(p) + wp.abs(q) + wp.abs(r)
-                        if x != wp.float64(0.0):
-                            p /= x
-                            q /= x
-                            r /= x
-                    s = sign_of(wp.sqrt(p * p + q * q + r * r), p)
-                    if s != wp.float64(0.0):
-                        if k == m:
-                            if l != m:
-                                a[k, k - 1] = -a[k, k - 1]
-                        else:
-                            a[k, k - 1] = -s * x
-                        p += s
-                        x = p / s
-                        y = q / s
-                        z = r / s
-                        q /= p
-                        r /= p
-                        for j1 in range(k, nn + 1):
-                            p = a[k, j1] + q * a[k + 1, j1]
-                            if k != nn - 1:
-                                p += r * a[k + 2, j1]
-                                a[k + 2, j1] = a[k + 2, j1] - p * z
-                            a[k + 1, j1] = a[k + 1, j1] - p * y
-                            a[k, j1] = a[k, j1] - p * x
-                        mmin = wp.min(nn, k + 3)
-                        for i3 in range(l, mmin + 1):
-                            p = x * a[i3, k] + y * a[i3, k + 1]
-                            if k != nn - 1:
-                                p += z * a[i3, k + 2]
-                                a[i3, k + 2] = a[i3, k + 2] - p * r
-                            a[i3, k + 1] = a[i3, k + 1] - p * q
-                            a[i3, k] = a[i3, k] - p
-    return wr, wi, ok
-
-
-@wp.func
-def companion_qr_roots(coeffs: vec11d, degree: int):
-    """All complex roots of sum(coeffs[k] z**k), degree 1..8, via the balanced companion matrix and QR."""
-    h = balance(companion_matrix(coeffs, degree), degree)
-    return hessenberg_qr_eigenvalues(h, degree)
-
-
-MAX_ABERTH_ITERATIONS = wp.constant(80)
-TWO_PI = wp.constant(wp.float64(6.283185307179586))
-
-
-@wp.func
-def complex_mul(a: wp.vec2d, b: wp.vec2d):
-    """(a0 + i a1)(b0 + i b1)."""
-    return wp.vec2d(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
-
-
-@wp.func
-def complex_div(a: wp.vec2d, b: wp.vec2d):
-    """a / b with one reciprocal."""
-    inv = wp.float64(1.0) / (b[0] * b[0] + b[1] * b[1])
-    return wp.vec2d((a[0] * b[0] + a[1] * b[1]) * inv, (a[1] * b[0] - a[0] * b[1]) * inv)
-
-
-@wp.func
-def newton_ratio(coeffs: vec11d, degree: int, z: wp.vec2d):
-    """p(z) / p'(z) at complex z (Horner), |p(z)|, and the rounding bound sum |c_k| |z|^k of p(z)."""
-    p = wp.vec2d(coeffs[degree], wp.float64(0.0))
-    dp = wp.vec2d(wp.float64(0.0), wp.float64(0.0))
-    bound = wp.abs(coeffs[degree])
-    modulus = wp.length(z)
-    k = degree - 1
-    while k >= 0:
-        dp = complex_mul(dp, z) + p
-        p = complex_mul(p, z) + wp.vec2d(coeffs[k], wp.float64(0.0))
-        bound = bound * modulus + wp.abs(coeffs[k])
-        k -= 1
-    return complex_div(p, dp), wp.length(p), bound
-
-
-@wp.func
-def aberth_roots(coeffs: vec11d, degree: int):
-    """All complex roots by the Aberth-Ehrlich iteration (Gauss-Seidel updates), real/complex decided at the end.
-
-    Starts on a circle of radius |c0/cn|^(1/n); a root is final once its correction is below 4 eps |z| or p(z) is
-    zero to rounding (|p(z)| <= 4 eps sum |c_k| |z|^k, which multiple roots reach before the first). A root
-    whose Newton inclusion disc (radius n |p/p'|) reaches the real axis is made real. ``ok`` is 0 when some root
-    did not converge in MAX_ABERTH_ITERATIONS (the caller then falls back to companion QR).
-    """
-    n = degree
-    re = vec8d()
-    im = vec8d()
-    radius = wp.float64(1.0)
-    if coeffs[0] != wp.float64(0.0):
-        radius = wp.pow(wp.abs(coeffs[0] / coeffs[n]), wp.float64(1.0) / wp.float64(n))
-    for k in range(n):
-        angle = TWO_PI * wp.float64(k) / wp.float64(n) + wp.float64(0.4)
-        re[k] = radius * wp.cos(angle)
-        im[k] = radius * wp.sin(angle)
-    done = int(0)
-    full = (1 << n) - 1
-    it = int(0)
-    while done != full and it < MAX_ABERTH_ITERATIONS:
-        it += 1
-        for i in range(n):
-            if (done >> i) & 1 == 0:
-                z = wp.vec2d(re[i], im[i])
-                ratio, size, bound = newton_ratio(coeffs, n, z)
-                if size <= wp.float64(4.0) * EPS * bound:  # p(z) is zero to rounding: as good as it gets
-                    done = done | (1 << i)
+                y = a[nn - 1, nn - 1]
+                w = a[nn, nn - 1] * a[nn - 1, nn]
+                if l == nn - 1:
+                    # two roots found
+                    p = T(0.5) * (y - x)
+                    q = p * p + w
+                    z = wp.sqrt(wp.abs(q))
+                    x += t
+                    if q >= T(0.0):
+                        z = p + sign_of(z, p)
+                        wr[nn - 1] = x + z
+                        wr[nn] = x + z
+                        if z != T(0.0):
+                            wr[nn] = x - w / z
+                        wi[nn - 1] = T(0.0)
+                        wi[nn] = T(0.0)
+                    else:
+                        wr[nn - 1] = x + p
+                        wr[nn] = x + p
+                        wi[nn - 1] = -z
+                        wi[nn] = z
+                    nn -= 2
+                    its = int(0)
                 else:
-                    pull = wp.vec2d(wp.float64(0.0), wp.float64(0.0))
-                    for j in range(n):
-                        if j != i:
-                            pull = pull + complex_div(wp.vec2d(wp.float64(1.0), wp.float64(0.0)),
-                                                      z - wp.vec2d(re[j], im[j]))
-                    step = complex_div(ratio, wp.vec2d(wp.float64(1.0), wp.float64(0.0)) - complex_mul(ratio, pull))
-                    re[i] = z[0] - step[0]
-                    im[i] = z[1] - step[1]
-                    if wp.length(step) <= wp.float64(4.0) * EPS * wp.length(z):
+                    if its >= MAX_QR_ITERATIONS:
+                        ok = int(0)
+                        break
+                    if its == 10 or its == 20 or its == 40:
+                        # exceptional shift
+                        t += x
+                        for i1 in range(nn + 1):
+                            a[i1, i1] = a[i1, i1] - x
+                        s = wp.abs(a[nn, nn - 1]) + wp.abs(a[nn - 1, nn - 2])
+                        x = T(0.75) * s
+                        y = x
+                        w = T(-0.4375) * s * s
+                    its += 1
+                    # look for two consecutive small subdiagonal elements
+                    m = nn - 2
+                    while m >= l:
+                        z = a[m, m]
+                        r = x - z
+                        s = y - z
+                        p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
+                        q = a[m + 1, m + 1] - z - r - s
+                        r = a[m + 2, m + 1]
+                        s = wp.abs(p) + wp.abs(q) + wp.abs(r)
+                        p /= s
+                        q /= s
+                        r /= s
+                        if m == l:
+                            break
+                        u = wp.abs(a[m, m - 1]) * (wp.abs(q) + wp.abs(r))
+                        v = wp.abs(p) * (wp.abs(a[m - 1, m - 1]) + wp.abs(z) + wp.abs(a[m + 1, m + 1]))
+                        if u <= T(EPS) * v:
+                            break
+                        m -= 1
+                    for i2 in range(m + 2, nn + 1):
+                        a[i2, i2 - 2] = T(0.0)
+                        if i2 != m + 2:
+                            a[i2, i2 - 3] = T(0.0)
+                    # double QR step on rows l..nn and columns m..nn
+                    for k in range(m, nn):
+                        if k != m:
+                            p = a[k, k - 1]
+                            q = a[k + 1, k - 1]
+                            r = T(0.0)
+                            if k != nn - 1:
+                                r = a[k + 2, k - 1]
+                            x = wp.abs(p) + wp.abs(q) + wp.abs(r)
+                            if x != T(0.0):
+                                p /= x
+                                q /= x
+                                r /= x
+                        s = sign_of(wp.sqrt(p * p + q * q + r * r), p)
+                        if s != T(0.0):
+                            if k == m:
+                                if l != m:
+                                    a[k, k - 1] = -a[k, k - 1]
+                            else:
+                                a[k, k - 1] = -s * x
+                            p += s
+                            x = p / s
+                            y = q / s
+                            z = r / s
+                            q /= p
+                            r /= p
+                            for j1 in range(k, nn + 1):
+                                p = a[k, j1] + q * a[k + 1, j1]
+                                if k != nn - 1:
+                                    p += r * a[k + 2, j1]
+                                    a[k + 2, j1] = a[k + 2, j1] - p * z
+                                a[k + 1, j1] = a[k + 1, j1] - p * y
+                                a[k, j1] = a[k, j1] - p * x
+                            mmin = wp.min(nn, k + 3)
+                            for i3 in range(l, mmin + 1):
+                                p = x * a[i3, k] + y * a[i3, k + 1]
+                                if k != nn - 1:
+                                    p += z * a[i3, k + 2]
+                                    a[i3, k + 2] = a[i3, k + 2] - p * r
+                                a[i3, k + 1] = a[i3, k + 1] - p * q
+                                a[i3, k] = a[i3, k] - p
+        return wr, wi, ok
+
+    @func
+    def companion_qr_roots(coeffs: vec11, degree: int):
+        """All complex roots of sum(coeffs[k] z**k), degree 1..8, via the balanced companion matrix and QR."""
+        h = balance(companion_matrix(coeffs, degree), degree)
+        return hessenberg_qr_eigenvalues(h, degree)
+
+    @func
+    def complex_mul(a: vec2, b: vec2):
+        """(a0 + i a1)(b0 + i b1)."""
+        return vec2(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+    @func
+    def complex_div(a: vec2, b: vec2):
+        """a / b with one reciprocal."""
+        inv = T(1.0) / (b[0] * b[0] + b[1] * b[1])
+        return vec2((a[0] * b[0] + a[1] * b[1]) * inv, (a[1] * b[0] - a[0] * b[1]) * inv)
+
+    @func
+    def newton_ratio(coeffs: vec11, degree: int, z: vec2):
+        """p(z) / p'(z) at complex z (Horner), |p(z)|, and the rounding bound sum |c_k| |z|^k of p(z)."""
+        p = vec2(coeffs[degree], T(0.0))
+        dp = vec2(T(0.0), T(0.0))
+        bound = wp.abs(coeffs[degree])
+        modulus = wp.length(z)
+        k = degree - 1
+        while k >= 0:
+            dp = complex_mul(dp, z) + p
+            p = complex_mul(p, z) + vec2(coeffs[k], T(0.0))
+            bound = bound * modulus + wp.abs(coeffs[k])
+            k -= 1
+        return complex_div(p, dp), wp.length(p), bound
+
+    @func
+    def aberth_roots(coeffs: vec11, degree: int):
+        """All complex roots by the Aberth-Ehrlich iteration (Gauss-Seidel updates), real/complex decided at the end.
+
+        Starts on a circle of radius |c0/cn|^(1/n); a root is final once its correction is below 4 eps |z| or p(z) is
+        zero to rounding (|p(z)| <= 4 eps sum |c_k| |z|^k, which multiple roots reach before the first). A root
+        whose Newton inclusion disc (radius n |p/p'|) reaches the real axis is made real. ``ok`` is 0 when some root
+        did not converge in MAX_ABERTH_ITERATIONS (the caller then falls back to companion QR).
+        """
+        n = degree
+        re = vec8()
+        im = vec8()
+        radius = T(1.0)
+        if coeffs[0] != T(0.0):
+            radius = wp.pow(wp.abs(coeffs[0] / coeffs[n]), T(1.0) / T(n))
+        for k in range(n):
+            angle = T(TWO_PI) * T(k) / T(n) + T(0.4)
+            re[k] = radius * wp.cos(angle)
+            im[k] = radius * wp.sin(angle)
+        done = int(0)
+        full = (1 << n) - 1
+        it = int(0)
+        while done != full and it < MAX_ABERTH_ITERATIONS:
+            it += 1
+            for i in range(n):
+                if (done >> i) & 1 == 0:
+                    z = vec2(re[i], im[i])
+                    ratio, size, bound = newton_ratio(coeffs, n, z)
+                    if size <= T(4.0) * T(EPS) * bound:  # p(z) is zero to rounding: as good as it gets
                         done = done | (1 << i)
-    ok = int(1)
-    if done != full:
-        ok = int(0)
-    for i2 in range(n):
-        ratio2, size2, bound2 = newton_ratio(coeffs, n, wp.vec2d(re[i2], im[i2]))
-        if wp.abs(im[i2]) <= wp.float64(n) * wp.length(ratio2) + wp.float64(4.0) * EPS * wp.abs(re[i2]):
-            im[i2] = wp.float64(0.0)
-    return re, im, ok
+                    else:
+                        pull = vec2(T(0.0), T(0.0))
+                        for j in range(n):
+                            if j != i:
+                                pull = pull + complex_div(vec2(T(1.0), T(0.0)),
+                                                          z - vec2(re[j], im[j]))
+                        step = complex_div(ratio, vec2(T(1.0), T(0.0)) - complex_mul(ratio, pull))
+                        re[i] = z[0] - step[0]
+                        im[i] = z[1] - step[1]
+                        if wp.length(step) <= T(4.0) * T(EPS) * wp.length(z):
+                            done = done | (1 << i)
+        ok = int(1)
+        if done != full:
+            ok = int(0)
+        for i2 in range(n):
+            ratio2, size2, bound2 = newton_ratio(coeffs, n, vec2(re[i2], im[i2]))
+            if wp.abs(im[i2]) <= T(n) * wp.length(ratio2) + T(4.0) * T(EPS) * wp.abs(re[i2]):
+                im[i2] = T(0.0)
+        return re, im, ok
+
+    return SimpleNamespace(companion_matrix=companion_matrix,
+                           balance=balance,
+                           sign_of=sign_of,
+                           hessenberg_qr_eigenvalues=hessenberg_qr_eigenvalues,
+                           companion_qr_roots=companion_qr_roots,
+                           complex_mul=complex_mul,
+                           complex_div=complex_div,
+                           newton_ratio=newton_ratio,
+                           aberth_roots=aberth_roots)
+
+
+_float64 = make_roots(FLOAT64)
+companion_matrix = _float64.companion_matrix
+balance = _float64.balance
+sign_of = _float64.sign_of
+hessenberg_qr_eigenvalues = _float64.hessenberg_qr_eigenvalues
+companion_qr_roots = _float64.companion_qr_roots
+complex_mul = _float64.complex_mul
+complex_div = _float64.complex_div
+newton_ratio = _float64.newton_ratio
+aberth_roots = _float64.aberth_roots
 
 
 @wp.kernel(enable_backward=False)

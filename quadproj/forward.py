@@ -67,9 +67,10 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
         (``Mirror.convex_solid_side``; elsewhere the full solve runs alone): Newton from an approximate start,
         accepted only where every validity rule holds, which proves it the only valid reflection
         (docs/fast_path.md); other points go through the full solve. Same answers, several times faster.
-    precision: "float64" (default) or "float32": the fast path in float32 where it applies (mirror_points then
-        float32, within ~1e-6 mirror sizes of float64's; docs/perf.md has the figures per mirror family), the
-        float64 solve elsewhere. Not with all_solutions, jacobians or fast_path=False.
+    precision: "float64" (default) or "float32" (mirror_points then float32): where the fast path applies, the
+        fast path and the full solve in float32 (within ~1e-5 mirror sizes and 1e-3 px at 2000 px of float64's;
+        docs/perf.md has the figures per mirror family), the float64 solve elsewhere (float32 roots pick wrong
+        images on concave mirrors). Not with all_solutions, jacobians or fast_path=False.
     Returns a ``ForwardProjection``.
     """
     if not isinstance(mirror, Mirror):

@@ -70,3 +70,28 @@ def test_float32_handles_non_finite_points_and_misses():
 def test_float32_bad_options(options, message):
     with pytest.raises(ValueError, match=message):
         quadproj.forward_project([[1.0, 2.0, 3.0]], (0.3, 0.2, 3.0), quadproj.Mirror.sphere(1.0), **options)
+
+
+@pytest.mark.parametrize("name", ["ellipsoid", "paraboloid_convex", "hyperboloid_convex", "cone_convex"])
+def test_float32_full_solve_alone_on_convex_views(name):
+    # the float32 polynomial solve (coefficients, roots, seeds, polish all float32) without the fast path
+    from quadproj.forward_float32 import full_solve_float32
+
+    _, mirror, cop, _ = next(c for c in CONFIGURATIONS if c[0] == name)
+    points, _ = trace_backward(mirror, cop, 4000, seed=22)
+    r64 = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False)
+    m32, v32 = full_solve_float32(points, cop, mirror)
+    assert np.mean(v32 == r64.valid) >= 0.999  # measured 0.9999-1.0 on 20,000 points
+    both = v32 & r64.valid
+    assert np.max(np.linalg.norm(m32[both] - r64.mirror_points[both], axis=1)) / mirror.size <= 5e-4
+
+
+def test_float32_takes_the_float64_solve_on_concave_views():
+    # float32 roots pick the wrong image on concave mirrors (measured: 76-98% the same point), so "auto" does not
+    # use them there: the answers are float64's, rounded to float32
+    _, mirror, cop, _ = next(c for c in CONFIGURATIONS if c[0] == "hyperboloid_concave")
+    points, _ = trace_backward(mirror, cop, 2000, seed=23, distance=(0.02, 0.5))
+    r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
+    r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
+    np.testing.assert_array_equal(r32.valid, r64.valid)
+    np.testing.assert_array_equal(r32.mirror_points, r64.mirror_points.astype(np.float32))

@@ -1,0 +1,57 @@
+"""The float32 forward projection kernel: the full solve of kernels/forward.py built in float32
+(make_forward(FLOAT32): coefficients, roots, seeds and the geometric Newton polish all in float32).
+
+Host wrapper: ``quadproj.forward_float32``. The host moves the mirror to its centre and divides every length by
+its size in float64 first (``kernel_arguments``), so the kernel sees points and mirror of order 1.
+"""
+import warp as wp
+
+from .forward import STATUS_VALID, make_forward
+from .precision import FLOAT32, kernel_decorator
+
+wp.set_module_options({"max_unroll": 4}, module=FLOAT32.module)  # as kernels/forward.py does for float64
+
+_float32 = make_forward(FLOAT32)
+reflections_of_point_float32 = _float32.reflections_of_point
+unrotate_z_float32 = _float32.unrotate_z
+
+
+@kernel_decorator(FLOAT32, enable_backward=False)
+def forward_project_float32_kernel(
+    points: wp.array(dtype=wp.vec3f),
+    cop: wp.vec3f,
+    A: wp.float32,
+    B: wp.float32,
+    C: wp.float32,
+    z_min: wp.float32,
+    z_max: wp.float32,
+    is_cone: int,
+    apex_z: wp.float32,
+    axial_tol: wp.float32,
+    plane_tol: wp.float32,
+    solver: int,
+    skip: wp.array(dtype=wp.uint8),
+    # outputs
+    mirror_points: wp.array(dtype=wp.vec3f),
+    valid: wp.array(dtype=wp.uint8),
+    status: wp.array(dtype=wp.int32),
+):
+    """points (N,), cop and the mirror normalised and centred by the host; writes the shortest-path reflection
+    (same frame, NaN when none), its flag and status. Points with skip[i] != 0 (answered by the float32 fast
+    path) are left as they are; ``skip`` of shape (1,) skips nothing."""
+    i = wp.tid()
+    if skip.shape[0] > 1:
+        if skip[i] != wp.uint8(0):
+            return
+    nan = wp.float32(wp.nan)
+    mirror_points[i] = wp.vec3f(nan, nan, nan)
+    valid[i] = wp.uint8(0)
+    sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point_float32(
+        points[i], cop, A, B, C, z_min, z_max, wp.float32(1.0), is_cone, apex_z, axial_tol, plane_tol,
+        wp.float32(0.0), solver)
+    status[i] = code
+    if count > 0:
+        best = wp.vec3f(sols[0, 0], sols[0, 1], sols[0, 2])
+        mirror_points[i] = unrotate_z_float32(best, cos_a, sin_a)
+        valid[i] = wp.uint8(1)
+        status[i] = STATUS_VALID
