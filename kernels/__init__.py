@@ -2,8 +2,16 @@
 
 Installed as the subpackage ``quadproj.kernels``. Host wrappers live in ``quadproj/``.
 Modules:
-    polynomial  coefficients of the forward projection polynomial, deflation of known factors
-    roots       per-thread root finders (companion matrix + Francis QR; Aberth-Ehrlich)
-    reflection  candidate reflection points, geometric polish, validity tests
-    forward     the forward projection kernel that ties them together
+    precision       the float64 and float32 types and tolerances; the per-precision decorators
+    geometry        the mirror and the reflection constraints (built per precision)
+    polynomial      coefficients of the forward projection polynomial, deflation of known factors
+    roots           per-thread root finders (companion matrix + Francis QR; Aberth-Ehrlich)
+    reflection      candidate reflection points, geometric polish, implicit-function Jacobians
+    fast_path       the certified fast path for mirrors bounding a convex solid (docs/fast_path.md)
+    forward         the float64 forward projection kernels (single mirror, rig) that tie them together
+    forward_float32 the float32 full-solve kernel
+    camera          distortion, backprojection and pixel Jacobians
+    sampling        bilinear remap sampling
+Each of geometry, polynomial, roots, reflection, fast_path and forward has a ``make_*(precision)`` factory; the
+module-level names are its float64 functions.
 """
