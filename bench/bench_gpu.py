@@ -10,11 +10,12 @@ machine's Warp may lack the CPU compiler).
 import argparse
 import json
 import os
-import statistics
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from bench.timing import timed_device  # noqa: E402
 
 MIRRORS = {
     "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
@@ -29,6 +30,7 @@ def main(argv=None):
     parser.add_argument("--mirrors", nargs="+", default=sorted(MIRRORS), choices=sorted(MIRRORS))
     parser.add_argument("--block-dims", nargs="+", type=int, default=[64, 128, 256],
                         help="threads per block to compare (aberth, largest size, first mirror)")
+    parser.add_argument("--device", default="cuda", help="'cuda' (default) or 'cpu' for a dry run")
     parser.add_argument("--out", default=".")
     args = parser.parse_args(argv)
 
@@ -40,7 +42,7 @@ def main(argv=None):
     from quadproj.groundtruth import trace_backward
 
     wp = quadproj.device.warp()
-    device = quadproj.device.resolve_device("cuda")
+    device = quadproj.device.resolve_device(args.device)
     print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
     records = []
     for name in args.mirrors:
@@ -58,14 +60,9 @@ def main(argv=None):
                 forward_project_warp(on_device[:1000], cop, mirror, solver=solver, fast_path=fast_path)
                 wp.synchronize()
                 first = time.perf_counter() - t0
-                times = []
-                for _ in range(5):
-                    wp.synchronize()
-                    t0 = time.perf_counter()
-                    out = forward_project_warp(on_device, cop, mirror, solver=solver, fast_path=fast_path)
-                    wp.synchronize()
-                    times.append(time.perf_counter() - t0)
-                kernel_s = statistics.median(times)
+                kernel_s = timed_device(wp, lambda: forward_project_warp(on_device, cop, mirror, solver=solver,
+                                                                         fast_path=fast_path))
+                out = forward_project_warp(on_device, cop, mirror, solver=solver, fast_path=fast_path)
                 t0 = time.perf_counter()
                 certified = float(out["certified"].numpy().mean()) if out["certified"].shape[0] == n else 0.0
                 result = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, fast_path=fast_path)
@@ -113,15 +110,10 @@ def tune_block_dim(args, records, wp, device):
         forward_project_warp(on_device[:1000], cop, mirror, block_dim=block_dim, fast_path=False)
         wp.synchronize()
         first = time.perf_counter() - t0
-        times = []
-        for _ in range(5):
-            wp.synchronize()
-            t0 = time.perf_counter()
-            forward_project_warp(on_device, cop, mirror, block_dim=block_dim, fast_path=False)
-            wp.synchronize()
-            times.append(time.perf_counter() - t0)
+        seconds = timed_device(wp, lambda: forward_project_warp(on_device, cop, mirror, block_dim=block_dim,
+                                                                fast_path=False))
         record = dict(kind="block_dim", mirror=name, n=len(points), block_dim=block_dim,
-                      kernel_pts_s=len(points) / statistics.median(times), first_launch_s=first)
+                      kernel_pts_s=len(points) / seconds, first_launch_s=first)
         print(json.dumps(record), flush=True)
         records.append(record)
 

@@ -11,30 +11,18 @@ launch), with the device memory high-water mark.
 import argparse
 import json
 import os
-import statistics
 import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from bench.timing import timed_device  # noqa: E402
 
 MIRRORS = {
     "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
     "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
     "paraboloid_convex": ("Mirror.paraboloid(-0.5, z_min=-2.0)", (0.3, 0.1, 3.0)),
 }
-
-
-def median_launch_seconds(wp, launch, repeats=5):
-    launch()
-    wp.synchronize()
-    times = []
-    for _ in range(repeats):
-        wp.synchronize()
-        t0 = time.perf_counter()
-        launch()
-        wp.synchronize()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def main(argv=None):
@@ -84,12 +72,12 @@ def main(argv=None):
             wp.launch(fast_path_kernel_float64, dim=n, inputs=inputs64, outputs=[m64, c64], device=device)
             wp.synchronize()
             first = time.perf_counter() - t0
-            fast64 = median_launch_seconds(wp, lambda: wp.launch(fast_path_kernel_float64, dim=n, inputs=inputs64,
+            fast64 = timed_device(wp, lambda: wp.launch(fast_path_kernel_float64, dim=n, inputs=inputs64,
                                                                  outputs=[m64, c64], device=device))
-            fast32 = median_launch_seconds(wp, lambda: wp.launch(fast_path_kernel_float32, dim=n, inputs=inputs32,
+            fast32 = timed_device(wp, lambda: wp.launch(fast_path_kernel_float32, dim=n, inputs=inputs32,
                                                                  outputs=[m32, c32], device=device))
-            combined = median_launch_seconds(wp, lambda: forward_project_warp(p64, cop, mirror))
-            full = median_launch_seconds(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
+            combined = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror))
+            full = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
             t0 = time.perf_counter()
             r32 = quadproj.forward_project(points, cop, mirror, device=device, precision="float32")
             end_to_end32 = time.perf_counter() - t0

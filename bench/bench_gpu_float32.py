@@ -1,0 +1,84 @@
+"""The full solve in float32 against float64 on a GPU, kernel only (points on the device, median of 5 warm
+launches), and their agreement.
+
+    python bench/bench_gpu_float32.py [--size 4e6] [--device cuda] [--out DIR]
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from bench.timing import timed_device  # noqa: E402
+
+CASES = {
+    "hyperboloid (convex view)": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0), True),
+    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0), True),
+    "paraboloid (concave view)": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0), False),
+    "hyperboloid (concave view)": ("Mirror.hyperboloid(1.0, 0.8, z_rim=3.0)", (0.2, 0.3, 5.0), False),
+}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--size", type=float, default=4e6)
+    parser.add_argument("--device", default="cuda")
+    parser.add_argument("--out", default=".")
+    args = parser.parse_args(argv)
+
+    import numpy as np
+
+    import quadproj
+    from quadproj.forward import forward_project_warp
+    from quadproj.forward_float32 import full_solve_float32_arguments
+    from quadproj.groundtruth import trace_backward
+    from quadproj.kernels.forward_float32 import forward_project_float32_kernel
+
+    wp = quadproj.device.warp()
+    device = quadproj.device.resolve_device(args.device)
+    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    records = []
+    for name, (expression, cop, convex) in CASES.items():
+        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        points, _ = trace_backward(mirror, cop, int(args.size), seed=0,
+                                   distance=(0.5, 5.0) if convex else (0.02, 0.5))
+        n = len(points)
+        z0, centred = mirror.centred()
+        p64 = wp.array(points, dtype=wp.vec3d, device=device)
+        p32 = wp.array(((points - [0.0, 0.0, z0]) / centred.size).astype(np.float32), dtype=wp.vec3f,
+                       device=device)
+        m32 = wp.empty(n, dtype=wp.vec3f, device=device)
+        v32 = wp.zeros(n, dtype=wp.uint8, device=device)
+        s32 = wp.zeros(n, dtype=wp.int32, device=device)
+        inputs = [p32] + full_solve_float32_arguments(cop, mirror, "aberth") + [wp.zeros(1, dtype=wp.uint8,
+                                                                                         device=device)]
+        t0 = time.perf_counter()
+        wp.launch(forward_project_float32_kernel, dim=n, inputs=inputs, outputs=[m32, v32, s32], device=device)
+        wp.synchronize()
+        first = time.perf_counter() - t0
+        full32 = timed_device(wp, lambda: wp.launch(forward_project_float32_kernel, dim=n, inputs=inputs,
+                                                             outputs=[m32, v32, s32], device=device))
+        full64 = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
+        out = forward_project_warp(p64, cop, mirror, fast_path=False)
+        m64, v64 = out["mirror_points"].numpy(), out["valid"].numpy().astype(bool)
+        mine = m32.numpy().astype(np.float64) * centred.size + [0.0, 0.0, z0]
+        valid32 = v32.numpy().astype(bool)
+        both = valid32 & v64
+        err = np.linalg.norm(mine[both] - m64[both], axis=1) / mirror.size
+        record = dict(case=name, n=n, first_launch_s=first, full_float64_kernel_pts_s=n / full64,
+                      full_float32_kernel_pts_s=n / full32, speed_up=full64 / full32,
+                      valid_agreement=float(np.mean(valid32 == v64)), same_point=float(np.mean(err < 1e-4)))
+        records.append(record)
+        print(json.dumps(record), flush=True)
+        with open(os.path.join(args.out, "gpu_float32_records.json"), "w") as handle:
+            json.dump(records, handle, indent=1)
+    print(f"{'case':28s} {'N':>9s} {'f64 full':>10s} {'f32 full':>10s} {'speed-up':>8s} {'agree':>8s} {'same M':>8s}")
+    for r in records:
+        print(f"{r['case']:28s} {r['n']:9d} {r['full_float64_kernel_pts_s']:10.3g} {r['full_float32_kernel_pts_s']:10.3g} "
+              f"{r['speed_up']:8.2f} {r['valid_agreement']:8.5f} {r['same_point']:8.5f}")
+
+
+if __name__ == "__main__":
+    main()
