@@ -22,6 +22,10 @@ def as_warp_points(points):
         raise ValueError(f"points must be {expected}; got a Warp array of {points.dtype.__name__} with shape "
                          f"{points.shape}")
     if hasattr(points, "__dlpack__"):
+        shape = tuple(getattr(points, "shape", ()))
+        if len(shape) == 2 and shape[0] == 0 and shape[1] == 3:  # DLPack reports odd strides for empty arrays
+            device_type, device_id = points.__dlpack_device__()
+            return wp.empty(0, dtype=wp.vec3d, device="cpu" if device_type == 1 else f"cuda:{device_id}")
         try:
             return wp.from_dlpack(points, dtype=wp.vec3d)
         except (RuntimeError, TypeError, BufferError) as exc:

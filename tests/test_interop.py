@@ -26,6 +26,11 @@ def test_dlpack_input_is_used_in_place_and_gives_the_same_answers():
     assert np.from_dlpack(out["mirror_points"]).shape == (len(points), 3)
 
 
+def test_empty_input_gives_empty_results():
+    out = forward_project_warp(np.empty((0, 3)), COP, MIRROR)
+    assert out["valid"].shape == (0,) and out["mirror_points"].shape == (0,)
+
+
 def test_warp_float64_matrix_input():
     wp = quadproj.device.warp()
     points = some_points(50)
