@@ -78,6 +78,7 @@ def main(argv=None):
                                                                  outputs=[m32, c32], device=device))
             combined = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror))
             full = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
+            split = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, schedule="split"))
             t0 = time.perf_counter()
             r32 = quadproj.forward_project(points, cop, mirror, device=device, precision="float32")
             end_to_end32 = time.perf_counter() - t0
@@ -89,6 +90,7 @@ def main(argv=None):
             save(dict(kind="fast", mirror=name, n=n, first_launch_s=first,
                       fast64_kernel_pts_s=n / fast64, fast32_kernel_pts_s=n / fast32,
                       forward_kernel_fast_path_pts_s=n / combined, forward_kernel_full_solve_pts_s=n / full,
+                      forward_split_schedule_pts_s=n / split,
                       certified64=float(c64.numpy().mean()), certified32=float(c32.numpy().mean()),
                       end_to_end_float64_pts_s=n / end_to_end64, end_to_end_float32_pts_s=n / end_to_end32,
                       float32_valid_agreement=float(np.mean(r32.valid == r64.valid)),

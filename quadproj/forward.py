@@ -141,19 +141,21 @@ def kernel_arguments(cop, mirror):
 
 
 def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False,
-                         fast_path=None, block_dim=256):
+                         fast_path=None, block_dim=256, schedule="fused"):
     """The kernel on device-resident points, results left on that device (no host copies: for GPU pipelines
     and for timing the kernel alone).
 
     points: a Warp array of vec3d, or a float64 (N, 3) array from PyTorch, CuPy, JAX or anything with
-    ``__dlpack__`` / ``__cuda_array_interface__``, used in place (quadproj.interop.as_warp_points). ``cop`` and ``mirror`` are checked as in
-    ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
+    ``__dlpack__`` / ``__cuda_array_interface__``, used in place (quadproj.interop.as_warp_points). ``cop`` and
+    ``mirror`` are checked as in ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
     int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions), and with ``jacobians`` the
     implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop, d_m_d_mirror (N,) mat33d (columns:
     components of P, of COP, and A, B, C; shape (1,) without ``jacobians``), and ``certified`` (N,) uint8 (1 where
     the certified fast path gave the answer; shape (1,) unless it ran). ``fast_path`` as in ``forward_project``.
-    ``block_dim``: CUDA threads per
-    block (each value compiles the module once more; ignored on the CPU).
+    ``block_dim``: CUDA threads per block (each value compiles the module once more; ignored on the CPU).
+    ``schedule``: "fused" (default: the fast path inside the forward kernel) or "split" (the fast-path kernel
+    alone, then the full solve on the points it left, gathered densely: fewer idle GPU lanes, one small
+    device-to-host copy of the count; without all_solutions and jacobians). Both give the same answers.
     """
     wp = warp()
     from .interop import as_warp_points
@@ -178,13 +180,51 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
         sheet_side = None  # the camera may see the mirror from inside the solid (concave): the proof fails
     use_fast = sheet_side is not None
     certified = wp.zeros(n if use_fast else 1, dtype=wp.uint8, device=dev)
-    if n:
+    if schedule not in ("fused", "split"):
+        raise ValueError(f"schedule must be 'fused' or 'split'; got {schedule!r}")
+    if schedule == "split" and (all_solutions or jacobians):
+        raise ValueError("schedule='split' gives the best reflection only: no all_solutions or jacobians")
+    if schedule == "split" and use_fast and n:
+        _split_schedule(points, cop, mirror, solver, sheet_side, block_dim, best, flag, code, certified)
+    elif n:
         scalars = kernel_arguments(cop, mirror) + [SOLVERS[solver], int(all_solutions), int(jacobians),
                                                    int(use_fast), fast_path_arguments(mirror, sheet_side)]
         wp.launch(forward_project_kernel, dim=n, inputs=[points] + scalars,
                   outputs=[best, flag, code, many, many_flag] + jac + [certified], device=dev, block_dim=block_dim)
     return dict(mirror_points=best, valid=flag, status=code, all_points=many, all_valid=many_flag,
                 d_m_d_points=jac[0], d_m_d_cop=jac[1], d_m_d_mirror=jac[2], certified=certified)
+
+
+def _split_schedule(points, cop, mirror, solver, sheet_side, block_dim, best, flag, code, certified):
+    """The fast-path kernel on every point, then forward_project_kernel (full solve only) on the others,
+    gathered into dense arrays (kernels/compaction.py); results written into best, flag, code, certified."""
+    wp = warp()
+    from .kernels.compaction import gather_kernel, merge_kernel, not_certified_kernel, scatter_kernel
+    from .kernels.fast_path import fast_path_kernel_float64
+
+    dev, n = points.device, points.shape[0]
+    scalars = kernel_arguments(cop, mirror)
+    fast_points = wp.empty(n, dtype=wp.vec3d, device=dev)
+    wp.launch(fast_path_kernel_float64, dim=n,
+              inputs=[points] + scalars[:7] + [scalars[11], fast_path_arguments(mirror, sheet_side)],
+              outputs=[fast_points, certified], device=dev, block_dim=block_dim)
+    flags = wp.empty(n, dtype=wp.int32, device=dev)
+    offsets = wp.empty(n, dtype=wp.int32, device=dev)
+    wp.launch(not_certified_kernel, dim=n, inputs=[certified], outputs=[flags], device=dev)
+    wp.utils.array_scan(flags, offsets, inclusive=False)
+    code.fill_(0)
+    flag.fill_(0)
+    best.fill_(wp.vec3d(np.nan, np.nan, np.nan))
+    wp.launch(merge_kernel, dim=n, inputs=[fast_points, certified], outputs=[best, flag, code], device=dev)
+    rest = int(offsets[n - 1:].numpy()[0] + flags[n - 1:].numpy()[0])  # the one host sync
+    if rest == 0:
+        return
+    rest_points = wp.empty(rest, dtype=wp.vec3d, device=dev)
+    rest_index = wp.empty(rest, dtype=wp.int32, device=dev)
+    wp.launch(gather_kernel, dim=n, inputs=[points, flags, offsets], outputs=[rest_points, rest_index], device=dev)
+    out = forward_project_warp(rest_points, cop, mirror, solver=solver, fast_path=False, block_dim=block_dim)
+    wp.launch(scatter_kernel, dim=rest, inputs=[rest_index, out["mirror_points"], out["valid"], out["status"]],
+              outputs=[best, flag, code], device=dev)
 
 
 def fast_path_arguments(mirror, sheet_side):

@@ -147,3 +147,24 @@ def test_sees_only_the_outside(mirror, inside, outside):
     assert not mirror.sees_only_the_outside(inside)
     assert mirror.sees_only_the_outside(outside)
     assert not mirror.sees_only_the_outside((0.0, 0.0, mirror.inner_focus_z()))  # inside the solid
+
+
+@pytest.mark.parametrize("name", ["sphere", "ellipsoid", "hyperboloid_convex", "paraboloid_concave", "cylinder"])
+def test_split_schedule_gives_the_fused_answers(name):
+    _, mirror, cop, _ = next(c for c in CONFIGURATIONS if c[0] == name)
+    points = scene_points(mirror, cop, seed=18)
+    wp = quadproj.device.warp()
+    on_device = wp.array(points, dtype=wp.vec3d, device="cpu")
+    fused = forward_project_warp(on_device, cop, mirror)
+    split = forward_project_warp(on_device, cop, mirror, schedule="split")
+    for key in ("valid", "status", "certified"):
+        np.testing.assert_array_equal(split[key].numpy(), fused[key].numpy())
+    np.testing.assert_allclose(split["mirror_points"].numpy(), fused["mirror_points"].numpy(), atol=1e-12, rtol=0)
+
+
+def test_split_schedule_refuses_what_it_cannot_give():
+    mirror, cop = quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0)
+    for options in (dict(schedule="split", jacobians=True), dict(schedule="split", all_solutions=True),
+                    dict(schedule="parallel")):
+        with pytest.raises(ValueError, match="schedule"):
+            forward_project_warp(np.ones((4, 3)), cop, mirror, **options)
