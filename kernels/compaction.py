@@ -27,12 +27,15 @@ def gather_kernel(points: wp.array(dtype=wp.vec3d), flags: wp.array(dtype=wp.int
 def merge_kernel(fast_points: wp.array(dtype=wp.vec3d), certified: wp.array(dtype=wp.uint8),
                  mirror_points: wp.array(dtype=wp.vec3d), valid: wp.array(dtype=wp.uint8),
                  status: wp.array(dtype=wp.int32)):
-    """The fast path's answers into the outputs (status 0, valid)."""
+    """The fast path's answers into the outputs: certified 1 -> its M, valid, status 0; 2 -> no reflection on
+    the clipped mirror, status 3 (OFF_MIRROR)."""
     i = wp.tid()
-    if certified[i] != wp.uint8(0):
+    if certified[i] == wp.uint8(1):
         mirror_points[i] = fast_points[i]
         valid[i] = wp.uint8(1)
         status[i] = 0
+    elif certified[i] == wp.uint8(2):
+        status[i] = 3
 
 
 @wp.kernel(enable_backward=False)

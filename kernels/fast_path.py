@@ -29,7 +29,7 @@ def make_fast_path(precision):
     lagrange_system, least_squares_multiplier = geometry.lagrange_system, geometry.least_squares_multiplier
     reflection_residual, segment_blocked = geometry.reflection_residual, geometry.segment_blocked
     surface_tol, reflection_tol, clip_tol = precision.surface_tol, precision.reflection_tol, precision.clip_tol
-    converged_step = precision.converged_step
+    converged_step, rim_slack = precision.converged_step, precision.rim_slack
     func = func_decorator(precision)
 
     @func
@@ -108,7 +108,9 @@ def make_fast_path(precision):
     def is_certified(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T,
                      z_min: T, z_max: T, sheet_side: T):
         """1 when a converged M passes every validity rule with COP and point strictly in front of the tangent
-        plane (K lies behind it), which makes it the only valid reflection (docs/fast_path.md)."""
+        plane (K lies behind it), which makes it the only valid reflection (docs/fast_path.md); 2 when it passes
+        them all but lies on the surface beyond the clip range (by more than rim_slack), which proves that the
+        clipped mirror shows no reflection of the point; else 0."""
         zero = T(0.0)
         if not (wp.length(m) < T(1e6)):  # diverged or non-finite
             return int(0)
@@ -117,12 +119,16 @@ def make_fast_path(precision):
             return int(0)
         if A < zero and sheet_side * (m[2] + B / (T(2.0) * A)) <= zero:  # the other sheet
             return int(0)
-        if m[2] < z_min - T(clip_tol) or m[2] > z_max + T(clip_tol):
+        outside = m[2] < z_min - T(clip_tol) or m[2] > z_max + T(clip_tol)
+        far_outside = m[2] < z_min - T(rim_slack) or m[2] > z_max + T(rim_slack)
+        if outside and not far_outside:  # too close to the rim to decide here
             return int(0)
         if wp.dot(grad, cop - m) <= zero or wp.dot(grad, point - m) <= zero:
             return int(0)
         if reflection_residual(m, cop, point, A, B) > T(reflection_tol):
             return int(0)
+        if far_outside:
+            return int(2)
         # implied by convexity (both segments lie in front of the tangent plane), kept so that the answer is the
         # full solve's to the last rule
         if segment_blocked(m, cop, A, B, z_min, z_max) != 0 or segment_blocked(m, point, A, B, z_min, z_max) != 0:
@@ -146,8 +152,9 @@ def make_fast_path(precision):
     @func
     def certified_reflection(cop: vec3, point: vec3, A: T, B: T, C: T,
                              z_min: T, z_max: T, fast_args: vec3):
-        """(M, 1) when M is certified as the only valid reflection of ``point`` (normalised mirror frame), else
-        (M, 0). fast_args = (sheet_side, focus_z, far_z): the hyperboloid's sheet (module docstring), the height of a
+        """(M, 1) when M is certified as the only valid reflection of ``point`` (normalised mirror frame), (M, 2)
+        when the point is certified to have none on the clipped mirror (M, the reflection on the whole surface,
+        lies beyond the rim), else (M, 0). fast_args = (sheet_side, focus_z, far_z): the hyperboloid's sheet (module docstring), the height of a
         point inside K (Mirror.inner_focus_z) and the rim where normals turn sideways (z_min or z_max).
 
         Two starts, the second only where the first fails: the mirror point whose normal bisects the directions
@@ -157,18 +164,19 @@ def make_fast_path(precision):
         zero = T(0.0)
         if inside_solid(point, A, B, C, fast_args[0]) != 0:  # no tangent plane has it in front: not certifiable
             return point, int(0)
-        first, m, certified = certify_from(vec3(zero, zero, fast_args[1]), cop, point, A, B, C, z_min, z_max,
-                                           fast_args)
-        if certified == 0:
-            second, m, certified = certify_from(first, cop, point, A, B, C, z_min, z_max, fast_args)
-        return m, certified
+        first, m, outcome = certify_from(vec3(zero, zero, fast_args[1]), cop, point, A, B, C, z_min, z_max,
+                                         fast_args)
+        if outcome == 0:
+            second, m, outcome = certify_from(first, cop, point, A, B, C, z_min, z_max, fast_args)
+        return m, outcome
 
     @kernel_decorator(precision, enable_backward=False)
     def fast_path_kernel(points: wp.array(dtype=vec3), cop: vec3, A: T, B: T, C: T, z_min: T, z_max: T,
                          inv_scale: T, z_shift: T, fast_args: vec3,
                          mirror_points: wp.array(dtype=vec3), certified: wp.array(dtype=wp.uint8)):
         """The fast path alone: points (N,) in the mirror frame, caller's units; the mirror, cop and z range
-        as for forward_project_kernel. Writes M (caller's units and frame) where certified[i] = 1, else NaN."""
+        as for forward_project_kernel. Writes M (caller's units and frame) where certified[i] = 1, else NaN;
+        certified[i] = 2: certified to have no reflection on the clipped mirror; 0: left to the full solve."""
         i = wp.tid()
         nan = T(wp.nan)
         mirror_points[i] = vec3(nan, nan, nan)
@@ -177,10 +185,10 @@ def make_fast_path(precision):
         if not (wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2])):
             return
         shift = vec3(T(0.0), T(0.0), z_shift)
-        m, ok = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max, fast_args)
-        if ok != 0:
+        m, outcome = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max, fast_args)
+        certified[i] = wp.uint8(outcome)
+        if outcome == 1:
             mirror_points[i] = m / inv_scale + shift
-            certified[i] = wp.uint8(1)
 
     return SimpleNamespace(certified_reflection=certified_reflection, kernel=fast_path_kernel)
 

@@ -364,7 +364,8 @@ def forward_project_kernel(
     with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
     With fast_path != 0 (only for a mirror that bounds a convex solid; ``fast_args`` as in
     kernels/fast_path.certified_reflection)
-    a point is first tried by the certified fast path; certified[i] = 1 where that sufficed.
+    a point is first tried by the certified fast path: certified[i] = 1 where it gave the reflection, 2 where it
+    proved that there is none on the clipped mirror (status OFF_MIRROR), 0 where the full solve ran.
     """
     i = wp.tid()
     nan = wp.float64(wp.nan)
@@ -377,13 +378,12 @@ def forward_project_kernel(
             all_valid[i, s0] = wp.uint8(0)
     shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)
     fast_m = wp.vec3d()
-    is_certified = int(0)
+    outcome = int(0)
     if fast_path != 0:
         p = points[i]
-        certified[i] = wp.uint8(0)
         if wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2]):
-            fast_m, is_certified = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max,
-                                                        fast_args)
+            fast_m, outcome = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max, fast_args)
+        certified[i] = wp.uint8(outcome)
     sols = mat83d()
     count = int(0)
     code = int(STATUS_VALID)
@@ -391,11 +391,12 @@ def forward_project_kernel(
     sin_a = wp.float64(0.0)
     cop_r = cop
     p_r = (points[i] - shift) * inv_scale
-    if is_certified != 0:
-        certified[i] = wp.uint8(1)
+    if outcome == 1:
         count = 1
         for c in range(3):
             sols[0, c] = fast_m[c]
+    elif outcome == 2:  # certified: its only reflection lies beyond the rim
+        code = STATUS_OFF_MIRROR
     else:
         sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
             points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift,

@@ -12,6 +12,9 @@ a validity limit may be classified differently; docs/perf.md has the measured di
 import numpy as np
 
 from .device import warp
+from .status import Status
+
+STATUS_OFF_MIRROR = int(Status.OFF_MIRROR)
 
 AXIAL_TOLERANCE_FLOAT32 = 1e-6
 """A COP closer than this (x mirror size) to the axis uses the axial equation (float64: 1e-7)."""
@@ -109,13 +112,13 @@ def forward_project_float32(points, cop, mirror, device, solver, threads, full_s
         if use_fast:
             skip = wp.empty(n, dtype=wp.uint8, device=dev)
             wp.launch(fast_path_kernel_float32, dim=n, inputs=[pts] + fast_scalars, outputs=[m, skip], device=dev)
-            wp.copy(flag, skip)
         wp.launch(forward_project_float32_kernel, dim=n, inputs=[pts] + full_scalars + [skip],
                   outputs=[m, flag, code], device=dev)
         # back to the caller's frame and unit in float64, then stored as float32
         out_points[start:stop] = m.numpy().astype(np.float64) * size + [0.0, 0.0, z0]
-        valid[start:stop] = flag.numpy().astype(bool)
-        status[start:stop] = code.numpy()
+        certified = skip.numpy() if use_fast else np.zeros(n, dtype=np.uint8)
+        valid[start:stop] = (flag.numpy() != 0) | (certified == 1)
+        status[start:stop] = np.where(certified == 2, STATUS_OFF_MIRROR, code.numpy())
 
     _split(run, count, device, threads)
     return out_points, valid, status

@@ -22,7 +22,8 @@ def random_points(mirror, cop, n, seed):
 def test_kernel_equals_numpy_baseline(name, mirror, cop, convex):
     points = random_points(mirror, cop, 3000, seed=7)
     points[::97] = np.nan
-    warp_result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
+    # the numpy baseline is the full solve's twin (the fast path's own equivalence: tests/test_fast_path.py)
+    warp_result = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True, fast_path=False)
     numpy_result = forward_project_numpy(points, cop, mirror, all_solutions=True)
     same_count = warp_result.count == numpy_result.count
     assert same_count.mean() >= 0.999

@@ -28,7 +28,10 @@ def assert_same_as_full_solve(points, cop, mirror, **options):
     full = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False, **options)
     fast = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=True, **options)
     np.testing.assert_array_equal(fast.valid, full.valid)
-    np.testing.assert_array_equal(fast.status, full.status)
+    # where the fast path proves that the only reflection lies beyond the rim it says OFF_MIRROR; the full solve
+    # may name another reason (e.g. NOT_A_REFLECTION: the largest code among its rejected roots)
+    same_status = fast.status == full.status
+    assert np.all(same_status | ((fast.status == quadproj.Status.OFF_MIRROR) & (full.count == 0)))
     np.testing.assert_allclose(fast.mirror_points, full.mirror_points, atol=1e-9 * mirror.size, rtol=0)
     return fast, full
 
@@ -158,7 +161,7 @@ def test_split_schedule_gives_the_fused_answers(name):
     fused = forward_project_warp(on_device, cop, mirror)
     split = forward_project_warp(on_device, cop, mirror, schedule="split")
     for key in ("valid", "status", "certified"):
-        np.testing.assert_array_equal(split[key].numpy(), fused[key].numpy())
+        np.testing.assert_array_equal(split[key].numpy(), fused[key].numpy(), err_msg=key)
     np.testing.assert_allclose(split["mirror_points"].numpy(), fused["mirror_points"].numpy(), atol=1e-12, rtol=0)
 
 
@@ -168,3 +171,18 @@ def test_split_schedule_refuses_what_it_cannot_give():
                     dict(schedule="parallel")):
         with pytest.raises(ValueError, match="schedule"):
             forward_project_warp(np.ones((4, 3)), cop, mirror, **options)
+
+
+def test_points_whose_reflection_lies_beyond_the_rim_are_certified_invalid():
+    # the hyperboloid's lower sheet clipped at z = -3: points low enough reflect only below the rim
+    mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
+    whole, _ = trace_backward(quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-30.0), cop, 4000, seed=19,
+                              z_range=(-8.0, -3.5))
+    wp = quadproj.device.warp()
+    out = forward_project_warp(wp.array(whole, dtype=wp.vec3d, device="cpu"), cop, mirror)
+    certified = out["certified"].numpy()
+    assert np.mean(certified == 2) > 0.9
+    assert not out["valid"].numpy()[certified == 2].any()
+    assert np.all(out["status"].numpy()[certified == 2] == quadproj.Status.OFF_MIRROR)
+    full = quadproj.forward_project(whole, cop, mirror, device="cpu", fast_path=False)
+    assert not full.valid[certified == 2].any()
