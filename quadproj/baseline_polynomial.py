@@ -34,9 +34,10 @@ def _evaluate(poly, z):
     shape = (-1,) + (1,) * (z.ndim - 1)
     value = np.broadcast_to(poly[:, -1].reshape(shape), z.shape).copy()
     slope = np.zeros_like(value)
-    for k in range(poly.shape[1] - 2, -1, -1):
-        slope = slope * z + value
-        value = value * z + poly[:, k].reshape(shape)
+    with np.errstate(invalid="ignore", over="ignore"):  # non-finite rows give NaN here; they are rejected later
+        for k in range(poly.shape[1] - 2, -1, -1):
+            slope = slope * z + value
+            value = value * z + poly[:, k].reshape(shape)
     return value, slope
 
 
