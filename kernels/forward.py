@@ -440,18 +440,33 @@ def forward_project_rig_kernel(
     valid: wp.array2d(dtype=wp.uint8),
     status: wp.array2d(dtype=wp.int32),
 ):
-    """Several mirrors in one launch: points (M, N) in each mirror's frame; mirrors (M, 12) rows
-    (cop x, y, z, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, z_shift), as for forward_project_kernel.
-    Writes the shortest-path reflection of point n in mirror m (NaN when none), its flag and status."""
+    """Several mirrors in one launch: points (M, N) in each mirror's frame; mirrors (M, 16) rows
+    (cop x, y, z, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, z_shift, fast_path, fast_args x 3), as for
+    forward_project_kernel. Writes the shortest-path reflection of point n in mirror m (NaN when none), its flag
+    and status."""
     m, i = wp.tid()
     cop = wp.vec3d(mirrors[m, 0], mirrors[m, 1], mirrors[m, 2])
-    sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-        points[m, i], cop, mirrors[m, 3], mirrors[m, 4], mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
-        mirrors[m, 8], int(mirrors[m, 9]), mirrors[m, 10], axial_tol, plane_tol, mirrors[m, 11], solver)
-    status[m, i] = code
     nan = wp.float64(wp.nan)
     mirror_points[m, i] = wp.vec3d(nan, nan, nan)
     valid[m, i] = wp.uint8(0)
+    p = points[m, i]
+    if mirrors[m, 12] != wp.float64(0.0) and wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2]):
+        shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), mirrors[m, 11])
+        fast_m, outcome = certified_reflection(cop, (p - shift) * mirrors[m, 8], mirrors[m, 3], mirrors[m, 4],
+                                               mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
+                                               wp.vec3d(mirrors[m, 13], mirrors[m, 14], mirrors[m, 15]))
+        if outcome == 1:
+            mirror_points[m, i] = fast_m / mirrors[m, 8] + shift
+            valid[m, i] = wp.uint8(1)
+            status[m, i] = STATUS_VALID
+            return
+        if outcome == 2:
+            status[m, i] = STATUS_OFF_MIRROR
+            return
+    sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
+        p, cop, mirrors[m, 3], mirrors[m, 4], mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
+        mirrors[m, 8], int(mirrors[m, 9]), mirrors[m, 10], axial_tol, plane_tol, mirrors[m, 11], solver)
+    status[m, i] = code
     if count > 0:
         best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
         mirror_points[m, i] = unrotate_z(best, cos_a, sin_a) / mirrors[m, 8] + wp.vec3d(

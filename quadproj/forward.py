@@ -147,11 +147,13 @@ def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="ab
 
     points: a Warp array of vec3d, or a float64 (N, 3) array from PyTorch, CuPy, JAX or anything with
     ``__dlpack__`` / ``__cuda_array_interface__``, used in place (quadproj.interop.as_warp_points). ``cop`` and
-    ``mirror`` are checked as in ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d, valid (N,) uint8, status (N,)
-    int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions), and with ``jacobians`` the
-    implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop, d_m_d_mirror (N,) mat33d (columns:
-    components of P, of COP, and A, B, C; shape (1,) without ``jacobians``), and ``certified`` (N,) uint8 (1 where
-    the certified fast path gave the answer; shape (1,) unless it ran). ``fast_path`` as in ``forward_project``.
+    ``mirror`` are checked as in ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d,
+    valid (N,) uint8, status (N,) int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions),
+    with ``jacobians`` the implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop,
+    d_m_d_mirror (N,) mat33d (columns: components of P, of COP, and A, B, C; shape (1,) without ``jacobians``),
+    and ``certified`` (N,) uint8: 1 where the certified fast path gave the reflection, 2 where it proved there is
+    none on the clipped mirror, 0 where the full solve ran (shape (1,) unless the fast path ran). ``fast_path``
+    as in ``forward_project``.
     ``block_dim``: CUDA threads per block (each value compiles the module once more; ignored on the CPU).
     ``schedule``: "fused" (default: the fast path inside the forward kernel) or "split" (the fast-path kernel
     alone, then the full solve on the points it left, gathered densely: fewer idle GPU lanes, one small
@@ -253,10 +255,11 @@ def fast_path_side(mirror, fast_path):
     return mirror.convex_solid_side()
 
 
-def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="aberth", threads=None):
+def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="aberth", threads=None,
+                            fast_path=None):
     """Several mirrors in one launch per batch: point n in the frame of mirror m, ``points`` (M, N, 3), ``cops``
     (M, 3) in each mirror's frame, ``mirrors`` a list of M Mirror. Returns (mirror_points (M, N, 3), valid (M, N),
-    status (M, N)) with the same rules and choice as ``forward_project``."""
+    status (M, N)) with the same rules and choice as ``forward_project`` (``fast_path`` too, per mirror)."""
     wp = warp()
     from .kernels.forward import forward_project_rig_kernel
 
@@ -268,7 +271,11 @@ def forward_project_mirrors(points, cops, mirrors, *, device=None, solver="abert
     for cop, mirror in zip(cops, mirrors):
         cop = check_cop(cop, mirror)
         args = kernel_arguments(cop, mirror)
-        rows.append([*np.asarray(args[0]), *args[1:9], args[11]])
+        sheet_side = fast_path_side(mirror, fast_path)
+        if sheet_side is not None and not mirror.sees_only_the_outside(cop):
+            sheet_side = None
+        fast_args = fast_path_arguments(mirror, sheet_side)
+        rows.append([*np.asarray(args[0]), *args[1:9], args[11], float(sheet_side is not None), *fast_args])
     table = np.array(rows, dtype=np.float64)
     device = resolve_device(device)
     m_count, n = points.shape[:2]

@@ -108,3 +108,19 @@ def test_unreadable_camera_files(tmp_path):
         load_camera(tmp_path / "bad.toml")
     with pytest.raises(CameraFileError, match="path must be a file name"):
         load_camera(None)
+
+
+def test_rig_fast_path_gives_the_full_solve_answers():
+    from quadproj.forward import forward_project_mirrors
+
+    mirrors = [Mirror.sphere(1.0), Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0),
+               Mirror.paraboloid(0.5, z_max=2.0)]  # the last is seen from inside: no fast path there
+    cops = [(0.3, 0.2, 3.0), (0.2, 0.3, 2.0), (0.3, 0.1, 4.0)]
+    points = np.random.default_rng(5).uniform(-4, 4, (3, 5000, 3))
+    fast = forward_project_mirrors(points, cops, mirrors, device="cpu")
+    full = forward_project_mirrors(points, cops, mirrors, device="cpu", fast_path=False)
+    np.testing.assert_array_equal(fast[1], full[1])
+    np.testing.assert_allclose(fast[0], full[0], atol=1e-9, rtol=0)
+    same = fast[2] == full[2]
+    assert np.all(same | ((fast[2] == quadproj.Status.OFF_MIRROR) & ~full[1]))
+    assert fast[1].sum() > 1000
