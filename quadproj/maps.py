@@ -85,10 +85,30 @@ class RemapMaps:
     valid: np.ndarray
 
 
-def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False, engine="warp"):
+CPU_TILE_ROWS = 64
+GPU_TILE_PIXELS = 1 << 20
+
+
+def _tile_rows(tile_rows, width, device):
+    """The rows per tile: ``tile_rows`` checked, or the default for ``device`` (resolved as forward_project
+    does)."""
+    if tile_rows is None:
+        from .device import resolve_device
+
+        if resolve_device(device) == "cpu":
+            return CPU_TILE_ROWS
+        return max(CPU_TILE_ROWS, GPU_TILE_PIXELS // max(int(width), 1))
+    if isinstance(tile_rows, (bool, np.bool_)) or int(tile_rows) != tile_rows or int(tile_rows) < 1:
+        raise ValueError(f"tile_rows must be a positive integer; got {tile_rows!r}")
+    return int(tile_rows)
+
+
+def remap_maps(camera, view, scene, *, tile_rows=None, device=None, progress=False, engine="warp"):
     """Maps that take the catadioptric ``camera``'s image to ``view`` for the scene surface ``scene``.
 
-    Works in tiles of ``tile_rows`` target rows (memory bounded by the tile). ``progress`` shows a tqdm bar.
+    Works in tiles of ``tile_rows`` target rows (memory bounded by the tile; default: 64 rows on the CPU, about
+    a million pixels on a GPU, where each tile's launch and copies cost more than on the CPU). ``progress``
+    shows a tqdm bar.
     ``engine`` "warp" projects with the Warp kernels on ``device``; "numpy" with the numpy baseline
     (quadproj.baseline, on the CPU; for benchmarks and cross-checks).
     """
@@ -103,8 +123,7 @@ def remap_maps(camera, view, scene, *, tile_rows=64, device=None, progress=False
     if isinstance(scene, SceneRange) and np.shape(scene.range_image) != (view.height, view.width):
         raise ValueError(f"range_image must have the view's shape ({view.height}, {view.width}); "
                          f"got {np.shape(scene.range_image)}")
-    if int(tile_rows) < 1:
-        raise ValueError(f"tile_rows must be a positive integer; got {tile_rows}")
+    tile_rows = _tile_rows(tile_rows, view.width, device if engine == "warp" else "cpu")
     map_x = np.full((view.height, view.width), np.nan, dtype=np.float32)
     map_y = np.full((view.height, view.width), np.nan, dtype=np.float32)
     valid = np.zeros((view.height, view.width), dtype=bool)
@@ -140,13 +159,13 @@ class RayMap:
     valid: np.ndarray
 
 
-def ray_map(camera, *, tile_rows=64, device=None, progress=False):
+def ray_map(camera, *, tile_rows=None, device=None, progress=False):
     """The RayMap of every pixel of ``camera``'s image, by CatadioptricCamera.backproject in tiles of
-    ``tile_rows`` image rows (memory of the Warp arrays bounded by the tile). ``progress`` shows a tqdm bar."""
+    ``tile_rows`` image rows (memory of the Warp arrays bounded by the tile; default as for remap_maps).
+    ``progress`` shows a tqdm bar."""
     if not isinstance(camera, CatadioptricCamera):
         raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
-    if isinstance(tile_rows, (bool, np.bool_)) or int(tile_rows) != tile_rows or int(tile_rows) < 1:
-        raise ValueError(f"tile_rows must be a positive integer; got {tile_rows!r}")
+    tile_rows = _tile_rows(tile_rows, camera.camera.width, device)
     height, width = camera.camera.height, camera.camera.width
     points = np.full((height, width, 3), np.nan)
     directions = np.full((height, width, 3), np.nan)

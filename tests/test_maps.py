@@ -297,3 +297,14 @@ def test_look_rotation():
         forward = [np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth), np.sin(elevation)]
         np.testing.assert_allclose(R[2], forward, atol=1e-12)
         assert abs(R[0, 2]) < 1e-12 and R[1, 2] <= 1e-12  # x level with the horizon, y pointing down
+
+
+def test_default_tiles_per_device():
+    from quadproj.maps import CPU_TILE_ROWS, GPU_TILE_PIXELS, _tile_rows
+
+    assert _tile_rows(None, 2048, "cpu") == CPU_TILE_ROWS
+    assert _tile_rows(12, 2048, "cpu") == 12
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(ValueError, match="tile_rows must be a positive integer"):
+            _tile_rows(bad, 2048, "cpu")
+    assert GPU_TILE_PIXELS // 2048 >= CPU_TILE_ROWS  # a GPU tile is at least as tall as a CPU one
