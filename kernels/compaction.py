@@ -27,8 +27,8 @@ def gather_kernel(points: wp.array(dtype=wp.vec3d), flags: wp.array(dtype=wp.int
 def merge_kernel(fast_points: wp.array(dtype=wp.vec3d), certified: wp.array(dtype=wp.uint8),
                  mirror_points: wp.array(dtype=wp.vec3d), valid: wp.array(dtype=wp.uint8),
                  status: wp.array(dtype=wp.int32)):
-    """The fast path's answers into the outputs: certified 1 -> its M, valid, status 0; 2 -> no reflection on
-    the clipped mirror, status 3 (OFF_MIRROR)."""
+    """The fast path's answers into the outputs: certified 1 -> its M, valid, status 0; 2 or 3 -> no reflection
+    on the clipped mirror, status 3 (OFF_MIRROR) or 4 (NOT_A_REFLECTION)."""
     i = wp.tid()
     if certified[i] == wp.uint8(1):
         mirror_points[i] = fast_points[i]
@@ -36,6 +36,8 @@ def merge_kernel(fast_points: wp.array(dtype=wp.vec3d), certified: wp.array(dtyp
         status[i] = 0
     elif certified[i] == wp.uint8(2):
         status[i] = 3
+    elif certified[i] == wp.uint8(3):
+        status[i] = 4
 
 
 @wp.kernel(enable_backward=False)

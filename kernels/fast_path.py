@@ -90,6 +90,47 @@ def make_fast_path(precision):
         return int(1)
 
     @func
+    def deep_inside_solid(x: vec3, A: T, B: T, C: T, sheet_side: T):
+        """1 where x lies in K by a margin (F(x) < -rim_slack: boundary cases are left undecided), else 0."""
+        if not (mirror_value(x, A, B, C) < -T(rim_slack)):
+            return int(0)
+        if A < T(0.0) and sheet_side * (x[2] + B / (T(2.0) * A)) <= T(0.0):
+            return int(0)
+        return int(1)
+
+    @func
+    def segment_meets_solid(a: vec3, b: vec3, A: T, B: T, C: T, sheet_side: T):
+        """1 where the segment a-b passes (by a margin) through K. F along a + t (b - a) is the quadratic
+        q2 t^2 + q1 t + q0; K meets the line in one interval inside {F <= 0}, so the middle of each piece of
+        {F <= 0} within 0 <= t <= 1 is tested."""
+        zero = T(0.0)
+        one = T(1.0)
+        d = b - a
+        q2 = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
+        q1 = T(2.0) * (a[0] * d[0] + a[1] * d[1] + A * a[2] * d[2]) + B * d[2]
+        q0 = mirror_value(a, A, B, C)
+        if deep_inside_solid(a, A, B, C, sheet_side) != 0 or deep_inside_solid(b, A, B, C, sheet_side) != 0:
+            return int(1)
+        if q2 == zero:
+            return int(0)
+        disc = q1 * q1 - T(4.0) * q2 * q0
+        if disc <= zero:
+            return int(0)  # F keeps one sign on the line: both ends are outside, so all of it is
+        root = wp.sqrt(disc)
+        t1 = (-q1 - root) / (T(2.0) * q2)
+        t2 = (-q1 + root) / (T(2.0) * q2)
+        lo = wp.min(t1, t2)
+        hi = wp.max(t1, t2)
+        if q2 > zero:  # F <= 0 between the roots
+            if lo < one and hi > zero:
+                mid = T(0.5) * (wp.max(lo, zero) + wp.min(hi, one))
+                return deep_inside_solid(a + mid * d, A, B, C, sheet_side)
+            return int(0)
+        # q2 < 0: F <= 0 outside the roots; both ends are outside K, so only a piece strictly inside (0, 1) on
+        # either side could hold K: none does (each outer piece reaches an end, where F > 0 would contradict it)
+        return int(0)
+
+    @func
     def newton_on_mirror(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
         """Newton on the reflection constraints in (M, lambda) jointly (quadratic convergence; the full solve's
         polish re-estimates lambda instead). Returns (M, 1) once a step is below T(converged_step), else (M, 0)."""
@@ -153,16 +194,21 @@ def make_fast_path(precision):
     def certified_reflection(cop: vec3, point: vec3, A: T, B: T, C: T,
                              z_min: T, z_max: T, fast_args: vec3):
         """(M, 1) when M is certified as the only valid reflection of ``point`` (normalised mirror frame), (M, 2)
-        when the point is certified to have none on the clipped mirror (M, the reflection on the whole surface,
-        lies beyond the rim), else (M, 0). fast_args = (sheet_side, focus_z, far_z): the hyperboloid's sheet (module docstring), the height of a
-        point inside K (Mirror.inner_focus_z) and the rim where normals turn sideways (z_min or z_max).
+        when the point is certified to have none on the clipped mirror because M, the reflection on the whole
+        surface, lies beyond the rim, (P, 3) when it is certified to have none because the segment COP-P passes
+        through the solid, else (M, 0). fast_args = (sheet_side, focus_z, far_z): the hyperboloid's sheet (module
+        docstring), the height of a point inside K (Mirror.inner_focus_z) and the rim where normals turn
+        sideways (z_min or z_max).
 
         Two starts, the second only where the first fails: the mirror point whose normal bisects the directions
         from (0, 0, focus_z) to COP and point, then the one whose normal bisects them as seen from that first start
         (one normal-matching step). From each, Newton to convergence, then is_certified.
         """
         zero = T(0.0)
-        if inside_solid(point, A, B, C, fast_args[0]) != 0:  # no tangent plane has it in front: not certifiable
+        # a segment COP-P through the solid leaves no valid reflection (docs/fast_path.md); P in the solid too
+        if segment_meets_solid(cop, point, A, B, C, fast_args[0]) != 0:
+            return point, int(3)
+        if inside_solid(point, A, B, C, fast_args[0]) != 0:  # on the boundary: undecided here
             return point, int(0)
         first, m, outcome = certify_from(vec3(zero, zero, fast_args[1]), cop, point, A, B, C, z_min, z_max,
                                          fast_args)
@@ -176,7 +222,8 @@ def make_fast_path(precision):
                          mirror_points: wp.array(dtype=vec3), certified: wp.array(dtype=wp.uint8)):
         """The fast path alone: points (N,) in the mirror frame, caller's units; the mirror, cop and z range
         as for forward_project_kernel. Writes M (caller's units and frame) where certified[i] = 1, else NaN;
-        certified[i] = 2: certified to have no reflection on the clipped mirror; 0: left to the full solve."""
+        certified[i] = 2 or 3: certified to have no reflection on the clipped mirror (beyond the rim; segment
+        COP-P through the solid); 0: left to the full solve."""
         i = wp.tid()
         nan = T(wp.nan)
         mirror_points[i] = vec3(nan, nan, nan)

@@ -364,8 +364,9 @@ def forward_project_kernel(
     with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
     With fast_path != 0 (only for a mirror that bounds a convex solid; ``fast_args`` as in
     kernels/fast_path.certified_reflection)
-    a point is first tried by the certified fast path: certified[i] = 1 where it gave the reflection, 2 where it
-    proved that there is none on the clipped mirror (status OFF_MIRROR), 0 where the full solve ran.
+    a point is first tried by the certified fast path: certified[i] = 1 where it gave the reflection, 2 or 3 where
+    it proved that there is none on the clipped mirror (status OFF_MIRROR: beyond the rim; NOT_A_REFLECTION:
+    the segment COP-P crosses the solid), 0 where the full solve ran.
     """
     i = wp.tid()
     nan = wp.float64(wp.nan)
@@ -397,6 +398,8 @@ def forward_project_kernel(
             sols[0, c] = fast_m[c]
     elif outcome == 2:  # certified: its only reflection lies beyond the rim
         code = STATUS_OFF_MIRROR
+    elif outcome == 3:  # certified: the segment COP-P passes through the mirror's solid
+        code = STATUS_NOT_A_REFLECTION
     else:
         sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
             points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift,
@@ -462,6 +465,9 @@ def forward_project_rig_kernel(
             return
         if outcome == 2:
             status[m, i] = STATUS_OFF_MIRROR
+            return
+        if outcome == 3:
+            status[m, i] = STATUS_NOT_A_REFLECTION
             return
     sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
         p, cop, mirrors[m, 3], mirrors[m, 4], mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],

@@ -2,8 +2,8 @@
 weak float64: where the mirror bounds a convex solid seen from outside, the certified fast path in float32
 (kernels/fast_path.py), then the full solve in float32 (kernels/forward_float32.py: coefficients, roots, seeds
 and the geometric Newton polish) for the few points it leaves; elsewhere the float64 full solve (see
-forward_project_float32). The host moves the mirror to its centre and divides all lengths by its size, in float64, before
-anything becomes float32, and scales the answers back in float64.
+forward_project_float32). The host moves the mirror to its centre and divides all lengths by its size, in
+float64, before anything becomes float32, and scales the answers back in float64.
 
 Newton stops at float32 resolution (about 1e-7 mirror sizes; up to ~1e-4 near grazing incidence) and the validity
 tests are 100x looser than float64's (kernels/precision.py), so points within ~1e-5 mirror sizes of a rim or of
@@ -15,6 +15,7 @@ from .device import warp
 from .status import Status
 
 STATUS_OFF_MIRROR = int(Status.OFF_MIRROR)
+STATUS_NOT_A_REFLECTION = int(Status.NOT_A_REFLECTION)
 
 AXIAL_TOLERANCE_FLOAT32 = 1e-6
 """A COP closer than this (x mirror size) to the axis uses the axial equation (float64: 1e-7)."""
@@ -118,7 +119,8 @@ def forward_project_float32(points, cop, mirror, device, solver, threads, full_s
         out_points[start:stop] = m.numpy().astype(np.float64) * size + [0.0, 0.0, z0]
         certified = skip.numpy() if use_fast else np.zeros(n, dtype=np.uint8)
         valid[start:stop] = (flag.numpy() != 0) | (certified == 1)
-        status[start:stop] = np.where(certified == 2, STATUS_OFF_MIRROR, code.numpy())
+        status[start:stop] = np.select([certified == 2, certified == 3], [STATUS_OFF_MIRROR, STATUS_NOT_A_REFLECTION],
+                                       code.numpy())
 
     _split(run, count, device, threads)
     return out_points, valid, status

@@ -28,10 +28,12 @@ def assert_same_as_full_solve(points, cop, mirror, **options):
     full = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False, **options)
     fast = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=True, **options)
     np.testing.assert_array_equal(fast.valid, full.valid)
-    # where the fast path proves that the only reflection lies beyond the rim it says OFF_MIRROR; the full solve
-    # may name another reason (e.g. NOT_A_REFLECTION: the largest code among its rejected roots)
+    # where the fast path proves that there is no reflection it says OFF_MIRROR (beyond the rim) or
+    # NOT_A_REFLECTION (segment COP-P through the solid); the full solve may name another reason (the largest
+    # code among its rejected roots)
     same_status = fast.status == full.status
-    assert np.all(same_status | ((fast.status == quadproj.Status.OFF_MIRROR) & (full.count == 0)))
+    proved_none = np.isin(fast.status, [quadproj.Status.OFF_MIRROR, quadproj.Status.NOT_A_REFLECTION])
+    assert np.all(same_status | (proved_none & (full.count == 0)))
     np.testing.assert_allclose(fast.mirror_points, full.mirror_points, atol=1e-9 * mirror.size, rtol=0)
     return fast, full
 
@@ -186,3 +188,20 @@ def test_points_whose_reflection_lies_beyond_the_rim_are_certified_invalid():
     assert np.all(out["status"].numpy()[certified == 2] == quadproj.Status.OFF_MIRROR)
     full = quadproj.forward_project(whole, cop, mirror, device="cpu", fast_path=False)
     assert not full.valid[certified == 2].any()
+
+
+def test_points_hidden_behind_the_solid_are_certified_invalid():
+    # the segment from the COP to these points passes through the sphere: no valid reflection can exist
+    mirror, cop = quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0)
+    rng = np.random.default_rng(20)
+    behind = np.asarray(cop) + rng.uniform(1.5, 3.0, (2000, 1)) * (
+        -np.asarray(cop) + rng.normal(scale=0.05, size=(2000, 3)))  # through the centre, past it
+    inside = rng.uniform(-0.5, 0.5, (500, 3))
+    points = np.concatenate([behind, inside])
+    wp = quadproj.device.warp()
+    out = forward_project_warp(wp.array(points, dtype=wp.vec3d, device="cpu"), cop, mirror)
+    certified = out["certified"].numpy()
+    assert np.mean(certified == 3) > 0.95
+    assert np.all(out["status"].numpy()[certified == 3] == quadproj.Status.NOT_A_REFLECTION)
+    full = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False)
+    assert not full.valid.any()

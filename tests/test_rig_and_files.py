@@ -122,5 +122,6 @@ def test_rig_fast_path_gives_the_full_solve_answers():
     np.testing.assert_array_equal(fast[1], full[1])
     np.testing.assert_allclose(fast[0], full[0], atol=1e-9, rtol=0)
     same = fast[2] == full[2]
-    assert np.all(same | ((fast[2] == quadproj.Status.OFF_MIRROR) & ~full[1]))
+    proved_none = np.isin(fast[2], [quadproj.Status.OFF_MIRROR, quadproj.Status.NOT_A_REFLECTION])
+    assert np.all(same | (proved_none & ~full[1]))
     assert fast[1].sum() > 1000
