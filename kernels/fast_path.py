@@ -1,6 +1,8 @@
 """The certified fast path: for a mirror that bounds a convex solid, Newton from an approximate start, then every
 validity rule. A point that passes is the only valid reflection there is (docs/fast_path.md proves it), so the
-polynomial solve is skipped; a point that fails goes on to the full solve.
+polynomial solve is skipped. Two certificates prove that a point has no reflection at all (the segment from the
+COP crosses the solid; the reflection on the whole sheet lies beyond the rim). Any other point goes on to the
+full solve.
 
 Frame and units as in kernels/geometry.py: the mirror x^2 + y^2 + A z^2 + B z - C = 0, lengths divided by the
 mirror size. The convex solid is K = {F <= 0} (ellipsoid, paraboloid), or for a two-sheet hyperboloid the part of
