@@ -23,6 +23,21 @@ PLANE_TOLERANCE_FLOAT32 = 1e-5
 """A point closer than this to the plane of COP and axis uses the degree 6 equation (float64: 1e-7)."""
 
 
+COP_CLEARANCE_FLOAT32 = 1e-3
+"""A COP closer than this (x mirror size) to the mirror surface takes the float64 solve: float32's blocking
+tolerance (1e-5) would otherwise call camera rays blocked (measured: 54% of points at 1e-6)."""
+
+
+def _distance_to_surface(cop, mirror):
+    """|F(COP)| / |grad F(COP)| in the normalised, centred frame of the kernels (first-order distance, x size)."""
+    z0, centred = mirror.centred()
+    x, y, z = (np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]) / centred.size
+    A, B, C = centred.A, centred.B / centred.size, centred.C / centred.size ** 2
+    value = x * x + y * y + A * z * z + B * z - C
+    gradient = np.hypot(np.hypot(2 * x, 2 * y), 2 * A * z + B)
+    return abs(value) / gradient if gradient > 0 else np.inf
+
+
 def _f32(value):
     """A float64 scalar as the nearest float32 (infinities kept; finite values beyond float32's range clipped)."""
     value = float(value)
@@ -73,6 +88,7 @@ def full_solve_float32(points, cop, mirror, device="cpu", solver="aberth"):
 def forward_project_float32(points, cop, mirror, device, solver, threads, full_solve="auto"):
     """(mirror_points (N, 3) float32, valid (N,), status (N,)) for checked float64 ``points`` (N, 3).
 
+    A COP within COP_CLEARANCE_FLOAT32 of the surface takes the float64 solve throughout.
     ``full_solve``: where the points the fast path leaves go. "auto": the float32 full solve where the fast
     path applies (a convex solid seen from outside: there it agrees with float64, and it sees only the few
     points the fast path could not certify), the float64 full solve elsewhere (concave views, cones, cylinders,
@@ -97,7 +113,8 @@ def forward_project_float32(points, cop, mirror, device, solver, threads, full_s
         raise ValueError(f"full_solve must be 'auto' or 'float32'; got {full_solve!r}")
     sheet_side = fast_path_side(mirror, None)
     use_fast = sheet_side is not None and mirror.sees_only_the_outside(cop)
-    if not use_fast and full_solve == "auto":
+    near_surface = _distance_to_surface(cop, mirror) < COP_CLEARANCE_FLOAT32
+    if (not use_fast or near_surface) and full_solve == "auto":
         full = forward_project(points, cop, mirror, device=device, solver=solver, threads=threads)
         return full.mirror_points.astype(np.float32), full.valid, full.status
     fast_scalars = fast_path_float32_arguments(cop, mirror, sheet_side) if use_fast else None

@@ -95,3 +95,12 @@ def test_float32_takes_the_float64_solve_on_concave_views():
     r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
     np.testing.assert_array_equal(r32.valid, r64.valid)
     np.testing.assert_array_equal(r32.mirror_points, r64.mirror_points.astype(np.float32))
+
+
+def test_float32_with_the_camera_next_to_the_surface_takes_float64():
+    # float32's blocking tolerance (1e-5 sizes) would call camera rays from 1e-6 above the surface blocked
+    mirror, cop = quadproj.Mirror.sphere(1.0), (0.0, 1.0 + 1e-6, 0.0)
+    points, _ = trace_backward(mirror, cop, 3000, seed=24)
+    r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
+    r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
+    assert np.mean(r32.valid == r64.valid) >= 0.999
