@@ -2,7 +2,6 @@
 clipped mirrors with the camera on a rim plane, mirrors far along the axis, two-sheet hyperboloids clipped near the
 centre, near-degenerate A, cameras near the surface and on the axis, far and non-finite points. Known differences
 (the full solve's, see the xfail tests) are kept out of the random part."""
-import math
 
 import numpy as np
 import pytest
