@@ -7,7 +7,6 @@ of 5 warm launches (the first launch, which compiles, is timed apart). End-to-en
 and back. Agreement: the GPU's answers on the first 20,000 points against the numpy baseline's (the GPU
 machine's Warp may lack the CPU compiler).
 """
-import argparse
 import json
 import os
 import sys
@@ -15,7 +14,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench.timing import timed_device  # noqa: E402
+from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
 
 MIRRORS = {
     "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
@@ -25,13 +24,11 @@ MIRRORS = {
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = gpu_bench_parser(__doc__)
     parser.add_argument("--sizes", nargs="+", type=float, default=[1e6, 4e6])
     parser.add_argument("--mirrors", nargs="+", default=sorted(MIRRORS), choices=sorted(MIRRORS))
     parser.add_argument("--block-dims", nargs="+", type=int, default=[64, 128, 256],
                         help="threads per block to compare (aberth, largest size, first mirror)")
-    parser.add_argument("--device", default="cuda", help="'cuda' (default) or 'cpu' for a dry run")
-    parser.add_argument("--out", default=".")
     args = parser.parse_args(argv)
 
     import numpy as np
@@ -41,9 +38,7 @@ def main(argv=None):
     from quadproj.forward import forward_project_warp
     from quadproj.groundtruth import trace_backward
 
-    wp = quadproj.device.warp()
-    device = quadproj.device.resolve_device(args.device)
-    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    wp, device = start_device(args.device)
     records = []
     for name in args.mirrors:
         expression, cop = MIRRORS[name]
@@ -65,7 +60,8 @@ def main(argv=None):
                 out = forward_project_warp(on_device, cop, mirror, solver=solver, fast_path=fast_path)
                 t0 = time.perf_counter()
                 certified = float(out["certified"].numpy().mean()) if out["certified"].shape[0] == n else 0.0
-                result = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, fast_path=fast_path)
+                result = quadproj.forward_project(points, cop, mirror, device=device, solver=solver,
+                                                  fast_path=fast_path)
                 end_to_end_s = time.perf_counter() - t0
                 many = quadproj.forward_project(points, cop, mirror, device=device, solver=solver, all_solutions=True,
                                                 fast_path=fast_path)

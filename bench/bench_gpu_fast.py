@@ -8,7 +8,6 @@ launches with wp.synchronize() around each. Certified: fraction answered by the 
 the full solve). Large: forward_project from host numpy arrays, chunked (quadproj.forward.GPU_CHUNK points per
 launch), with the device memory high-water mark.
 """
-import argparse
 import json
 import os
 import sys
@@ -16,7 +15,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench.timing import timed_device  # noqa: E402
+from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
 
 MIRRORS = {
     "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
@@ -26,11 +25,9 @@ MIRRORS = {
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = gpu_bench_parser(__doc__)
     parser.add_argument("--sizes", nargs="+", type=float, default=[4e6, 1.6e7])
     parser.add_argument("--large", type=float, default=1e8)
-    parser.add_argument("--device", default="cuda", help="'cuda' (default) or 'cpu' for a dry run")
-    parser.add_argument("--out", default=".")
     args = parser.parse_args(argv)
 
     import numpy as np
@@ -41,9 +38,7 @@ def main(argv=None):
     from quadproj.groundtruth import trace_backward
     from quadproj.kernels.fast_path import fast_path_kernel_float32, fast_path_kernel_float64
 
-    wp = quadproj.device.warp()
-    device = quadproj.device.resolve_device(args.device)
-    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    wp, device = start_device(args.device)
     records = []
 
     def save(record):

@@ -3,7 +3,6 @@ launches), and their agreement.
 
     python bench/bench_gpu_float32.py [--size 4e6] [--device cuda] [--out DIR]
 """
-import argparse
 import json
 import os
 import sys
@@ -11,7 +10,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench.timing import timed_device  # noqa: E402
+from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
 
 CASES = {
     "hyperboloid (convex view)": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0), True),
@@ -22,10 +21,8 @@ CASES = {
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = gpu_bench_parser(__doc__)
     parser.add_argument("--size", type=float, default=4e6)
-    parser.add_argument("--device", default="cuda")
-    parser.add_argument("--out", default=".")
     args = parser.parse_args(argv)
 
     import numpy as np
@@ -36,9 +33,7 @@ def main(argv=None):
     from quadproj.groundtruth import trace_backward
     from quadproj.kernels.forward_float32 import forward_project_float32_kernel
 
-    wp = quadproj.device.warp()
-    device = quadproj.device.resolve_device(args.device)
-    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    wp, device = start_device(args.device)
     records = []
     for name, (expression, cop, convex) in CASES.items():
         mirror = eval(expression, {"Mirror": quadproj.Mirror})
@@ -76,7 +71,8 @@ def main(argv=None):
             json.dump(records, handle, indent=1)
     print(f"{'case':28s} {'N':>9s} {'f64 full':>10s} {'f32 full':>10s} {'speed-up':>8s} {'agree':>8s} {'same M':>8s}")
     for r in records:
-        print(f"{r['case']:28s} {r['n']:9d} {r['full_float64_kernel_pts_s']:10.3g} {r['full_float32_kernel_pts_s']:10.3g} "
+        print(f"{r['case']:28s} {r['n']:9d} {r['full_float64_kernel_pts_s']:10.3g} "
+              f"{r['full_float32_kernel_pts_s']:10.3g} "
               f"{r['speed_up']:8.2f} {r['valid_agreement']:8.5f} {r['same_point']:8.5f}")
 
 

@@ -8,7 +8,6 @@ launch_bounds (threads per block, minimum blocks per SM) makes the compiler cap 
 that many blocks fit on an SM: more warps in flight, but spills if the cap is too low. Each variant compiles
 its own module (about 20-30 s on an H100).
 """
-import argparse
 import json
 import os
 import sys
@@ -16,7 +15,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from bench.timing import timed_device  # noqa: E402
+from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
 
 VARIANTS = [None, (256, 1), (256, 2), (128, 4)]
 
@@ -52,10 +51,8 @@ def lean_kernel(launch_bounds):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = gpu_bench_parser(__doc__)
     parser.add_argument("--size", type=float, default=4e6)
-    parser.add_argument("--device", default="cuda")
-    parser.add_argument("--out", default=".")
     args = parser.parse_args(argv)
 
     import numpy as np
@@ -64,9 +61,7 @@ def main(argv=None):
     from quadproj.forward import SOLVERS, forward_project_warp, kernel_arguments
     from quadproj.groundtruth import trace_backward
 
-    wp = quadproj.device.warp()
-    device = quadproj.device.resolve_device(args.device)
-    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    wp, device = start_device(args.device)
     mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
     points, _ = trace_backward(mirror, cop, int(args.size), seed=0)
     n = len(points)

@@ -26,3 +26,23 @@ def timed_device(wp, fn, repeats=5):
         wp.synchronize()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def gpu_bench_parser(doc):
+    """The argparse parser shared by the GPU scripts: --device (default cuda; 'cpu' for a dry run) and --out."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--device", default="cuda", help="'cuda' (default) or 'cpu' for a dry run")
+    parser.add_argument("--out", default=".", help="folder for the JSON records")
+    return parser
+
+
+def start_device(device):
+    """(warp module, resolved device name), after printing the device, the Warp version and the date."""
+    import quadproj
+
+    wp = quadproj.device.warp()
+    device = quadproj.device.resolve_device(device)
+    print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
+    return wp, device
