@@ -81,7 +81,8 @@ def make_geometry(precision):
         """1 when the open segment from M to target crosses the clipped mirror again, else 0.
 
         The crossing must be more than blocking_tol mirror sizes from M (an absolute distance, so that a
-        far-away target does not widen the tolerance) and short of the target.
+        far-away target does not widen the tolerance) and short of the target; a closer one counts where the
+        segment demonstrably enters the quadric's inside at M and ends outside it.
         """
         d = target - m
         t = other_intersection(m, d, A, B)
@@ -89,6 +90,15 @@ def make_geometry(precision):
             z = m[2] + t * d[2]
             if z >= z_min and z <= z_max:
                 return int(1)
+        elif t > T(0.0):
+            # the crossing is within blocking_tol of M (a grazing segment, e.g. to a target 1e8 sizes away):
+            # the segment leaves M into F < 0 (lin < 0) and ends where F = lin + q > 0, so it does cross the
+            # quadric right next to M, which is on the mirror when M is not at the rim
+            lin = wp.dot(mirror_gradient(m, A, B), d)
+            q = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
+            if lin < T(0.0) and lin + q > T(0.0):
+                if m[2] > z_min + T(blocking_tol) and m[2] < z_max - T(blocking_tol):
+                    return int(1)
         return int(0)
 
     return SimpleNamespace(mirror_value=mirror_value, mirror_gradient=mirror_gradient,

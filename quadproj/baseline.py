@@ -87,7 +87,12 @@ def segment_blocked(m, target, A, B, z_min, z_max):
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(np.abs(q) <= 1e-14 * _dot(d, d), 0.0, -lin / q)
     z = m[..., 2] + t * d[..., 2]
-    return (t * np.linalg.norm(d, axis=-1) > 1e-10) & (t < 1 - 1e-12) & (z >= z_min) & (z <= z_max)
+    far_enough = t * np.linalg.norm(d, axis=-1) > 1e-10
+    crossing = far_enough & (t < 1 - 1e-12) & (z >= z_min) & (z <= z_max)
+    # a crossing merged with M: the segment enters F < 0 at M and ends where F > 0 (see kernels/geometry.py)
+    merged = (~far_enough & (t > 0) & (lin < 0) & (lin + q > 0) & (m[..., 2] > z_min + 1e-10)
+              & (m[..., 2] < z_max - 1e-10))
+    return crossing | merged
 
 
 def _seeds_on_circle(z, rho2, c1, c2, c3, cop, point, A, B):

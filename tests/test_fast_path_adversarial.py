@@ -84,14 +84,14 @@ def test_point_at_the_cop():
     np.testing.assert_array_equal(fast.valid, full.valid)
 
 
-@pytest.mark.xfail(reason="full solve accepts an 'inside' reflection at the silhouette (COP and P both behind the "
-                          "tangent plane by ~1e-8 rad; the camera ray's crossing of the solid is within blocking_tol "
-                          "of M); the fast path certifies NOT_A_REFLECTION (segment COP-P through the solid)",
-                   strict=False)
-def test_far_points_through_the_solid():
-    mirror, cop = M.ellipsoid(1.0, 0.03), (0.5, 0.0, 1e8)
-    pts = np.array([[0.0, 0.0, -0.97e8]])
+@pytest.mark.parametrize("mirror, cop, point", [
+    (M.ellipsoid(1.0, 0.03), (0.5, 0.0, 1e8), (0.0, 0.0, -0.97e8)),
+    (M.sphere(1.0), (0.5, 0.0, 1e11), (0.0, 0.0, -1e11)),
+])
+def test_far_points_through_the_solid(mirror, cop, point):
+    # the camera ray grazes the solid and enters it within blocking_tol of M (COP and P both just behind the
+    # tangent plane): segment_blocked now counts such a merged crossing, so the full solve rejects it too
+    pts = np.array([point])
     full = quadproj.forward_project(pts, cop, mirror, device="cpu", fast_path=False)
     fast = quadproj.forward_project(pts, cop, mirror, device="cpu")
-    assert not fast.valid[0]  # the segment crosses the solid: no reflection (docs/fast_path.md)
-    assert full.valid[0] == fast.valid[0]
+    assert not fast.valid[0] and not full.valid[0]
