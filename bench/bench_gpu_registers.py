@@ -3,10 +3,12 @@ in lean kernels (best reflection and status only) compiled with different launch
 production forward kernel, kernel only (points on the device, median of 5 warm launches).
 
     python bench/bench_gpu_registers.py [--size 4e6] [--device cuda] [--out DIR]
+    python bench/bench_gpu_registers.py --compile-only 90   # fill Warp's kernel cache for sm_90, no GPU needed
 
 launch_bounds (threads per block, minimum blocks per SM) makes the compiler cap registers per thread so that
 that many blocks fit on an SM: more warps in flight, but spills if the cap is too low. Each variant compiles
-its own module (about 20-30 s on an H100).
+its own module (about 20-30 s on an H100). The last variant reads the points as three float64 arrays
+(structure of arrays) instead of one vec3d array, to see whether the memory layout matters.
 """
 import json
 import os
@@ -17,18 +19,53 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
 
-VARIANTS = [None, (256, 1), (256, 2), (128, 4)]
+VARIANTS = [None, (256, 1), (256, 2), (128, 4), "soa"]
 
 
-def lean_kernel(launch_bounds):
-    """A forward kernel without the Jacobian, all-solutions and fast-path outputs, in its own module."""
+def lean_kernel(variant):
+    """A forward kernel without the Jacobian, all-solutions and fast-path outputs, in its own module.
+
+    ``variant``: None, (threads per block, minimum blocks per SM) for launch_bounds, or "soa" (points as x, y, z
+    arrays, the mirror points too)."""
     import warp as wp
 
     from quadproj.kernels.forward import reflections_of_point, unrotate_z
 
     options = dict(enable_backward=False, module="unique")
-    if launch_bounds is not None:
-        options["launch_bounds"] = launch_bounds
+    if isinstance(variant, tuple):
+        options["launch_bounds"] = variant
+
+    @wp.func
+    def best_reflection(point: wp.vec3d, cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
+                        z_min: wp.float64, z_max: wp.float64, inv_scale: wp.float64, is_cone: int,
+                        apex_z: wp.float64, axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64,
+                        solver: int):
+        sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
+            point, cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift, solver)
+        nan = wp.float64(wp.nan)
+        best = wp.vec3d(nan, nan, nan)
+        if count > 0:
+            best = unrotate_z(wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2]), cos_a, sin_a) / inv_scale + wp.vec3d(
+                wp.float64(0.0), wp.float64(0.0), z_shift)
+        return best, code
+
+    if variant == "soa":
+        @wp.kernel(**options)
+        def lean_soa(x: wp.array(dtype=wp.float64), y: wp.array(dtype=wp.float64), z: wp.array(dtype=wp.float64),
+                     cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64, z_min: wp.float64,
+                     z_max: wp.float64, inv_scale: wp.float64, is_cone: int, apex_z: wp.float64,
+                     axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64, solver: int,
+                     mx: wp.array(dtype=wp.float64), my: wp.array(dtype=wp.float64), mz: wp.array(dtype=wp.float64),
+                     status: wp.array(dtype=wp.int32)):
+            i = wp.tid()
+            best, code = best_reflection(wp.vec3d(x[i], y[i], z[i]), cop, A, B, C, z_min, z_max, inv_scale, is_cone,
+                                         apex_z, axial_tol, plane_tol, z_shift, solver)
+            status[i] = code
+            mx[i] = best[0]
+            my[i] = best[1]
+            mz[i] = best[2]
+
+        return lean_soa
 
     @wp.kernel(**options)
     def lean(points: wp.array(dtype=wp.vec3d), cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
@@ -36,24 +73,32 @@ def lean_kernel(launch_bounds):
              axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64, solver: int,
              mirror_points: wp.array(dtype=wp.vec3d), status: wp.array(dtype=wp.int32)):
         i = wp.tid()
-        sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-            points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift,
-            solver)
+        best, code = best_reflection(points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol,
+                                     plane_tol, z_shift, solver)
         status[i] = code
-        nan = wp.float64(wp.nan)
-        best = wp.vec3d(nan, nan, nan)
-        if count > 0:
-            best = unrotate_z(wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2]), cos_a, sin_a) / inv_scale + wp.vec3d(
-                wp.float64(0.0), wp.float64(0.0), z_shift)
         mirror_points[i] = best
 
     return lean
 
 
+def compile_only(arch):
+    """Build every variant's module for ``arch`` into Warp's kernel cache (NVRTC, no GPU needed)."""
+    import quadproj
+
+    wp = quadproj.device.warp()
+    for variant in VARIANTS:
+        t0 = time.perf_counter()
+        wp.compile_aot_module(lean_kernel(variant).module, arch=arch, use_ptx=False)
+        print(f"{str(variant):12s} sm_{arch}: {time.perf_counter() - t0:5.1f} s", flush=True)
+
+
 def main(argv=None):
     parser = gpu_bench_parser(__doc__)
     parser.add_argument("--size", type=float, default=4e6)
+    parser.add_argument("--compile-only", type=int, metavar="ARCH", help="only build the kernels for sm_ARCH")
     args = parser.parse_args(argv)
+    if args.compile_only:
+        return compile_only(args.compile_only)
 
     import numpy as np
 
@@ -71,21 +116,29 @@ def main(argv=None):
     records = [dict(variant="production forward kernel", n=n, kernel_pts_s=n / production)]
     print(json.dumps(records[-1]), flush=True)
     scalars = kernel_arguments(cop, mirror) + [SOLVERS["aberth"]]
-    for bounds in VARIANTS:
-        kernel = lean_kernel(bounds)
-        m = wp.empty(n, dtype=wp.vec3d, device=device)
+    columns = [wp.array(np.ascontiguousarray(points[:, k]), dtype=wp.float64, device=device) for k in range(3)]
+    for variant in VARIANTS:
+        kernel = lean_kernel(variant)
         s = wp.empty(n, dtype=wp.int32, device=device)
-        block_dim = bounds[0] if bounds else 256
-        launch = lambda: wp.launch(kernel, dim=n, inputs=[on_device] + scalars, outputs=[m, s], device=device,
+        if variant == "soa":
+            m = [wp.empty(n, dtype=wp.float64, device=device) for _ in range(3)]
+            inputs, outputs = columns + scalars, m + [s]
+        else:
+            m = wp.empty(n, dtype=wp.vec3d, device=device)
+            inputs, outputs = [on_device] + scalars, [m, s]
+        block_dim = variant[0] if isinstance(variant, tuple) else 256
+        launch = lambda: wp.launch(kernel, dim=n, inputs=inputs, outputs=outputs, device=device,
                                    block_dim=block_dim)
         t0 = time.perf_counter()
         launch()
         wp.synchronize()
         first = time.perf_counter() - t0
         seconds = timed_device(wp, launch)
-        same = np.allclose(np.nan_to_num(m.numpy()), np.nan_to_num(reference), atol=1e-12)
-        records.append(dict(variant=f"lean, launch_bounds={bounds}", n=n, kernel_pts_s=n / seconds,
-                            first_launch_s=first, same_answers=bool(same)))
+        answers = np.stack([c.numpy() for c in m], axis=1) if variant == "soa" else m.numpy()
+        same = np.allclose(np.nan_to_num(answers), np.nan_to_num(reference), atol=1e-12)
+        label = "lean, structure of arrays" if variant == "soa" else f"lean, launch_bounds={variant}"
+        records.append(dict(variant=label, n=n, kernel_pts_s=n / seconds, first_launch_s=first,
+                            same_answers=bool(same)))
         print(json.dumps(records[-1]), flush=True)
         with open(os.path.join(args.out, "gpu_register_records.json"), "w") as handle:
             json.dump(records, handle, indent=1)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Every GPU measurement of docs/perf.md in one or two device calls (see ../shared/tools/GPU.md for bringing Warp
+# over). Run from the repository root on the GPU machine, with Warp importable (PYTHONPATH):
+#
+#     bash bench/gpu_session.sh kernels OUTDIR   # register budget, SoA, fast paths, split schedule (~3 min)
+#     bash bench/gpu_session.sh suite OUTDIR     # the whole suite on CUDA, and the maps (~5 min)
+#
+# The package is copied to /tmp/qp (kernels/ as quadproj/kernels, as an installed wheel lays it out). A Warp kernel
+# cache built here beforehand (`WARP_CACHE_PATH=.gpu/cudacache python bench/compile_cuda.py --into-cache` and
+# `... bench/bench_gpu_registers.py --compile-only 90`) is used when present, so the device does not compile.
+set -u
+part=${1:?part: kernels or suite}
+out=${2:?output folder}
+mkdir -p "$out"
+export PYTHONUNBUFFERED=1
+if [ -d .gpu/cudacache ] && [ ! -d /tmp/cudacache ]; then cp -r .gpu/cudacache /tmp/cudacache; fi
+[ -d /tmp/cudacache ] && export WARP_CACHE_PATH=/tmp/cudacache
+rm -rf /tmp/qp && mkdir -p /tmp/qp && cp -r quadproj bench /tmp/qp/ && cp -r kernels /tmp/qp/quadproj/kernels
+export PYTHONPATH=/tmp/qp:${PYTHONPATH:-}
+cd /tmp/qp
+nvidia-smi --query-gpu=name,clocks.max.sm,memory.total --format=csv > "$out/gpu.txt" 2>&1
+step() {  # name, time limit (s), command...
+    local name=$1 limit=$2; shift 2
+    echo "== $name ($(date -u +%H:%M:%S))"
+    timeout "$limit" "$@" > "$out/$name.txt" 2>&1
+    echo "   rc=$? $(tail -n 1 "$out/$name.txt")"
+}
+case $part in
+kernels)
+    step registers 200 python3 bench/bench_gpu_registers.py --size 4e6 --out "$out"
+    step fast 300 python3 bench/bench_gpu_fast.py --sizes 4e6 1.6e7 --large 1e8 --out "$out"
+    ;;
+suite)
+    step suite 330 python3 -m bench --device cuda --sizes 1e4 1e5 1e6 --numpy-max 1e5 --no-cold-compile \
+        --methods warp-cuda-kernel warp-cuda-fast-kernel warp-cuda warp-cuda-f32 numpy --out "$out/suite"
+    step maps 240 python3 bench/bench_maps.py --device cuda:0 --json "$out/maps.json"
+    ;;
+*) echo "unknown part $part"; exit 2 ;;
+esac
+tail -n 12 "$out"/*.txt
