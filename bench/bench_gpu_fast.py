@@ -74,6 +74,12 @@ def main(argv=None):
             combined = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror))
             full = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
             split = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, schedule="split"))
+            fused_out = forward_project_warp(p64, cop, mirror)
+            split_out = forward_project_warp(p64, cop, mirror, schedule="split")
+            fused_valid, split_valid = fused_out["valid"].numpy().astype(bool), split_out["valid"].numpy().astype(bool)
+            split_diff = float(np.nan_to_num(np.abs(fused_out["mirror_points"].numpy()[fused_valid & split_valid]
+                                                    - split_out["mirror_points"].numpy()[fused_valid & split_valid]),
+                                             nan=np.inf).max(initial=0.0))
             t0 = time.perf_counter()
             r32 = quadproj.forward_project(points, cop, mirror, device=device, precision="float32")
             end_to_end32 = time.perf_counter() - t0
@@ -86,26 +92,28 @@ def main(argv=None):
                       fast64_kernel_pts_s=n / fast64, fast32_kernel_pts_s=n / fast32,
                       forward_kernel_fast_path_pts_s=n / combined, forward_kernel_full_solve_pts_s=n / full,
                       forward_split_schedule_pts_s=n / split,
+                      split_valid_differs=int(np.sum(fused_valid != split_valid)), split_max_diff=split_diff,
                       certified64=float(c64.numpy().mean()), certified32=float(c32.numpy().mean()),
                       end_to_end_float64_pts_s=n / end_to_end64, end_to_end_float32_pts_s=n / end_to_end32,
                       float32_valid_agreement=float(np.mean(r32.valid == r64.valid)),
                       float32_err_p999=float(np.percentile(err, 99.9)), float32_err_max=float(err.max())))
 
-    # 1e8 points from the host, chunked
+    # 1e8 points from the host, chunked (--large 0 skips it)
     name = "hyperboloid"
     expression, cop = MIRRORS[name]
     mirror = eval(expression, {"Mirror": quadproj.Mirror})
-    pool, _ = trace_backward(mirror, cop, int(1e7), seed=2)
-    large = np.tile(pool, (int(np.ceil(args.large / len(pool))), 1))[:int(args.large)]
-    quadproj.forward_project(large[:1000], cop, mirror, device=device)
-    t0 = time.perf_counter()
-    result = quadproj.forward_project(large, cop, mirror, device=device)
-    seconds = time.perf_counter() - t0
-    high = getattr(wp, "get_mempool_used_mem_high", None)
-    save(dict(kind="large", mirror=name, n=len(large), end_to_end_pts_s=len(large) / seconds,
-              valid=float(result.valid.mean()), chunk=quadproj.forward.GPU_CHUNK,
-              device_mempool_high_bytes=int(high(device)) if high and device != "cpu" else None,
-              host_input_bytes=int(large.nbytes)))
+    pool, _ = trace_backward(mirror, cop, int(1e7 if args.large > 0 else 1e5), seed=2)
+    if args.large > 0:
+        large = np.tile(pool, (int(np.ceil(args.large / len(pool))), 1))[:int(args.large)]
+        quadproj.forward_project(large[:1000], cop, mirror, device=device)
+        t0 = time.perf_counter()
+        result = quadproj.forward_project(large, cop, mirror, device=device)
+        seconds = time.perf_counter() - t0
+        high = getattr(wp, "get_mempool_used_mem_high", None)
+        save(dict(kind="large", mirror=name, n=len(large), end_to_end_pts_s=len(large) / seconds,
+                  valid=float(result.valid.mean()), chunk=quadproj.forward.GPU_CHUNK,
+                  device_mempool_high_bytes=int(high(device)) if high and device != "cpu" else None,
+                  host_input_bytes=int(large.nbytes)))
 
     # zero-copy inputs from PyTorch and CuPy
     points = pool[:100000]

@@ -72,8 +72,11 @@ def main(argv=None):
     records = []
     for name, view in views(args.scale, center):
         megapixels = view.width * view.height / 1e6
+        t0 = time.perf_counter()
         numpy_maps = remap_maps(cat, view, scene, engine="numpy")
-        numpy_s = timed(lambda: remap_maps(cat, view, scene, engine="numpy"), args.numpy_repeats)
+        numpy_s = time.perf_counter() - t0  # the numpy maps are slow: one timed run is the reference too
+        if args.numpy_repeats > 1:
+            numpy_s = timed(lambda: remap_maps(cat, view, scene, engine="numpy"), args.numpy_repeats)
         for device in devices:
             warp_maps = remap_maps(cat, view, scene, device=device)
             warp_s = timed(lambda: remap_maps(cat, view, scene, device=device), args.repeats)

@@ -28,7 +28,7 @@ step() {  # name, time limit (s), command...
 case $part in
 kernels)
     step registers 200 python3 bench/bench_gpu_registers.py --size 4e6 --out "$out"
-    step fast 300 python3 bench/bench_gpu_fast.py --sizes 4e6 1.6e7 --large 1e8 --out "$out"
+    step fast 240 python3 bench/bench_gpu_fast.py --sizes 4e6 --large 0 --out "$out"
     ;;
 suite)
     step suite 330 python3 -m bench --device cuda --sizes 1e4 1e5 1e6 --numpy-max 1e5 --no-cold-compile \
