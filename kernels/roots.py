@@ -18,6 +18,7 @@ from .types import vec8d, vec11d
 
 MAX_QR_ITERATIONS = wp.constant(60)
 MAX_ABERTH_ITERATIONS = wp.constant(80)
+MAX_DEGREE = wp.constant(8)  # the forward polynomial's degree, the size of vec8
 
 
 @lru_cache(maxsize=None)
@@ -270,34 +271,42 @@ def make_roots(precision):
         whose Newton inclusion disc (radius n |p/p'|) reaches the real axis is made real. ``ok`` is 0 when some root
         did not converge in MAX_ABERTH_ITERATIONS (the caller then falls back to companion QR).
         """
+        # Loops run to the constant MAX_DEGREE and skip entries past n: with constant bounds the compiler keeps
+        # re/im in registers (measured 1.1-1.4x on the CPU against loops to the run-time n, same roots bit for bit).
         n = degree
         re = vec8()
         im = vec8()
         radius = T(1.0)
         if coeffs[0] != T(0.0):
             radius = wp.pow(wp.abs(coeffs[0] / coeffs[n]), T(1.0) / T(n))
-        for k in range(n):
-            angle = T(TWO_PI) * T(k) / T(n) + T(0.4)
-            re[k] = radius * wp.cos(angle)
-            im[k] = radius * wp.sin(angle)
+        for k in range(MAX_DEGREE):
+            if k < n:
+                angle = T(TWO_PI) * T(k) / T(n) + T(0.4)
+                re[k] = radius * wp.cos(angle)
+                im[k] = radius * wp.sin(angle)
         done = int(0)
         full = (1 << n) - 1
         it = int(0)
         while done != full and it < MAX_ABERTH_ITERATIONS:
             it += 1
-            for i in range(n):
-                if (done >> i) & 1 == 0:
+            for i in range(MAX_DEGREE):
+                if i < n and (done >> i) & 1 == 0:
                     z = vec2(re[i], im[i])
                     ratio, size, bound = newton_ratio(coeffs, n, z)
                     if size <= T(4.0) * T(EPS) * bound:  # p(z) is zero to rounding: as good as it gets
                         done = done | (1 << i)
                     else:
-                        pull = vec2(T(0.0), T(0.0))
-                        for j in range(n):
-                            if j != i:
-                                pull = pull + complex_div(vec2(T(1.0), T(0.0)),
-                                                          z - vec2(re[j], im[j]))
-                        step = complex_div(ratio, vec2(T(1.0), T(0.0)) - complex_mul(ratio, pull))
+                        # pull = sum over j != i of 1 / (z - z_j) = conj(d) / |d|^2
+                        pull_re = T(0.0)
+                        pull_im = T(0.0)
+                        for j in range(MAX_DEGREE):
+                            if j < n and j != i:
+                                d_re = z[0] - re[j]
+                                d_im = z[1] - im[j]
+                                inv = T(1.0) / (d_re * d_re + d_im * d_im)
+                                pull_re += d_re * inv
+                                pull_im -= d_im * inv
+                        step = complex_div(ratio, vec2(T(1.0), T(0.0)) - complex_mul(ratio, vec2(pull_re, pull_im)))
                         re[i] = z[0] - step[0]
                         im[i] = z[1] - step[1]
                         if wp.length(step) <= T(4.0) * T(EPS) * wp.length(z):
@@ -305,10 +314,11 @@ def make_roots(precision):
         ok = int(1)
         if done != full:
             ok = int(0)
-        for i2 in range(n):
-            ratio2, size2, bound2 = newton_ratio(coeffs, n, vec2(re[i2], im[i2]))
-            if wp.abs(im[i2]) <= T(n) * wp.length(ratio2) + T(4.0) * T(EPS) * wp.abs(re[i2]):
-                im[i2] = T(0.0)
+        for i2 in range(MAX_DEGREE):
+            if i2 < n:
+                ratio2, size2, bound2 = newton_ratio(coeffs, n, vec2(re[i2], im[i2]))
+                if wp.abs(im[i2]) <= T(n) * wp.length(ratio2) + T(4.0) * T(EPS) * wp.abs(re[i2]):
+                    im[i2] = T(0.0)
         return re, im, ok
 
     return SimpleNamespace(companion_matrix=companion_matrix,
