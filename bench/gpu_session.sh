@@ -2,8 +2,8 @@
 # Every GPU measurement of docs/perf.md in one or two device calls (see ../shared/tools/GPU.md for bringing Warp
 # over). Run from the repository root on the GPU machine, with Warp importable (PYTHONPATH):
 #
-#     bash bench/gpu_session.sh kernels OUTDIR   # register budget, SoA, fast paths, split schedule (~3 min)
-#     bash bench/gpu_session.sh suite OUTDIR     # the whole suite on CUDA, and the maps (~5 min)
+#     bash bench/gpu_session.sh kernels OUTDIR   # register budget, SoA, fast paths, split schedule (77 s on an H200)
+#     bash bench/gpu_session.sh suite OUTDIR     # the whole suite on CUDA, and the maps (~3 min on an H200)
 #
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels, as an installed wheel lays it out). A Warp kernel
 # cache built here beforehand (`WARP_CACHE_PATH=.gpu/cudacache python bench/compile_cuda.py --into-cache` and

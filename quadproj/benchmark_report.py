@@ -230,6 +230,12 @@ def _grid(count):
     return figure, axes.ravel()
 
 
+def _machine_title(report):
+    """The CPU model, and the GPUs where the report has any (a plot title)."""
+    gpus = report["machine"].get("gpus") or []
+    return report["machine"]["cpu"] + (f" + {', '.join(gpus)}" if gpus else "")
+
+
 def plot_throughput(report, path):
     """Points/s against N per method, log-log, one panel per configuration; runs on the slow methods' subset
     drawn as hollow markers."""
@@ -253,7 +259,7 @@ def plot_throughput(report, path):
         axis.set(xscale="log", yscale="log", title=name, xlabel="N (points)", ylabel="points/s")
         axis.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=7)
-    figure.suptitle(f"quadproj bench: {report['machine']['cpu']}, {report['machine']['date_utc']}", fontsize=9)
+    figure.suptitle(f"quadproj bench: {_machine_title(report)}, {report['machine']['date_utc']}", fontsize=9)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
@@ -291,7 +297,7 @@ def plot_accuracy(report, path):
         axis.grid(True, axis="y", alpha=0.3)
     axes[1].set_xticks(np.arange(len(groups)), list(groups), rotation=20, fontsize=7)
     axes[0].legend(fontsize=7, ncol=2)
-    figure.suptitle(f"quadproj bench: {report['machine']['cpu']}, {report['machine']['date_utc']}", fontsize=9)
+    figure.suptitle(f"quadproj bench: {_machine_title(report)}, {report['machine']['date_utc']}", fontsize=9)
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
