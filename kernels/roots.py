@@ -272,7 +272,8 @@ def make_roots(precision):
         did not converge in MAX_ABERTH_ITERATIONS (the caller then falls back to companion QR).
         """
         # Loops run to the constant MAX_DEGREE and skip entries past n: with constant bounds the compiler keeps
-        # re/im in registers (measured 1.1-1.4x on the CPU against loops to the run-time n, same roots bit for bit).
+        # re/im in registers (measured 1.1-1.4x on the CPU against loops to the run-time n, same roots bit for bit;
+        # on an H200 the same speed for degrees 7-8, 10% slower for the sphere's degree 4: docs/perf.md).
         n = degree
         re = vec8()
         im = vec8()
