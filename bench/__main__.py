@@ -4,14 +4,14 @@
     python -m bench --quick --out /tmp/b # seconds-long smoke run
     python -m bench --help
 
-The suite itself lives in the package (quadproj/benchmark.py) so that the installed CLI can run it.
+The suite itself lives in the package (quadproj/benchmark/suite.py) so that the installed CLI can run it.
 """
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from quadproj.benchmark import main  # noqa: E402
+from quadproj.benchmark.suite import main  # noqa: E402
 
 if __name__ == "__main__":
     sys.exit(main(prog="python -m bench"))

@@ -20,7 +20,7 @@ def camera():
     import numpy as np
 
     import quadproj
-    from quadproj.pinhole import rodrigues
+    from quadproj.geometry.pinhole import rodrigues
 
     mirror = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0)
     mirror_R, mirror_t = rodrigues([0.1, -0.05, 0.2]), np.array([0.3, -0.2, 1.0])

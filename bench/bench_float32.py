@@ -46,9 +46,9 @@ def main(argv=None):
 
     import quadproj
     from bench.timing import timed
-    from quadproj.groundtruth import trace_backward
+    from quadproj.reference.groundtruth import trace_backward
 
-    print(f"device {args.device}; warp {quadproj.device.warp().__version__}; {time.strftime('%Y-%m-%d')}; "
+    print(f"device {args.device}; warp {quadproj.core.device.warp().__version__}; {time.strftime('%Y-%m-%d')}; "
           f"pinhole {WIDTH} px wide, f = {FOCAL:g} px")
     print(f"{'mirror':36s} {'f64 pts/s':>10s} {'f32 pts/s':>10s} {'valid =':>8s} {'M err p99.9':>11s} "
           f"{'px p50':>8s} {'px p99.9':>8s} {'px max':>8s}")
@@ -86,11 +86,11 @@ def main(argv=None):
 def full_solve_alone(args, quadproj, np, trace_backward):
     """The float32 polynomial solve without the fast path, against float64's full solve: how often the valid
     flags agree and the same reflection comes out (within 1e-4 mirror sizes). Why precision="float32" uses it
-    only on convex views (quadproj/forward_float32.py)."""
+    only on convex views (quadproj/engine/float32.py)."""
     import sys
 
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    from quadproj.forward_float32 import full_solve_float32
+    from quadproj.engine.float32 import project_float32
     from tests.conftest import CONFIGURATIONS
 
     print(f"\nfloat32 full solve alone (no fast path), tests/conftest.py configurations, {int(args.count) // 4} points")
@@ -100,7 +100,7 @@ def full_solve_alone(args, quadproj, np, trace_backward):
         points, _ = trace_backward(mirror, cop, int(args.count) // 4, seed=21,
                                    distance=(0.5, 5.0) if convex else (0.02, 0.5))
         r64 = quadproj.forward_project(points, cop, mirror, device=args.device, fast_path=False)
-        m32, v32 = full_solve_float32(points, cop, mirror, device=args.device)
+        m32, v32, _ = project_float32(points, cop, mirror, None, args.device)
         both = v32 & r64.valid
         err = np.linalg.norm(m32[both] - r64.mirror_points[both], axis=1) / mirror.size
         record = dict(kind="full_solve_float32", configuration=name, n=len(points),

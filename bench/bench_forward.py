@@ -6,7 +6,7 @@
 For each mirror and N: ground-truth points traced backwards (every point has a reflection), then Warp's full
 solve (fast_path=False) with the Aberth solver on 1 thread and on all cores, with companion QR on all cores, the
 certified fast path (the default, docs/fast_path.md) on 1 thread and all cores (median of warm runs), and numpy
-(quadproj.baseline) on the same points. "recovered": fraction of ground-truth mirror points found within
+(quadproj.reference.baseline) on the same points. "recovered": fraction of ground-truth mirror points found within
 1e-9 mirror sizes (all solutions considered, since a concave mirror can show a point several times).
 Kernel compile time is measured apart, in a fresh process with an empty kernel cache. Timing is wall time.
 """
@@ -21,7 +21,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from quadproj.benchmark import MIRRORS  # noqa: E402  (name: (constructor call, COP); shared with quadproj bench)
+from quadproj.benchmark.suite import MIRRORS  # noqa: E402  (name: (constructor call, COP); shared with quadproj bench)
 
 COMPILE_SNIPPET = """
 import time, quadproj
@@ -54,14 +54,14 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.baseline import forward_project_numpy
-    from quadproj.device import cpu_threads
-    from quadproj.groundtruth import trace_backward
+    from quadproj.reference.baseline import forward_project_numpy
+    from quadproj.core.device import cpu_threads
+    from quadproj.reference.groundtruth import trace_backward
 
     cold = compile_seconds()
     threads = cpu_threads()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; numpy {np.__version__}; "
-          f"warp {quadproj.device.warp().__version__}; {time.strftime('%Y-%m-%d')}")
+          f"warp {quadproj.core.device.warp().__version__}; {time.strftime('%Y-%m-%d')}")
     print(f"kernel compile (fresh process, empty cache): {cold:.1f} s")
     records = []
     header = (f"{'mirror':12s} {'N':>9s} {'aberth 1 thr':>12s} {f'aberth {threads} thr':>12s} "

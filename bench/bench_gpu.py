@@ -34,9 +34,9 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.baseline import forward_project_numpy
-    from quadproj.forward import forward_project_warp
-    from quadproj.groundtruth import trace_backward
+    from quadproj.reference.baseline import forward_project_numpy
+    from quadproj.engine.forward import forward_project_warp
+    from quadproj.reference.groundtruth import trace_backward
 
     wp, device = start_device(args.device)
     records = []
@@ -93,8 +93,8 @@ def main(argv=None):
 def tune_block_dim(args, records, wp, device):
     """Kernel-only points/s for each block size on the first mirror at the largest size (median of 5)."""
     import quadproj
-    from quadproj.forward import forward_project_warp
-    from quadproj.groundtruth import trace_backward
+    from quadproj.engine.forward import forward_project_warp
+    from quadproj.reference.groundtruth import trace_backward
 
     name = args.mirrors[0]
     expression, cop = MIRRORS[name]

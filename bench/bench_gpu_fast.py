@@ -5,7 +5,7 @@ chunks, and zero-copy PyTorch / CuPy inputs.
 
 Kernel-only: points already on the device (normalised float32 for the float32 kernel), median of 5 warm
 launches with wp.synchronize() around each. Certified: fraction answered by the fast path (the rest would take
-the full solve). Large: forward_project from host numpy arrays, chunked (quadproj.forward.GPU_CHUNK points per
+the full solve). Large: forward_project from host numpy arrays, chunked (quadproj.engine.forward.GPU_CHUNK points per
 launch), with the device memory high-water mark.
 """
 import json
@@ -33,9 +33,9 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.forward import fast_path_arguments, forward_project_warp, kernel_arguments
-    from quadproj.forward_float32 import fast_path_float32_arguments
-    from quadproj.groundtruth import trace_backward
+    from quadproj.engine.forward import fast_path_arguments, forward_project_warp, kernel_arguments
+    from quadproj.engine.float32 import fast_path_float32_arguments
+    from quadproj.reference.groundtruth import trace_backward
     from quadproj.kernels.fast_path import fast_path_kernel_float32, fast_path_kernel_float64
 
     wp, device = start_device(args.device)
@@ -111,7 +111,7 @@ def main(argv=None):
         seconds = time.perf_counter() - t0
         high = getattr(wp, "get_mempool_used_mem_high", None)
         save(dict(kind="large", mirror=name, n=len(large), end_to_end_pts_s=len(large) / seconds,
-                  valid=float(result.valid.mean()), chunk=quadproj.forward.GPU_CHUNK,
+                  valid=float(result.valid.mean()), chunk=quadproj.engine.forward.GPU_CHUNK,
                   device_mempool_high_bytes=int(high(device)) if high and device != "cpu" else None,
                   host_input_bytes=int(large.nbytes)))
 
@@ -126,7 +126,7 @@ def main(argv=None):
             continue
         source = module.asarray(points, device="cuda") if library == "torch" else module.asarray(points)
         pointer = source.data_ptr() if library == "torch" else source.data.ptr
-        view = quadproj.interop.as_warp_points(source)
+        view = quadproj.core.interop.as_warp_points(source)
         out = forward_project_warp(source, cop, mirror)
         back = wp.to_torch(out["mirror_points"]) if library == "torch" else module.from_dlpack(out["mirror_points"])
         got = back.cpu().numpy() if library == "torch" else module.asnumpy(back)

@@ -28,9 +28,9 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.forward import forward_project_warp
-    from quadproj.forward_float32 import full_solve_float32_arguments
-    from quadproj.groundtruth import trace_backward
+    from quadproj.engine.forward import forward_project_warp
+    from quadproj.engine.float32 import full_solve_float32_arguments
+    from quadproj.reference.groundtruth import trace_backward
     from quadproj.kernels.forward_float32 import forward_project_float32_kernel
 
     wp, device = start_device(args.device)

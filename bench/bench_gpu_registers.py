@@ -85,7 +85,7 @@ def compile_only(arch):
     """Build every variant's module for ``arch`` into Warp's kernel cache (NVRTC, no GPU needed)."""
     import quadproj
 
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     for variant in VARIANTS:
         t0 = time.perf_counter()
         wp.compile_aot_module(lean_kernel(variant).module, arch=arch, use_ptx=False)
@@ -103,8 +103,8 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.forward import SOLVERS, forward_project_warp, kernel_arguments
-    from quadproj.groundtruth import trace_backward
+    from quadproj.engine.forward import SOLVERS, forward_project_warp, kernel_arguments
+    from quadproj.reference.groundtruth import trace_backward
 
     wp, device = start_device(args.device)
     mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)

@@ -8,7 +8,7 @@ The shipped default camera (800 x 600, hyperbolic mirror); scene: a sphere of 1e
 (as the demo's): equirectangular 2048 x 1024, longitude -180..180 deg, latitude -45..90 deg; perspective
 1024 x 768, f = 512 px, looking sideways and 20 deg up; ``--scale`` multiplies both sizes (and f). For each view
 and device: the first call on a small view is timed apart (kernel compile, or load from ~/.cache/warp), then the
-median of ``--repeats`` warm runs of the whole view; numpy (remap_maps(engine="numpy"), quadproj.baseline on the
+median of ``--repeats`` warm runs of the whole view; numpy (remap_maps(engine=project_numpy), quadproj.reference.baseline on the
 CPU) runs ``--numpy-repeats`` times on the same view. Reported: megapixels/s (target pixels, valid or not),
 the Warp/numpy ratio, the largest |map difference| in pixels where both are valid, and the pixels whose validity
 differs. Results go to bench/results/DATE-DEVICES-maps.json (or --json). Wall time.
@@ -50,33 +50,33 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.demo import default_camera
+    from quadproj.cli.demo import default_camera
     from quadproj.maps import SceneSphere, remap_maps
     from quadproj.views import EquirectangularView
 
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     devices = args.device or ["cpu"] + [str(d) for d in wp.get_cuda_devices()][:1]
-    devices = [quadproj.device.resolve_device(d) for d in devices]
+    devices = [quadproj.core.device.resolve_device(d) for d in devices]
     cat = default_camera()
     center = cat.camera.center
     scene = SceneSphere(1e4, center=center)
     print(f"remap_maps, default camera; {platform.machine()}, {os.cpu_count()} cores, CPU threads "
-          f"{quadproj.device.cpu_threads()}, devices {devices}, {time.strftime('%Y-%m-%d')}")
+          f"{quadproj.core.device.cpu_threads()}, devices {devices}, {time.strftime('%Y-%m-%d')}")
     first_call = {}
     for device in devices:
         t0 = time.perf_counter()
         remap_maps(cat, EquirectangularView(16, 8, center=center), scene, device=device)
         first_call[device] = time.perf_counter() - t0
         print(f"first call on {device} (compile or cache load): {first_call[device]:.2f} s", flush=True)
-    remap_maps(cat, EquirectangularView(16, 8, center=center), scene, engine="numpy")
+    remap_maps(cat, EquirectangularView(16, 8, center=center), scene, engine=project_numpy)
     records = []
     for name, view in views(args.scale, center):
         megapixels = view.width * view.height / 1e6
         t0 = time.perf_counter()
-        numpy_maps = remap_maps(cat, view, scene, engine="numpy")
+        numpy_maps = remap_maps(cat, view, scene, engine=project_numpy)
         numpy_s = time.perf_counter() - t0  # the numpy maps are slow: one timed run is the reference too
         if args.numpy_repeats > 1:
-            numpy_s = timed(lambda: remap_maps(cat, view, scene, engine="numpy"), args.numpy_repeats)
+            numpy_s = timed(lambda: remap_maps(cat, view, scene, engine=project_numpy), args.numpy_repeats)
         for device in devices:
             warp_maps = remap_maps(cat, view, scene, device=device)
             warp_s = timed(lambda: remap_maps(cat, view, scene, device=device), args.repeats)
@@ -98,7 +98,7 @@ def main(argv=None):
                                     "-maps.json")
     with open(out, "w") as handle:
         json.dump(dict(date=time.strftime("%Y-%m-%d"), machine=platform.machine(), cores=os.cpu_count(),
-                       threads=quadproj.device.cpu_threads(), scale=args.scale, repeats=args.repeats,
+                       threads=quadproj.core.device.cpu_threads(), scale=args.scale, repeats=args.repeats,
                        numpy_repeats=args.numpy_repeats, records=records), handle, indent=1)
     print(f"wrote {out}")
 

@@ -28,8 +28,8 @@ def main(argv=None):
 
     import quadproj
     from bench.peers import iterative_project, toolbox_project
-    from quadproj.baseline import forward_project_numpy
-    from quadproj.groundtruth import trace_backward
+    from quadproj.reference.baseline import forward_project_numpy
+    from quadproj.reference.groundtruth import trace_backward
 
     print(f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores; N = {args.n} (ground truth, every point visible)")
     print(f"{'mirror':12s} {'method':22s} {'points/s':>10s} {'vs numpy':>9s} {'recovered':>10s} {'p99.9 err':>10s}")

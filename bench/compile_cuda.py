@@ -39,7 +39,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     import quadproj
 
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     with tempfile.TemporaryDirectory() as scratch:
         out = None if args.into_cache else scratch
         for module in kernel_modules():

@@ -42,7 +42,7 @@ def start_device(device):
     """(warp module, resolved device name), after printing the device, the Warp version and the date."""
     import quadproj
 
-    wp = quadproj.device.warp()
-    device = quadproj.device.resolve_device(device)
+    wp = quadproj.core.device.warp()
+    device = quadproj.core.device.resolve_device(device)
     print(f"device: {wp.get_device(device).name}; warp {wp.__version__}; {time.strftime('%Y-%m-%d')}", flush=True)
     return wp, device

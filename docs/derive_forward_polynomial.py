@@ -10,7 +10,7 @@ What it does (docs/derivation.md explains each step):
     the seed's v_r is 4x ours;
  4. FP = Res_y(IE1, E3): on exact random instances it factors as c1(z)^2 F8(z) with F8 of degree 8 (the seed's
     eq. 10 as printed has degree 10: the second erratum); the degenerate configurations and their degrees;
- 5. the implementation: quadproj.baseline (numpy) and the Warp kernel reproduce FP on those instances.
+ 5. the implementation: quadproj.reference.baseline (numpy) and the Warp kernel reproduce FP on those instances.
 """
 import random
 import sys
@@ -166,7 +166,8 @@ def run_checks(instances=3, verbose=True):
             # the implementation: numpy baseline and the Warp kernel against the exact FP
             exact = np.array([float(fp_i.coeff_monomial(z**k)) for k in range(11)])
             args = [float(values[s]) for s in (A, B, C, d_y, d_z, u, v, w)]
-            from quadproj import baseline, polynomial
+            from quadproj.engine import polynomial
+            from quadproj.reference import baseline
 
             numeric_np = baseline.forward_polynomial(*[np.array([a]) for a in args])[0][0]
             numeric_wp = polynomial.forward_polynomial(*args)[0][0]
@@ -177,7 +178,7 @@ def run_checks(instances=3, verbose=True):
         say(f"   {name:40s} deg FP {fp_i.degree():2d}, FP / c1^2 degree {quotient.degree()}, factors {factors}")
     say("   the seed's eq. 10 as printed is FP (degree 10); F8 = FP / c1^2 (erratum 2); on the axis and in the")
     say("   plane of COP and axis F8 = c1^2 F6; for a cone F8 = (z - z_apex)^4 F4")
-    say("5. quadproj.baseline.forward_polynomial and the Warp kernel reproduce FP to 1e-12 (relative)")
+    say("5. quadproj.reference.baseline.forward_polynomial and the Warp kernel reproduce FP to 1e-12 (relative)")
     return table
 
 

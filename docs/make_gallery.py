@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quadproj.demo import default_camera
+from quadproj.cli.demo import default_camera
 from quadproj.maps import (RemapMaps, SceneRange, ScenePlane, SceneSphere, ray_map, remap_maps, st_map,
                            to_fixed_point)
 from quadproj.render import (environment_point_cloud, procedural_environment, render_environment,

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from quadproj.demo import default_camera
+from quadproj.cli.demo import default_camera
 from quadproj.lut import ForwardLUT, interpolation_error
 
 SHAPES = [(48, 16, 6), (96, 32, 12), (180, 60, 16), (360, 120, 32)]

@@ -1,11 +1,32 @@
 """Pinhole projection (OpenCV model) of reflection points and the chain rule to pixel Jacobians (float64).
 
-Host wrapper: quadproj/catadioptric.py (CatadioptricCamera.project with jacobians=True).
+Host wrapper: quadproj/engine/camera.py (CatadioptricCamera.project with jacobians=True, backproject).
 """
 import warp as wp
 
 mat23d = wp.types.matrix(shape=(2, 3), dtype=wp.float64)
+vec5d = wp.types.vector(length=5, dtype=wp.float64)
 N_PARAMS = wp.constant(24)
+
+
+@wp.struct
+class CatadioptricParameters:
+    """A CatadioptricCamera by name: the pinhole (OpenCV conventions: x_cam = R x_world + t, pixels = K
+    distort(x / z)), the mirror's pose (x_world = mirror_R x_mirror + mirror_t) and its shape (mirror frame,
+    x^2 + y^2 + A z^2 + B z - C = 0, z_min <= z <= z_max; caller's units, not normalised)."""
+
+    K: wp.mat33d
+    K_inv: wp.mat33d
+    dist: vec5d            # k1, k2, p1, p2, k3
+    R: wp.mat33d
+    t: wp.vec3d
+    mirror_R: wp.mat33d
+    mirror_t: wp.vec3d
+    A: wp.float64
+    B: wp.float64
+    C: wp.float64
+    z_min: wp.float64
+    z_max: wp.float64
 
 
 @wp.func
@@ -16,7 +37,7 @@ def skew(v: wp.vec3d):
 
 
 @wp.func
-def distort(x: wp.float64, y: wp.float64, dist: wp.types.vector(length=5, dtype=wp.float64)):
+def distort(x: wp.float64, y: wp.float64, dist: vec5d):
     """OpenCV's (k1, k2, p1, p2, k3) model on a normalised point; returns the distorted point and d/d(x, y)."""
     two = wp.float64(2.0)
     r2 = x * x + y * y
@@ -37,12 +58,7 @@ def pixel_jacobians_kernel(
     d_m_d_points: wp.array(dtype=wp.mat33d),
     d_m_d_cop: wp.array(dtype=wp.mat33d),
     d_m_d_mirror: wp.array(dtype=wp.mat33d),
-    K: wp.mat33d,
-    dist: wp.types.vector(length=5, dtype=wp.float64),
-    R: wp.mat33d,
-    t: wp.vec3d,
-    mirror_R: wp.mat33d,
-    mirror_t: wp.vec3d,
+    camera: CatadioptricParameters,
     # outputs
     d_pixels_d_points: wp.array(dtype=mat23d),
     d_pixels_d_params: wp.array2d(dtype=wp.vec2d),
@@ -51,6 +67,8 @@ def pixel_jacobians_kernel(
     24 parameters: camera rotation (left perturbation), t, fx, fy, cx, cy, k1, k2, p1, p2, k3, mirror rotation (left
     perturbation), mirror t, A, B, C). Rows with a NaN mirror point get NaN."""
     i = wp.tid()
+    K, dist, R, t = camera.K, camera.dist, camera.R, camera.t
+    mirror_R, mirror_t = camera.mirror_R, camera.mirror_t
     mw = mirror_world[i]
     zero = wp.float64(0.0)
     one = wp.float64(1.0)
@@ -101,7 +119,7 @@ def pixel_jacobians_kernel(
 
 
 @wp.func
-def undistort(xd: wp.vec2d, dist: wp.types.vector(length=5, dtype=wp.float64)):
+def undistort(xd: wp.vec2d, dist: vec5d):
     """Inverse of distort by Newton's method (20 steps at most); NaN where it does not converge to 1e-12."""
     xy = xd
     for it in range(20):
@@ -154,17 +172,7 @@ def first_hit_parameter(o: wp.vec3d, d: wp.vec3d, A: wp.float64, B: wp.float64, 
 @wp.kernel(enable_backward=False)
 def backproject_kernel(
     pixels: wp.array(dtype=wp.vec2d),
-    K_inv: wp.mat33d,
-    dist: wp.types.vector(length=5, dtype=wp.float64),
-    R: wp.mat33d,
-    t: wp.vec3d,
-    mirror_R: wp.mat33d,
-    mirror_t: wp.vec3d,
-    A: wp.float64,
-    B: wp.float64,
-    C: wp.float64,
-    z_min: wp.float64,
-    z_max: wp.float64,
+    camera: CatadioptricParameters,
     # outputs
     origins: wp.array(dtype=wp.vec3d),
     directions: wp.array(dtype=wp.vec3d),
@@ -172,6 +180,9 @@ def backproject_kernel(
 ):
     """Pixel -> camera ray (undistorted) -> first hit M on the clipped mirror -> reflected unit ray (world)."""
     i = wp.tid()
+    K_inv, dist, R, t = camera.K_inv, camera.dist, camera.R, camera.t
+    mirror_R, mirror_t = camera.mirror_R, camera.mirror_t
+    A, B, C, z_min, z_max = camera.A, camera.B, camera.C, camera.z_min, camera.z_max
     nan = wp.float64(wp.nan)
     origins[i] = wp.vec3d(nan, nan, nan)
     directions[i] = wp.vec3d(nan, nan, nan)

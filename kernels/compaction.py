@@ -4,12 +4,15 @@ array for the full solve (so that GPU warps run it without idle lanes), and its 
 """
 import warp as wp
 
+from .fast_path import CERTIFIED_BEYOND_RIM, CERTIFIED_REFLECTION, CERTIFIED_SEGMENT_CROSSES_SOLID, NOT_CERTIFIED
+from .forward import STATUS_NOT_A_REFLECTION, STATUS_OFF_MIRROR, STATUS_VALID
+
 
 @wp.kernel(enable_backward=False)
 def not_certified_kernel(certified: wp.array(dtype=wp.uint8), flags: wp.array(dtype=wp.int32)):
     """flags[i] = 1 where the fast path left point i, else 0 (input of the exclusive scan)."""
     i = wp.tid()
-    flags[i] = wp.where(certified[i] != wp.uint8(0), 0, 1)
+    flags[i] = wp.where(int(certified[i]) != NOT_CERTIFIED, 0, 1)
 
 
 @wp.kernel(enable_backward=False)
@@ -28,16 +31,17 @@ def merge_kernel(fast_points: wp.array(dtype=wp.vec3d), certified: wp.array(dtyp
                  mirror_points: wp.array(dtype=wp.vec3d), valid: wp.array(dtype=wp.uint8),
                  status: wp.array(dtype=wp.int32)):
     """The fast path's answers into the outputs: certified 1 -> its M, valid, status 0; 2 or 3 -> no reflection
-    on the clipped mirror, status 3 (OFF_MIRROR) or 4 (NOT_A_REFLECTION)."""
+    on the clipped mirror, status OFF_MIRROR or NOT_A_REFLECTION."""
     i = wp.tid()
-    if certified[i] == wp.uint8(1):
+    outcome = int(certified[i])
+    if outcome == CERTIFIED_REFLECTION:
         mirror_points[i] = fast_points[i]
         valid[i] = wp.uint8(1)
-        status[i] = 0
-    elif certified[i] == wp.uint8(2):
-        status[i] = 3
-    elif certified[i] == wp.uint8(3):
-        status[i] = 4
+        status[i] = STATUS_VALID
+    elif outcome == CERTIFIED_BEYOND_RIM:
+        status[i] = STATUS_OFF_MIRROR
+    elif outcome == CERTIFIED_SEGMENT_CROSSES_SOLID:
+        status[i] = STATUS_NOT_A_REFLECTION
 
 
 @wp.kernel(enable_backward=False)

@@ -14,10 +14,17 @@ from types import SimpleNamespace
 
 import warp as wp
 
+from ..core import tables
 from .geometry import make_geometry
+from .parameters import make_projection_parameters
 from .precision import FLOAT32, FLOAT64, func_decorator, kernel_decorator
 
-FAST_POLISH_ITERATIONS = 16
+FAST_POLISH_ITERATIONS = wp.constant(tables.FAST_POLISH_ITERATIONS)
+# the ``certified`` outcomes (quadproj.core.tables.Certified)
+NOT_CERTIFIED = wp.constant(int(tables.Certified.NOT_CERTIFIED))
+CERTIFIED_REFLECTION = wp.constant(int(tables.Certified.REFLECTION))
+CERTIFIED_BEYOND_RIM = wp.constant(int(tables.Certified.BEYOND_RIM))
+CERTIFIED_SEGMENT_CROSSES_SOLID = wp.constant(int(tables.Certified.SEGMENT_CROSSES_SOLID))
 
 
 @lru_cache(maxsize=None)
@@ -27,11 +34,13 @@ def make_fast_path(precision):
     T = precision.scalar
     vec2, vec3 = precision.vec2, precision.vec3
     geometry = make_geometry(precision)
+    parameters = make_projection_parameters(precision)
     mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
     lagrange_system, least_squares_multiplier = geometry.lagrange_system, geometry.least_squares_multiplier
     reflection_residual, segment_blocked = geometry.reflection_residual, geometry.segment_blocked
-    surface_tol, reflection_tol, clip_tol = precision.surface_tol, precision.reflection_tol, precision.clip_tol
-    converged_step, rim_slack = precision.converged_step, precision.rim_slack
+    tol = precision.tolerances
+    surface_tol, reflection_tol, clip_tol = tol.surface, tol.reflection, tol.clip
+    converged_step, rim_slack = tol.converged_step, tol.rim_slack
     func = func_decorator(precision)
 
     @func
@@ -156,27 +165,27 @@ def make_fast_path(precision):
         clipped mirror shows no reflection of the point; else 0."""
         zero = T(0.0)
         if not (wp.length(m) < T(1e6)):  # diverged or non-finite
-            return int(0)
+            return int(NOT_CERTIFIED)
         grad = mirror_gradient(m, A, B)
         if wp.abs(mirror_value(m, A, B, C)) > T(surface_tol) * wp.length(grad):
-            return int(0)
+            return int(NOT_CERTIFIED)
         if A < zero and sheet_side * (m[2] + B / (T(2.0) * A)) <= zero:  # the other sheet
-            return int(0)
+            return int(NOT_CERTIFIED)
         outside = m[2] < z_min - T(clip_tol) or m[2] > z_max + T(clip_tol)
         far_outside = m[2] < z_min - T(rim_slack) or m[2] > z_max + T(rim_slack)
         if outside and not far_outside:  # too close to the rim to decide here
-            return int(0)
+            return int(NOT_CERTIFIED)
         if wp.dot(grad, cop - m) <= zero or wp.dot(grad, point - m) <= zero:
-            return int(0)
+            return int(NOT_CERTIFIED)
         if reflection_residual(m, cop, point, A, B) > T(reflection_tol):
-            return int(0)
+            return int(NOT_CERTIFIED)
         if far_outside:
-            return int(2)
+            return int(CERTIFIED_BEYOND_RIM)
         # implied by convexity (both segments lie in front of the tangent plane), kept so that the answer is the
         # full solve's to the last rule
         if segment_blocked(m, cop, A, B, z_min, z_max) != 0 or segment_blocked(m, point, A, B, z_min, z_max) != 0:
-            return int(0)
-        return int(1)
+            return int(NOT_CERTIFIED)
+        return int(CERTIFIED_REFLECTION)
 
     @func
     def certify_from(seen_from: vec3, cop: vec3, point: vec3, A: T, B: T,
@@ -186,10 +195,10 @@ def make_fast_path(precision):
         start, ok = start_on_mirror(wp.normalize(cop - seen_from) + wp.normalize(point - seen_from), A, B, C, z_min,
                                     z_max, fast_args[2])
         if ok == 0:
-            return start, start, int(0)
+            return start, start, int(NOT_CERTIFIED)
         m, converged = newton_on_mirror(start, cop, point, A, B, C)
         if converged == 0:
-            return start, m, int(0)
+            return start, m, int(NOT_CERTIFIED)
         return start, m, is_certified(m, cop, point, A, B, C, z_min, z_max, fast_args[0])
 
     @func
@@ -209,21 +218,20 @@ def make_fast_path(precision):
         zero = T(0.0)
         # a segment COP-P through the solid leaves no valid reflection (docs/fast_path.md); P in the solid too
         if segment_meets_solid(cop, point, A, B, C, fast_args[0]) != 0:
-            return point, int(3)
+            return point, int(CERTIFIED_SEGMENT_CROSSES_SOLID)
         if inside_solid(point, A, B, C, fast_args[0]) != 0:  # on the boundary: undecided here
-            return point, int(0)
+            return point, int(NOT_CERTIFIED)
         first, m, outcome = certify_from(vec3(zero, zero, fast_args[1]), cop, point, A, B, C, z_min, z_max,
                                          fast_args)
-        if outcome == 0:
+        if outcome == NOT_CERTIFIED:
             second, m, outcome = certify_from(first, cop, point, A, B, C, z_min, z_max, fast_args)
         return m, outcome
 
     @kernel_decorator(precision, enable_backward=False)
-    def fast_path_kernel(points: wp.array(dtype=vec3), cop: vec3, A: T, B: T, C: T, z_min: T, z_max: T,
-                         inv_scale: T, z_shift: T, fast_args: vec3,
+    def fast_path_kernel(points: wp.array(dtype=vec3), params: parameters,
                          mirror_points: wp.array(dtype=vec3), certified: wp.array(dtype=wp.uint8)):
-        """The fast path alone: points (N,) in the mirror frame, caller's units; the mirror, cop and z range
-        as for forward_project_kernel. Writes M (caller's units and frame) where certified[i] = 1, else NaN;
+        """The fast path alone: points (N,) in the mirror frame, caller's units; ``params`` as for
+        forward_project_kernel. Writes M (caller's units and frame) where certified[i] = 1, else NaN;
         certified[i] = 2 or 3: certified to have no reflection on the clipped mirror (beyond the rim; segment
         COP-P through the solid); 0: left to the full solve."""
         i = wp.tid()
@@ -233,11 +241,12 @@ def make_fast_path(precision):
         p = points[i]
         if not (wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2])):
             return
-        shift = vec3(T(0.0), T(0.0), z_shift)
-        m, outcome = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max, fast_args)
+        shift = vec3(T(0.0), T(0.0), params.z_shift)
+        m, outcome = certified_reflection(params.cop, (p - shift) * params.inv_scale, params.A, params.B, params.C,
+                                          params.z_min, params.z_max, params.fast_args)
         certified[i] = wp.uint8(outcome)
-        if outcome == 1:
-            mirror_points[i] = m / inv_scale + shift
+        if outcome == CERTIFIED_REFLECTION:
+            mirror_points[i] = m / params.inv_scale + shift
 
     return SimpleNamespace(certified_reflection=certified_reflection, kernel=fast_path_kernel)
 

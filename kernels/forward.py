@@ -14,44 +14,35 @@ import warp as wp
 # (cluster seeds) and made the CUDA build take over a minute (NVRTC, sm_90). Four keeps the small loops unrolled.
 wp.set_module_options({"max_unroll": 4})
 
-from .fast_path import certified_reflection  # noqa: E402
+from ..core import tables  # noqa: E402
+from ..core.tables import Solver, Status  # noqa: E402
+from .fast_path import (CERTIFIED_BEYOND_RIM, CERTIFIED_REFLECTION, CERTIFIED_SEGMENT_CROSSES_SOLID,  # noqa: E402
+                        NOT_CERTIFIED, certified_reflection)
 from .polynomial import make_polynomial  # noqa: E402
+from .parameters import ProjectionParameters  # noqa: E402
 from .precision import FLOAT64, func_decorator  # noqa: E402
 from .reflection import make_reflection, reflection_jacobians  # noqa: E402
 from .roots import make_roots  # noqa: E402
 from .types import mat83d  # noqa: E402
 
-MAX_SOLUTIONS = wp.constant(8)
+MAX_SOLUTIONS = wp.constant(tables.MAX_SOLUTIONS)
 
-# status codes, one per point (quadproj.Status mirrors them)
-STATUS_VALID = wp.constant(0)
-STATUS_INVALID_POINT = wp.constant(1)
-STATUS_NO_REAL_ROOT = wp.constant(2)
-STATUS_OFF_MIRROR = wp.constant(3)
-STATUS_NOT_A_REFLECTION = wp.constant(4)
-STATUS_CAMERA_RAY_BLOCKED = wp.constant(5)
-STATUS_POINT_RAY_BLOCKED = wp.constant(6)
-STATUS_DEGENERATE = wp.constant(7)
-STATUS_SOLVER_FAILED = wp.constant(8)
+# status codes, one per point (quadproj.core.tables.Status)
+STATUS_VALID = wp.constant(int(Status.VALID))
+STATUS_INVALID_POINT = wp.constant(int(Status.INVALID_POINT))
+STATUS_NO_REAL_ROOT = wp.constant(int(Status.NO_REAL_ROOT))
+STATUS_OFF_MIRROR = wp.constant(int(Status.OFF_MIRROR))
+STATUS_NOT_A_REFLECTION = wp.constant(int(Status.NOT_A_REFLECTION))
+STATUS_CAMERA_RAY_BLOCKED = wp.constant(int(Status.CAMERA_RAY_BLOCKED))
+STATUS_POINT_RAY_BLOCKED = wp.constant(int(Status.POINT_RAY_BLOCKED))
+STATUS_DEGENERATE = wp.constant(int(Status.DEGENERATE))
+STATUS_SOLVER_FAILED = wp.constant(int(Status.SOLVER_FAILED))
 
-SOLVER_COMPANION_QR = wp.constant(0)
-SOLVER_ABERTH = wp.constant(1)
+SOLVER_COMPANION_QR = wp.constant(int(Solver.QR))
+SOLVER_ABERTH = wp.constant(int(Solver.ABERTH))
 
-POLISH_ITERATIONS = wp.constant(30)
-CLUSTER_SEEDS = wp.constant(12)
-
-FULL_SOLVE_TOLERANCES = {
-    # seeds this close are one solution; roots with |imaginary part| below imag x (1 + |z|) count as real; a
-    # root within pair_window of c1's root also gets E3 seeds; roots within clip_margin outside the rim are still
-    # polished; three roots within cluster_window form a cluster (multi-start); seeds with COP and P more than
-    # side on opposite sides, or a reflection residual above seed, are rejected before the polish unless within
-    # near_distance of COP or P; coefficients below degree x max are dropped
-    "float64": dict(duplicate=1e-8, imag=1e-3, pair_window=1e-2, clip_margin=1e-2, cluster_window=1e-2,
-                    side=1e-6, seed=1e-2, near_distance=1e-3, degree=1e-12),
-    # float32 roots are ~1e-4 accurate where float64's are ~1e-8: wider windows, looser pre-checks
-    "float32": dict(duplicate=1e-5, imag=1e-2, pair_window=3e-2, clip_margin=1e-2, cluster_window=3e-2,
-                    side=1e-4, seed=3e-2, near_distance=1e-3, degree=1e-6),
-}
+POLISH_ITERATIONS = wp.constant(tables.POLISH_ITERATIONS)
+CLUSTER_SEEDS = wp.constant(tables.CLUSTER_SEEDS)
 
 
 @lru_cache(maxsize=None)
@@ -60,12 +51,12 @@ def make_forward(precision):
     T = precision.scalar
     vec3, vec8, mat83 = precision.vec3, precision.vec8, precision.mat83
     func = func_decorator(precision)
-    RIM_SLACK, POLISH_STEP = precision.rim_slack, precision.polish_step
-    tolerances = FULL_SOLVE_TOLERANCES[precision.name]
-    DUPLICATE_TOL, IMAG_TOL, PAIR_WINDOW = (tolerances[k] for k in ("duplicate", "imag", "pair_window"))
-    CLIP_MARGIN, CLUSTER_WINDOW, SIDE_TOL = (tolerances[k] for k in ("clip_margin", "cluster_window", "side"))
-    SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = (tolerances[k] for k in ("seed", "near_distance", "degree"))
-    SURFACE_TOL, REFLECTION_TOL, CLIP_TOL = precision.surface_tol, precision.reflection_tol, precision.clip_tol
+    RIM_SLACK, POLISH_STEP = precision.tolerances.rim_slack, precision.tolerances.polish_step
+    tol = precision.tolerances
+    DUPLICATE_TOL, IMAG_TOL, PAIR_WINDOW = tol.duplicate, tol.imag, tol.pair_window
+    CLIP_MARGIN, CLUSTER_WINDOW, SIDE_TOL = tol.clip_margin, tol.cluster_window, tol.side
+    SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
+    SURFACE_TOL, REFLECTION_TOL, CLIP_TOL = tol.surface, tol.reflection, tol.clip
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
     poly_eval = polynomial.poly_eval
@@ -329,23 +320,10 @@ reflections_of_point = _float64.reflections_of_point
 @wp.kernel(enable_backward=False)
 def forward_project_kernel(
     points: wp.array(dtype=wp.vec3d),
-    cop: wp.vec3d,
-    A: wp.float64,
-    B: wp.float64,
-    C: wp.float64,
-    z_min: wp.float64,
-    z_max: wp.float64,
-    inv_scale: wp.float64,
-    is_cone: int,
-    apex_z: wp.float64,
-    axial_tol: wp.float64,
-    plane_tol: wp.float64,
-    z_shift: wp.float64,
+    params: ProjectionParameters,
     solver: int,
     all_solutions: int,
     jacobians: int,
-    fast_path: int,
-    fast_args: wp.vec3d,
     # outputs
     mirror_points: wp.array(dtype=wp.vec3d),
     valid: wp.array(dtype=wp.uint8),
@@ -357,18 +335,18 @@ def forward_project_kernel(
     d_m_d_mirror: wp.array(dtype=wp.mat33d),
     certified: wp.array(dtype=wp.uint8),
 ):
-    """points: (N,) mirror frame, any length unit; cop, mirror, z range already divided by the mirror size.
+    """points: (N,) mirror frame, caller's unit; ``params`` the mirror and COP (kernels/parameters.py).
 
     Writes the valid reflection with the shortest path |COP - M| + |M - P| (NaN when none), its flag and a
     status code; with all_solutions != 0 also every valid reflection (up to MAX_SOLUTIONS, shortest first);
     with jacobians != 0 the derivatives of that M by P, COP and (A, B, C), in the caller's units and frame.
-    With fast_path != 0 (only for a mirror that bounds a convex solid; ``fast_args`` as in
-    kernels/fast_path.certified_reflection)
-    a point is first tried by the certified fast path: certified[i] = 1 where it gave the reflection, 2 or 3 where
+    With params.fast_path != 0 (only for a mirror that bounds a convex solid seen from outside) a point is first tried by the certified fast path: certified[i] = 1 where it gave the reflection, 2 or 3 where
     it proved that there is none on the clipped mirror (status OFF_MIRROR: beyond the rim; NOT_A_REFLECTION:
     the segment COP-P crosses the solid), 0 where the full solve ran.
     """
     i = wp.tid()
+    cop, A, B, C, z_min, z_max = params.cop, params.A, params.B, params.C, params.z_min, params.z_max
+    inv_scale, z_shift = params.inv_scale, params.z_shift
     nan = wp.float64(wp.nan)
     nan3 = wp.vec3d(nan, nan, nan)
     mirror_points[i] = nan3
@@ -379,11 +357,12 @@ def forward_project_kernel(
             all_valid[i, s0] = wp.uint8(0)
     shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), z_shift)
     fast_m = wp.vec3d()
-    outcome = int(0)
-    if fast_path != 0:
+    outcome = int(NOT_CERTIFIED)
+    if params.fast_path != 0:
         p = points[i]
         if wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2]):
-            fast_m, outcome = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max, fast_args)
+            fast_m, outcome = certified_reflection(cop, (p - shift) * inv_scale, A, B, C, z_min, z_max,
+                                                   params.fast_args)
         certified[i] = wp.uint8(outcome)
     sols = mat83d()
     count = int(0)
@@ -392,18 +371,18 @@ def forward_project_kernel(
     sin_a = wp.float64(0.0)
     cop_r = cop
     p_r = (points[i] - shift) * inv_scale
-    if outcome == 1:
+    if outcome == CERTIFIED_REFLECTION:
         count = 1
         for c in range(3):
             sols[0, c] = fast_m[c]
-    elif outcome == 2:  # certified: its only reflection lies beyond the rim
+    elif outcome == CERTIFIED_BEYOND_RIM:  # its only reflection lies beyond the rim
         code = STATUS_OFF_MIRROR
-    elif outcome == 3:  # certified: the segment COP-P passes through the mirror's solid
+    elif outcome == CERTIFIED_SEGMENT_CROSSES_SOLID:  # the segment COP-P passes through the mirror's solid
         code = STATUS_NOT_A_REFLECTION
     else:
         sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-            points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift,
-            solver)
+            points[i], cop, A, B, C, z_min, z_max, inv_scale, params.is_cone, params.apex_z, params.axial_tol,
+            params.plane_tol, z_shift, solver)
     status[i] = code
     if count == 0:
         return
@@ -434,47 +413,42 @@ def forward_project_kernel(
 @wp.kernel(enable_backward=False)
 def forward_project_rig_kernel(
     points: wp.array2d(dtype=wp.vec3d),
-    mirrors: wp.array2d(dtype=wp.float64),
-    axial_tol: wp.float64,
-    plane_tol: wp.float64,
+    mirrors: wp.array(dtype=ProjectionParameters),
     solver: int,
     # outputs
     mirror_points: wp.array2d(dtype=wp.vec3d),
     valid: wp.array2d(dtype=wp.uint8),
     status: wp.array2d(dtype=wp.int32),
 ):
-    """Several mirrors in one launch: points (M, N) in each mirror's frame; mirrors (M, 16) rows
-    (cop x, y, z, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, z_shift, fast_path, fast_args x 3), as for
-    forward_project_kernel. Writes the shortest-path reflection of point n in mirror m (NaN when none), its flag
-    and status."""
+    """Several mirrors in one launch: points (M, N) in each mirror's frame, ``mirrors`` (M,) their parameters
+    (as for forward_project_kernel). Writes the shortest-path reflection of point n in mirror m (NaN when none),
+    its flag and status."""
     m, i = wp.tid()
-    cop = wp.vec3d(mirrors[m, 0], mirrors[m, 1], mirrors[m, 2])
+    mirror = mirrors[m]
+    shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), mirror.z_shift)
     nan = wp.float64(wp.nan)
     mirror_points[m, i] = wp.vec3d(nan, nan, nan)
     valid[m, i] = wp.uint8(0)
     p = points[m, i]
-    if mirrors[m, 12] != wp.float64(0.0) and wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2]):
-        shift = wp.vec3d(wp.float64(0.0), wp.float64(0.0), mirrors[m, 11])
-        fast_m, outcome = certified_reflection(cop, (p - shift) * mirrors[m, 8], mirrors[m, 3], mirrors[m, 4],
-                                               mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
-                                               wp.vec3d(mirrors[m, 13], mirrors[m, 14], mirrors[m, 15]))
-        if outcome == 1:
-            mirror_points[m, i] = fast_m / mirrors[m, 8] + shift
+    if mirror.fast_path != 0 and wp.isfinite(p[0]) and wp.isfinite(p[1]) and wp.isfinite(p[2]):
+        fast_m, outcome = certified_reflection(mirror.cop, (p - shift) * mirror.inv_scale, mirror.A, mirror.B,
+                                               mirror.C, mirror.z_min, mirror.z_max, mirror.fast_args)
+        if outcome == CERTIFIED_REFLECTION:
+            mirror_points[m, i] = fast_m / mirror.inv_scale + shift
             valid[m, i] = wp.uint8(1)
             status[m, i] = STATUS_VALID
             return
-        if outcome == 2:
+        if outcome == CERTIFIED_BEYOND_RIM:
             status[m, i] = STATUS_OFF_MIRROR
             return
-        if outcome == 3:
+        if outcome == CERTIFIED_SEGMENT_CROSSES_SOLID:
             status[m, i] = STATUS_NOT_A_REFLECTION
             return
     sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-        p, cop, mirrors[m, 3], mirrors[m, 4], mirrors[m, 5], mirrors[m, 6], mirrors[m, 7],
-        mirrors[m, 8], int(mirrors[m, 9]), mirrors[m, 10], axial_tol, plane_tol, mirrors[m, 11], solver)
+        p, mirror.cop, mirror.A, mirror.B, mirror.C, mirror.z_min, mirror.z_max, mirror.inv_scale, mirror.is_cone,
+        mirror.apex_z, mirror.axial_tol, mirror.plane_tol, mirror.z_shift, solver)
     status[m, i] = code
     if count > 0:
         best = wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2])
-        mirror_points[m, i] = unrotate_z(best, cos_a, sin_a) / mirrors[m, 8] + wp.vec3d(
-            wp.float64(0.0), wp.float64(0.0), mirrors[m, 11])
+        mirror_points[m, i] = unrotate_z(best, cos_a, sin_a) / mirror.inv_scale + shift
         valid[m, i] = wp.uint8(1)

@@ -7,6 +7,7 @@ its size in float64 first (``kernel_arguments``), so the kernel sees points and 
 import warp as wp
 
 from .forward import STATUS_VALID, make_forward
+from .parameters import ProjectionParametersFloat32
 from .precision import FLOAT32, kernel_decorator
 
 wp.set_module_options({"max_unroll": 4}, module=FLOAT32.module)  # as kernels/forward.py does for float64
@@ -19,16 +20,7 @@ unrotate_z_float32 = _float32.unrotate_z
 @kernel_decorator(FLOAT32, enable_backward=False)
 def forward_project_float32_kernel(
     points: wp.array(dtype=wp.vec3f),
-    cop: wp.vec3f,
-    A: wp.float32,
-    B: wp.float32,
-    C: wp.float32,
-    z_min: wp.float32,
-    z_max: wp.float32,
-    is_cone: int,
-    apex_z: wp.float32,
-    axial_tol: wp.float32,
-    plane_tol: wp.float32,
+    params: ProjectionParametersFloat32,
     solver: int,
     skip: wp.array(dtype=wp.uint8),
     # outputs
@@ -36,7 +28,7 @@ def forward_project_float32_kernel(
     valid: wp.array(dtype=wp.uint8),
     status: wp.array(dtype=wp.int32),
 ):
-    """points (N,), cop and the mirror normalised and centred by the host; writes the shortest-path reflection
+    """points (N,) and ``params`` normalised and centred by the host (inv_scale 1, z_shift 0); writes the shortest-path reflection
     (same frame, NaN when none), its flag and status. Points with skip[i] != 0 (answered by the float32 fast
     path) are left as they are; ``skip`` of shape (1,) skips nothing."""
     i = wp.tid()
@@ -47,8 +39,8 @@ def forward_project_float32_kernel(
     mirror_points[i] = wp.vec3f(nan, nan, nan)
     valid[i] = wp.uint8(0)
     sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point_float32(
-        points[i], cop, A, B, C, z_min, z_max, wp.float32(1.0), is_cone, apex_z, axial_tol, plane_tol,
-        wp.float32(0.0), solver)
+        points[i], params.cop, params.A, params.B, params.C, params.z_min, params.z_max, wp.float32(1.0),
+        params.is_cone, params.apex_z, params.axial_tol, params.plane_tol, wp.float32(0.0), solver)
     status[i] = code
     if count > 0:
         best = wp.vec3f(sols[0, 0], sols[0, 1], sols[0, 2])

@@ -14,7 +14,7 @@ def make_geometry(precision):
     lagrange_system, least_squares_multiplier, other_intersection, segment_blocked."""
     T = precision.scalar
     vec3, vec4, mat33, mat44 = precision.vec3, precision.vec4, precision.mat33, precision.mat44
-    blocking_tol = precision.blocking_tol
+    blocking_tol = precision.tolerances.blocking
     func = func_decorator(precision)
 
     @func

@@ -17,7 +17,8 @@ def make_reflection(precision):
     T = precision.scalar
     vec3, mat33 = precision.vec3, precision.mat33
     func = func_decorator(precision)
-    TINY, RIM_SLACK, POLISH_STEP = precision.tiny, precision.rim_slack, precision.polish_step
+    tol = precision.tolerances
+    TINY, RIM_SLACK, POLISH_STEP = tol.tiny, tol.rim_slack, tol.polish_step
     geometry = make_geometry(precision)
     mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
     reflection_residual, lagrange_system = geometry.reflection_residual, geometry.lagrange_system

@@ -26,7 +26,7 @@ def make_roots(precision):
     """The @wp.func s of this module in ``precision`` (kernels/precision.py), as a namespace."""
     T = precision.scalar
     vec2, vec8, vec11, mat88 = precision.vec2, precision.vec8, precision.vec11, precision.mat88
-    EPS, RADIX, TWO_PI = precision.eps, 2.0, 6.283185307179586
+    EPS, RADIX, TWO_PI = precision.tolerances.eps, 2.0, 6.283185307179586
     func = func_decorator(precision)
 
     @func

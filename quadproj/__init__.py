@@ -6,15 +6,15 @@
     >>> bool(result.valid[0])
     True
 """
-from .camera_file import CameraFileError, load_camera, save_camera
-from .catadioptric import PARAMETER_NAMES, CatadioptricCamera, CatadioptricProjection, Rays
-from .forward import MAX_SOLUTIONS, ForwardProjection, forward_project
-from .mirror import Mirror
-from .pinhole import PinholeCamera
-from .rig import CatadioptricRig, RigProjection, RigRays
-from .status import Status
+from .camera.files import CameraFileError, load_camera, save_camera
+from .camera.catadioptric import PARAMETER_NAMES, CatadioptricCamera, CatadioptricProjection, Rays
+from .engine.forward import MAX_SOLUTIONS, ForwardProjection, forward_project
+from .geometry.mirror import Mirror
+from .geometry.pinhole import PinholeCamera
+from .camera.rig import CatadioptricRig, RigProjection, RigRays
+from .core.tables import Status
 
-__version__ = "0.1.0"
+from .core.version import __version__
 __all__ = ["Mirror", "forward_project", "ForwardProjection", "Status", "MAX_SOLUTIONS", "PinholeCamera",
            "CatadioptricCamera", "CatadioptricProjection", "Rays", "PARAMETER_NAMES", "CatadioptricRig",
            "RigProjection", "RigRays", "load_camera", "save_camera", "CameraFileError", "__version__"]

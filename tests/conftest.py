@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import quadproj
-from quadproj.groundtruth import first_hit, mirror_normals
+from quadproj.geometry.rays import first_hit, mirror_normals
 
 # (name, mirror, off-axis COP, convex as seen from that COP); axial tests move the COP to (0, 0, AXIAL_Z[name])
 CONFIGURATIONS = [
@@ -53,4 +53,4 @@ def check_reflections(mirror_points, points, cop, mirror, tol=1e-8):
 
 @pytest.fixture(scope="session", autouse=True)
 def _quiet_warp():
-    quadproj.device.warp()
+    quadproj.core.device.warp()

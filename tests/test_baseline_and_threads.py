@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import quadproj
-from quadproj.baseline import forward_project_numpy
-from quadproj.groundtruth import trace_backward
+from quadproj.reference.baseline import forward_project_numpy
+from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import CONFIGURATIONS, IDS
 
@@ -56,7 +56,7 @@ def test_numpy_baseline_input_checks():
 def test_warp_array_entry_point_equals_numpy_entry_point():
     import warp as wp
 
-    from quadproj.forward import forward_project_warp
+    from quadproj.engine.forward import forward_project_warp
 
     name, mirror, cop, convex = CONFIGURATIONS[0]
     points = random_points(mirror, cop, 2000, seed=9)

@@ -1,4 +1,4 @@
-"""The benchmark suite (quadproj.benchmark, `quadproj bench`, `python -m bench`) runs and reports consistently.
+"""The benchmark suite (quadproj.benchmark.suite, `quadproj bench`, `python -m bench`) runs and reports consistently.
 No timing is asserted: only that the records are complete, consistent and correct."""
 import json
 import math
@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadproj import benchmark
-from quadproj.benchmark_report import COLUMNS
+from quadproj.benchmark import suite as benchmark
+from quadproj.benchmark.report import COLUMNS
 from quadproj.cli import main as cli_main
 
 REPO = Path(__file__).resolve().parents[1]
@@ -174,7 +174,7 @@ def test_bench_pinhole_pixel_error_is_focal_length_times_angle():
 
 def test_a_new_method_is_one_registered_function():
     def numpy_again(points, cop, mirror, device):
-        from quadproj.baseline import forward_project_numpy
+        from quadproj.reference.baseline import forward_project_numpy
 
         return lambda: forward_project_numpy(points, cop, mirror, all_solutions=True).mirror_points
 
@@ -192,7 +192,7 @@ def test_a_new_method_is_one_registered_function():
 
 
 def test_recovered_fraction_is_rounded_down_but_not_below_its_value():
-    from quadproj.benchmark_report import format_fraction
+    from quadproj.benchmark.report import format_fraction
 
     assert format_fraction(1.0) == "100.000%"
     assert format_fraction(0.999996) == "99.999%"

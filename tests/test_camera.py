@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from quadproj import CatadioptricCamera, PinholeCamera, Status
-from quadproj.groundtruth import first_hit
-from quadproj.pinhole import rodrigues
+from quadproj.geometry.rays import first_hit
+from quadproj.geometry.pinhole import rodrigues
 
 from .conftest import CONFIGURATIONS
 
@@ -170,7 +170,7 @@ def test_catadioptric_bad_input():
 
 @pytest.mark.parametrize("dist", [False, True], ids=["no-dist", "dist"])
 def test_backprojection_kernel_equals_a_numpy_ray_trace(dist):
-    from quadproj.groundtruth import mirror_normals
+    from quadproj.geometry.rays import mirror_normals
 
     name, mirror, cop, convex = CONFIGURATIONS[5]
     cat = make_camera(mirror, cop, dist, posed=True)

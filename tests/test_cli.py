@@ -12,7 +12,7 @@ def test_demo_prints_a_summary_and_writes_pictures(capsys, tmp_path):
                  "panorama_maps_preview.png"):
         assert (tmp_path / "demo" / name).stat().st_size > 1000
         assert f"wrote {tmp_path / 'demo' / name}" in out
-    from quadproj.map_files import read_maps_exr
+    from quadproj.maps.exr_files import read_maps_exr
 
     maps, description = read_maps_exr(tmp_path / "demo" / "panorama_maps.exr")
     assert maps.valid.mean() > 0.5 and "scene" in description
@@ -50,11 +50,11 @@ def test_project_maps_unwarp_end_to_end(tmp_path, capsys):
     import numpy as np
     import OpenImageIO as oiio
 
-    from quadproj.demo import default_camera
+    from quadproj.cli.demo import default_camera
     from quadproj.render import procedural_environment, render_environment
 
     camera_file = tmp_path / "camera.toml"
-    from quadproj.camera_file import save_camera
+    from quadproj.camera.files import save_camera
 
     cat = default_camera()
     save_camera(camera_file, cat)
@@ -98,8 +98,8 @@ def test_file_commands_fail_cleanly(argv, message, capsys, tmp_path, monkeypatch
 
 @pytest.fixture
 def camera_file(tmp_path):
-    from quadproj.camera_file import save_camera
-    from quadproj.demo import default_camera
+    from quadproj.camera.files import save_camera
+    from quadproj.cli.demo import default_camera
 
     path = tmp_path / "camera.toml"
     save_camera(path, default_camera())
@@ -110,7 +110,7 @@ def test_render_environment_and_point_cloud(tmp_path, camera_file, capsys):
     import numpy as np
     import OpenImageIO as oiio
 
-    from quadproj.demo import default_camera
+    from quadproj.cli.demo import default_camera
     from quadproj.render import environment_point_cloud, procedural_environment, render_environment, render_point_cloud
 
     def read(path):
@@ -148,8 +148,8 @@ def test_maps_scenes_and_fields_of_view(tmp_path, camera_file, capsys):
     import numpy as np
     import OpenImageIO as oiio
 
-    from quadproj.demo import default_camera
-    from quadproj.map_files import read_maps_exr
+    from quadproj.cli.demo import default_camera
+    from quadproj.maps.exr_files import read_maps_exr
     from quadproj.maps import ScenePlane, SceneSphere, remap_maps
     from quadproj.views import EquirectangularView, PerspectiveView, look_rotation
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import quadproj
-from quadproj.forward import forward_project_warp
-from quadproj.groundtruth import trace_backward
+from quadproj.engine.forward import forward_project_warp
+from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import AXIAL_Z, CONFIGURATIONS, GRAZING_COP, IDS, check_reflections
 
@@ -75,7 +75,7 @@ def test_same_all_solutions_and_jacobians():
                          ids=[c[0] for c in CONFIGURATIONS if c[0] in CERTIFIABLE])
 def test_fast_path_certifies_convex_mirrors(name, mirror, cop, convex):
     points, _ = trace_backward(mirror, cop, 5000, seed=16)
-    out = forward_project_warp(quadproj.device.warp().array(points, dtype=quadproj.device.warp().vec3d,
+    out = forward_project_warp(quadproj.core.device.warp().array(points, dtype=quadproj.core.device.warp().vec3d,
                                                             device="cpu"), cop, mirror, fast_path=True)
     certified = out["certified"].numpy().astype(bool)
     if mirror.convex_solid_side() is None:  # the cylinder: no point has a given normal; the full solve runs
@@ -88,7 +88,7 @@ def test_fast_path_certifies_convex_mirrors(name, mirror, cop, convex):
 def test_concave_views_skip_the_fast_path():
     mirror, cop = quadproj.Mirror.paraboloid(0.5, z_max=2.0), (0.3, 0.1, 4.0)  # camera inside the solid
     assert mirror.convex_solid_side() == 0.0 and mirror.solid_contains(cop)
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     out = forward_project_warp(wp.array(np.ones((10, 3)), dtype=wp.vec3d, device="cpu"), cop, mirror,
                                fast_path=True)
     assert out["certified"].shape == (1,)
@@ -158,7 +158,7 @@ def test_sees_only_the_outside(mirror, inside, outside):
 def test_split_schedule_gives_the_fused_answers(name):
     _, mirror, cop, _ = next(c for c in CONFIGURATIONS if c[0] == name)
     points = scene_points(mirror, cop, seed=18)
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     on_device = wp.array(points, dtype=wp.vec3d, device="cpu")
     fused = forward_project_warp(on_device, cop, mirror)
     split = forward_project_warp(on_device, cop, mirror, schedule="split")
@@ -180,7 +180,7 @@ def test_points_whose_reflection_lies_beyond_the_rim_are_certified_invalid():
     mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
     whole, _ = trace_backward(quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-30.0), cop, 4000, seed=19,
                               z_range=(-8.0, -3.5))
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     out = forward_project_warp(wp.array(whole, dtype=wp.vec3d, device="cpu"), cop, mirror)
     certified = out["certified"].numpy()
     assert np.mean(certified == 2) > 0.9
@@ -198,7 +198,7 @@ def test_points_hidden_behind_the_solid_are_certified_invalid():
         -np.asarray(cop) + rng.normal(scale=0.05, size=(2000, 3)))  # through the centre, past it
     inside = rng.uniform(-0.5, 0.5, (500, 3))
     points = np.concatenate([behind, inside])
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     out = forward_project_warp(wp.array(points, dtype=wp.vec3d, device="cpu"), cop, mirror)
     certified = out["certified"].numpy()
     assert np.mean(certified == 3) > 0.95

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import quadproj
-from quadproj.forward import forward_project_warp
-from quadproj.groundtruth import trace_backward
+from quadproj.engine.forward import forward_project_warp
+from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import check_reflections
 
@@ -58,7 +58,7 @@ def test_fast_path_matches_full_solve_adversarial(k):
     proved = np.isin(fast.status, [quadproj.Status.OFF_MIRROR, quadproj.Status.NOT_A_REFLECTION])
     assert np.all((fast.status == full.status) | (proved & ~full.valid) | axial)
     assert np.all(check_reflections(fast.mirror_points[fast.valid], pts[fast.valid], cop, mirror))
-    split = forward_project_warp(quadproj.device.warp().array(pts, dtype=quadproj.device.warp().vec3d, device="cpu"),
+    split = forward_project_warp(quadproj.core.device.warp().array(pts, dtype=quadproj.core.device.warp().vec3d, device="cpu"),
                                  cop, mirror, schedule="split")
     np.testing.assert_array_equal(split["valid"].numpy().astype(bool), fast.valid)
     np.testing.assert_array_equal(split["status"].numpy(), fast.status)
@@ -68,7 +68,7 @@ def test_certificates_are_used_on_the_clipped_cases():
     mirror, cop = CASES[0]  # camera on the rim plane: the fast path must run (and certify most traced points)
     assert mirror.sees_only_the_outside(cop)
     pts, _ = trace_backward(mirror, cop, 2000, seed=5)
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     cert = forward_project_warp(wp.array(pts, dtype=wp.vec3d, device="cpu"), cop, mirror)["certified"].numpy()
     assert np.mean(cert == 1) > 0.99
     assert not CASES[2][0].sees_only_the_outside(CASES[2][1])  # the band seen from above: concave inside visible

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import quadproj
-import quadproj.demo
-from quadproj.groundtruth import trace_backward
+import quadproj.cli.demo
+from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import CONFIGURATIONS, IDS
 
@@ -42,8 +42,8 @@ def test_float32_agrees_with_float64(name, mirror, cop, convex):
 
 
 def test_float32_on_the_demo_camera_within_a_thousandth_of_a_pixel():
-    camera = quadproj.demo.default_camera()
-    points = quadproj.demo.demo_scene(20000, seed=3)
+    camera = quadproj.cli.demo.default_camera()
+    points = quadproj.cli.demo.demo_scene(20000, seed=3)
     p64 = camera.project(points, device="cpu")
     p32 = camera.project(points, device="cpu", precision="float32")
     assert np.mean(p64.valid == p32.valid) >= 0.999
@@ -75,12 +75,12 @@ def test_float32_bad_options(options, message):
 @pytest.mark.parametrize("name", ["ellipsoid", "paraboloid_convex", "hyperboloid_convex", "cone_convex"])
 def test_float32_full_solve_alone_on_convex_views(name):
     # the float32 polynomial solve (coefficients, roots, seeds, polish all float32) without the fast path
-    from quadproj.forward_float32 import full_solve_float32
+    from quadproj.engine.float32 import project_float32
 
     _, mirror, cop, _ = next(c for c in CONFIGURATIONS if c[0] == name)
     points, _ = trace_backward(mirror, cop, 4000, seed=22)
     r64 = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False)
-    m32, v32 = full_solve_float32(points, cop, mirror)
+    m32, v32, _ = project_float32(points, cop, mirror, None, "cpu")
     assert np.mean(v32 == r64.valid) >= 0.999  # measured 0.9999-1.0 on 20,000 points
     both = v32 & r64.valid
     assert np.max(np.linalg.norm(m32[both] - r64.mirror_points[both], axis=1)) / mirror.size <= 5e-4

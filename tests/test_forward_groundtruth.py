@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import quadproj
-from quadproj.groundtruth import trace_backward
+from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import AXIAL_CONCAVE, AXIAL_Z, CONFIGURATIONS, GRAZING_COP, IDS, check_reflections
 

@@ -6,7 +6,7 @@ import pytest
 
 import quadproj
 from quadproj import Mirror, Status, forward_project
-from quadproj.groundtruth import trace_backward
+from quadproj.reference.groundtruth import trace_backward
 
 SPHERE = Mirror.sphere(1.0)
 COP = (0.3, 0.2, 3.0)
@@ -27,7 +27,7 @@ def test_wrong_point_shapes(points, message):
 
 
 def test_shape_error_carries_expected_and_actual():
-    with pytest.raises(quadproj.errors.ShapeError) as info:
+    with pytest.raises(quadproj.core.errors.ShapeError) as info:
         forward_project(np.zeros((4, 4)), COP, SPHERE, device="cpu")
     assert info.value.expected == "(N, 3)" and info.value.actual == (4, 4)
 
@@ -189,7 +189,7 @@ def test_argument_types_are_checked():
 def test_threads_environment_variable_is_checked(monkeypatch):
     monkeypatch.setenv("QUADPROJ_THREADS", "abc")
     with pytest.raises(ValueError, match="QUADPROJ_THREADS must be a positive integer"):
-        quadproj.device.cpu_threads()
+        quadproj.core.device.cpu_threads()
 
 
 def test_count_of_an_empty_result():

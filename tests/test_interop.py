@@ -1,10 +1,10 @@
-"""Zero-copy inputs (quadproj.interop) and chunked launches."""
+"""Zero-copy inputs (quadproj.core.interop) and chunked launches."""
 import numpy as np
 import pytest
 
 import quadproj
-from quadproj.forward import forward_project_warp
-from quadproj.interop import as_warp_points
+from quadproj.engine.forward import forward_project_warp
+from quadproj.core.interop import as_warp_points
 
 MIRROR, COP = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
 
@@ -14,7 +14,7 @@ def some_points(count=500, seed=0):
 
 
 def test_dlpack_input_is_used_in_place_and_gives_the_same_answers():
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     points = some_points()
     view = as_warp_points(points)  # numpy speaks DLPack on the CPU, as torch and cupy do on the GPU
     assert view.ptr == points.ctypes.data and view.dtype == wp.vec3d and view.shape == (len(points),)
@@ -32,7 +32,7 @@ def test_empty_input_gives_empty_results():
 
 
 def test_warp_float64_matrix_input():
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     points = some_points(50)
     as_matrix = wp.array(points, dtype=wp.float64, device="cpu")
     view = as_warp_points(as_matrix)
@@ -52,29 +52,29 @@ def test_bad_device_inputs_are_refused(bad, message):
 
 
 def test_bad_warp_array_is_refused():
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     with pytest.raises(ValueError, match="float64"):
         as_warp_points(wp.zeros(5, dtype=wp.vec3f, device="cpu"))
 
 
 def test_chunked_launches_give_the_same_answers(monkeypatch):
     # the GPU path launches GPU_CHUNK points at a time; exercise that loop with a tiny chunk on the CPU
-    import quadproj.forward as forward
+    import quadproj.engine.chunks as chunks
 
     calls = []
 
     def run(start, stop, device):
         calls.append((start, stop))
 
-    monkeypatch.setattr(forward, "GPU_CHUNK", 7)
-    forward._split(run, 30, "cuda:0", None)
+    monkeypatch.setattr(chunks, "GPU_CHUNK", 7)
+    chunks.run_in_chunks(run, 30, "cuda:0", None)
     assert calls == [(0, 7), (7, 14), (14, 21), (21, 28), (28, 30)]
 
 
 @pytest.mark.parametrize("library", ["torch", "cupy"])
 def test_torch_and_cupy_inputs_are_used_in_place(library):
     module = pytest.importorskip(library)  # not installed in CI: run where the library exists (the GPU bench does)
-    wp = quadproj.device.warp()
+    wp = quadproj.core.device.warp()
     points = some_points(200)
     if library == "torch":
         device = "cuda" if module.cuda.is_available() else "cpu"

@@ -2,8 +2,10 @@
 import numpy as np
 import pytest
 
+from quadproj.reference.baseline_camera import project_numpy
+
 import quadproj
-from quadproj.groundtruth import trace_backward
+from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import CONFIGURATIONS, IDS
 
@@ -58,7 +60,7 @@ def test_jacobians_need_single_solutions():
 def _perturbed(cat, k, step):
     """A copy of the catadioptric camera with parameter k (PARAMETER_NAMES order) moved by step."""
     from quadproj import CatadioptricCamera, Mirror, PinholeCamera
-    from quadproj.pinhole import rodrigues
+    from quadproj.geometry.pinhole import rodrigues
 
     cam, mirror = cat.camera, cat.mirror
     R, t, K, dist = cam.R.copy(), cam.t.copy(), cam.K.copy(), cam.dist.copy()
@@ -87,7 +89,7 @@ def _perturbed(cat, k, step):
 @pytest.mark.parametrize("name", ["sphere", "hyperboloid_convex", "paraboloid_convex", "ellipsoid"])
 @pytest.mark.parametrize("dist", [False, True], ids=["no-dist", "dist"])
 def test_pixel_jacobians_match_finite_differences(name, dist):
-    from quadproj.catadioptric import PARAMETER_NAMES
+    from quadproj.camera.catadioptric import PARAMETER_NAMES
 
     from .test_camera import make_camera
 
@@ -123,7 +125,7 @@ def test_pixel_jacobians_match_finite_differences(name, dist):
 
 @pytest.mark.parametrize("name, mirror, cop, convex", CONFIGURATIONS[:6], ids=IDS[:6])
 def test_numpy_baseline_jacobians_equal_the_kernel(name, mirror, cop, convex):
-    from quadproj.baseline import forward_project_numpy
+    from quadproj.reference.baseline import forward_project_numpy
 
     points, _ = trace_backward(mirror, cop, 500, seed=22, distance=(0.5, 3.0) if convex else (0.05, 0.5))
     warp_result = quadproj.forward_project(points, cop, mirror, device="cpu", jacobians=True)
@@ -145,12 +147,10 @@ def test_pixel_jacobian_kernel_equals_numpy_chain_rule():
     rays = cat.backproject(pixels)
     points = rays.origins[rays.valid] + 2.0 * rays.directions[rays.valid]
     warp_result = cat.project(points, jacobians=True)
-    numpy_result = cat.project(points, jacobians=True, engine="numpy")
+    numpy_result = project_numpy(cat, points, jacobians=True)
     ok = warp_result.valid & numpy_result.valid
     assert ok.sum() > 100
     np.testing.assert_allclose(warp_result.d_pixels_d_params[ok], numpy_result.d_pixels_d_params[ok],
                                rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(warp_result.d_pixels_d_points[ok], numpy_result.d_pixels_d_points[ok],
                                rtol=1e-6, atol=1e-6)
-    with pytest.raises(ValueError, match="engine must be"):
-        cat.project(points[:2], engine="torch")

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from quadproj.demo import default_camera
+from quadproj.cli.demo import default_camera
 from quadproj.lut import ForwardLUT, interpolation_error
 
 RANGES = ((-np.pi, np.pi), (np.radians(-35.0), np.radians(85.0)), (1 / 20, 1 / 2))  # depths 2..20 m
@@ -50,7 +50,7 @@ def test_nodes_look_up_their_exact_projection_and_outside_is_invalid(cat, luts):
 
 
 def test_exr_round_trip(cat, luts, tmp_path):
-    from quadproj.map_files import MapFileError
+    from quadproj.maps.exr_files import MapFileError
 
     lut = luts[48, 16, 6]
     lut.save(tmp_path / "lut.exr", {"camera": "default"})
@@ -61,7 +61,7 @@ def test_exr_round_trip(cat, luts, tmp_path):
     a, b = lut.lookup(points), again.lookup(points)
     np.testing.assert_array_equal(a[1], b[1])
     assert np.abs(a[0][a[1]] - b[0][b[1]]).max() < 1e-4  # float32 node pixels: ~3e-5 px
-    from quadproj.map_files import write_maps_exr
+    from quadproj.maps.exr_files import write_maps_exr
     from quadproj.maps import RemapMaps
 
     ones = np.ones((2, 2), np.float32)

@@ -2,6 +2,8 @@
 import numpy as np
 import pytest
 
+from quadproj.reference.baseline_camera import project_numpy
+
 from quadproj.maps import RemapMaps, SceneRange, ScenePlane, SceneSphere, remap_maps
 from quadproj.views import CylindricalView, EquirectangularView, PerspectiveView, StereographicView
 
@@ -94,7 +96,7 @@ def test_st_map_orientations_match_openimageio_st_warp():
 
 
 def test_exr_round_trip_with_metadata(tmp_path):
-    from quadproj.map_files import MapFileError, read_maps_exr, write_maps_exr
+    from quadproj.maps.exr_files import MapFileError, read_maps_exr, write_maps_exr
 
     cat = camera()
     view = EquirectangularView(48, 24, center=cat.to_world(np.array([[0.0, 0.0, -1.5]]))[0])
@@ -208,7 +210,7 @@ def test_ray_map_equals_single_pixel_backprojection_and_projects_back():
 def small_default_camera(scale=0.25):
     """The shipped default camera with its image scaled down by ``scale`` (same rays, fewer pixels)."""
     import quadproj
-    from quadproj.demo import default_camera
+    from quadproj.cli.demo import default_camera
 
     cat = default_camera()
     pin = cat.camera
@@ -278,7 +280,7 @@ def test_numpy_engine_gives_the_same_maps():
     view = EquirectangularView(48, 24, center=cat.to_world(np.array([[0.0, 0.0, -1.5]]))[0])
     scene = SceneSphere(20.0, center=view.center)
     by_warp = remap_maps(cat, view, scene)
-    by_numpy = remap_maps(cat, view, scene, engine="numpy")
+    by_numpy = remap_maps(cat, view, scene, engine=project_numpy)
     np.testing.assert_array_equal(by_numpy.valid, by_warp.valid)
     assert by_warp.valid.sum() > 50
     assert np.abs(by_numpy.map_x - by_warp.map_x)[by_warp.valid].max() < 1e-3
@@ -300,7 +302,7 @@ def test_look_rotation():
 
 
 def test_default_tiles_per_device():
-    from quadproj.maps import CPU_TILE_ROWS, GPU_TILE_PIXELS, _tile_rows
+    from quadproj.maps.remap import CPU_TILE_ROWS, GPU_TILE_PIXELS, _tile_rows
 
     assert _tile_rows(None, 2048, "cpu") == CPU_TILE_ROWS
     assert _tile_rows(12, 2048, "cpu") == 12

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 
 import quadproj
-from quadproj.groundtruth import trace_backward
+from quadproj.reference.groundtruth import trace_backward
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from bench.peers import iterative_project, toolbox_project  # noqa: E402

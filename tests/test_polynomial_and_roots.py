@@ -4,9 +4,9 @@ import importlib.util
 import numpy as np
 import pytest
 
-from quadproj import baseline
-from quadproj.groundtruth import trace_backward
-from quadproj.polynomial import forward_polynomial, polynomial_roots
+from quadproj.reference import baseline
+from quadproj.reference.groundtruth import trace_backward
+from quadproj.engine.polynomial import forward_polynomial, polynomial_roots
 
 from .conftest import CONFIGURATIONS, IDS
 

@@ -4,7 +4,7 @@ import pytest
 
 import quadproj
 from quadproj import CameraFileError, CatadioptricCamera, CatadioptricRig, Mirror, PinholeCamera
-from quadproj.camera_file import camera_equal, load_camera, save_camera
+from quadproj.camera.files import camera_equal, load_camera, save_camera
 
 from .test_camera import look_at
 
@@ -53,7 +53,7 @@ def test_camera_file_round_trip(tmp_path):
     loaded = load_camera(path)
     assert isinstance(loaded, CatadioptricRig) and camera_equal(loaded, rig)
     single = CatadioptricCamera(Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), rig.camera,
-                                quadproj.pinhole.rodrigues([0.1, 0.2, 0.3]), [0.5, 0.0, -1.0])
+                                quadproj.geometry.pinhole.rodrigues([0.1, 0.2, 0.3]), [0.5, 0.0, -1.0])
     save_camera(tmp_path / "one.toml", single)
     again = load_camera(tmp_path / "one.toml")
     assert isinstance(again, CatadioptricCamera) and camera_equal(again, single)
@@ -111,7 +111,7 @@ def test_unreadable_camera_files(tmp_path):
 
 
 def test_rig_fast_path_gives_the_full_solve_answers():
-    from quadproj.forward import forward_project_mirrors
+    from quadproj.engine.rig import forward_project_mirrors
 
     mirrors = [Mirror.sphere(1.0), Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0),
                Mirror.paraboloid(0.5, z_max=2.0)]  # the last is seen from inside: no fast path there

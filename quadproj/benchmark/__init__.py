@@ -1,0 +1,2 @@
+"""The benchmark suite behind ``quadproj bench`` and ``python -m bench``.
+"""

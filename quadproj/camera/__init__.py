@@ -1,0 +1,2 @@
+"""Whole cameras: CatadioptricCamera (world -> mirror -> pixel, and back), CatadioptricRig, camera files.
+"""

@@ -1,0 +1,133 @@
+"""The whole catadioptric camera: world points -> mirror -> pinhole pixels, and pixels -> reflected rays.
+
+Frames: world; mirror (X_world = mirror_R X_mirror + mirror_t, the mirror's axis is its z); camera
+(x_cam = R X_world + t, OpenCV). Lengths in the caller's unit (metres in the docs).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.errors import ShapeError, as_finite_vector3, as_points
+from ..engine.camera import backproject, pixel_jacobians
+from ..engine.forward import forward_project
+from ..geometry.mirror import Mirror
+from ..geometry.pinhole import PinholeCamera, _as_rotation
+from ..core.tables import Status
+
+
+PARAMETER_NAMES = (
+    "camera_rotation_x", "camera_rotation_y", "camera_rotation_z",  # R <- exp([w]x) R, radians
+    "camera_tx", "camera_ty", "camera_tz",                          # t of x_cam = R X_world + t
+    "fx", "fy", "cx", "cy",                                         # pixels
+    "k1", "k2", "p1", "p2", "k3",                                   # OpenCV distortion
+    "mirror_rotation_x", "mirror_rotation_y", "mirror_rotation_z",  # mirror_R <- exp([e]x) mirror_R, radians
+    "mirror_tx", "mirror_ty", "mirror_tz",                          # mirror_t of X_world = mirror_R X_mirror + mirror_t
+    "A", "B", "C",                                                  # the mirror's coefficients
+)
+"""Columns of ``d_pixels_d_params``. Rotations are local perturbations (left-multiplied), the usual
+parametrisation for calibration and bundle adjustment; the rest are the model's own numbers."""
+
+
+@dataclass
+class CatadioptricProjection:
+    """Result of ``CatadioptricCamera.project``.
+
+    pixels: (N, 2) float64, OpenCV pixel coordinates (0, 0 = centre of the top-left pixel); NaN where invalid.
+    valid: (N,) bool. mirror_points: (N, 3) world coordinates of the reflection points (NaN where invalid).
+    status: (N,) int32 quadproj.Status (BEHIND_CAMERA, OUTSIDE_IMAGE added to the mirror's codes).
+    d_pixels_d_points: (N, 2, 3) with jacobians=True, else None. d_pixels_d_params: (N, 2, 24), columns named by
+    quadproj.camera.catadioptric.PARAMETER_NAMES. NaN where invalid.
+    """
+
+    pixels: np.ndarray
+    valid: np.ndarray
+    mirror_points: np.ndarray
+    status: np.ndarray
+    d_pixels_d_points: np.ndarray = None
+    d_pixels_d_params: np.ndarray = None
+
+
+@dataclass
+class Rays:
+    """Result of ``CatadioptricCamera.backproject``: origins (N, 3) on the mirror and unit directions (N, 3) of
+    the reflected rays, world coordinates; valid (N,) bool (NaN rows where the pixel's ray misses the mirror)."""
+
+    origins: np.ndarray
+    directions: np.ndarray
+    valid: np.ndarray
+
+
+class CatadioptricCamera:
+    """A pinhole camera looking at one quadric mirror placed by X_world = mirror_R X_mirror + mirror_t."""
+
+    def __init__(self, mirror, camera, mirror_R=None, mirror_t=None):
+        if not isinstance(mirror, Mirror):
+            raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
+        if not isinstance(camera, PinholeCamera):
+            raise ValueError(f"camera must be a quadproj.PinholeCamera; got {type(camera).__name__}")
+        self.mirror = mirror
+        self.camera = camera
+        self.mirror_R = np.eye(3) if mirror_R is None else _as_rotation(mirror_R, "mirror_R")
+        self.mirror_t = np.zeros(3) if mirror_t is None else as_finite_vector3(mirror_t, "mirror_t")
+
+    def to_mirror(self, points_world):
+        """World (N, 3) -> mirror frame (N, 3)."""
+        return (np.asarray(points_world, dtype=np.float64) - self.mirror_t) @ self.mirror_R
+
+    def to_world(self, points_mirror):
+        """Mirror frame (N, 3) -> world (N, 3)."""
+        return np.asarray(points_mirror, dtype=np.float64) @ self.mirror_R.T + self.mirror_t
+
+    def project(self, points_world, *, device=None, jacobians=False, precision="float64"):
+        """World points (N, 3) -> pixels: the exact reflection on the mirror, then the pinhole with distortion.
+
+        Invalid where the mirror shows no reflection of the point (see forward_project), where that reflection is
+        behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE). With ``jacobians``
+        also d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24, PARAMETER_NAMES): the
+        reflection point's derivatives come from the implicit function theorem in the forward kernel, the rest
+        by the chain rule in kernels/camera.py (on the CPU; the few flops per point do not pay a GPU round trip).
+        ``precision`` "float32": the reflection by forward_project's float32 path (pixels within 1e-3 px of
+        float64's at 2000 px, docs/perf.md); no jacobians then. (The numpy baseline of the same camera:
+        quadproj.reference.baseline_camera.project_numpy.)
+        """
+        points_world = as_points(points_world, "points_world")
+        result = forward_project(self.to_mirror(points_world), self.center_in_mirror_frame(), self.mirror,
+                                 device=device, jacobians=jacobians, precision=precision)
+        projection = self.image_of(result)
+        if jacobians:
+            d_points, d_params = pixel_jacobians(self, points_world, result, projection.mirror_points)
+            d_points[~projection.valid] = np.nan
+            d_params[~projection.valid] = np.nan
+            projection.d_pixels_d_points, projection.d_pixels_d_params = d_points, d_params
+        return projection
+
+    def center_in_mirror_frame(self):
+        """The pinhole's centre of projection in the mirror frame, (3,)."""
+        return self.to_mirror(self.camera.center[None])[0]
+
+    def image_of(self, result):
+        """The pixels of a forward projection's reflection points (``result``: a ForwardProjection in the mirror
+        frame, from the engine or the numpy reference): mirror points to the world, the pinhole with distortion,
+        BEHIND_CAMERA and OUTSIDE_IMAGE. A CatadioptricProjection without Jacobians; NaN where invalid."""
+        mirror_world = self.to_world(result.mirror_points.astype(np.float64))
+        pixels, in_front = self.camera.project(mirror_world)
+        status = result.status.copy()
+        ok = result.valid
+        behind = ok & ~in_front
+        status[behind] = Status.BEHIND_CAMERA
+        outside = ok & in_front & ~self.camera.in_image(np.nan_to_num(pixels, nan=-1.0))
+        status[outside] = Status.OUTSIDE_IMAGE
+        valid = ok & ~behind & ~outside
+        pixels[~valid] = np.nan
+        mirror_world[~valid] = np.nan
+        return CatadioptricProjection(pixels, valid, mirror_world, status)
+
+    def backproject(self, pixels, *, device=None):
+        """Pixels (N, 2) -> the camera ray's first hit on the clipped mirror and the reflected unit direction.
+
+        No root finding (a ray-quadric intersection); kernels/camera.py: backproject_kernel, on ``device``.
+        """
+        pixels = np.asarray(pixels, dtype=np.float64)
+        if pixels.ndim != 2 or pixels.shape[1] != 2:
+            raise ShapeError("pixels", "(N, 2)", tuple(pixels.shape))
+        return Rays(*backproject(self, pixels, device))

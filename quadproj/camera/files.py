@@ -1,0 +1,121 @@
+"""Camera files: a CatadioptricCamera or CatadioptricRig as TOML (read with tomllib, written with tomli-w).
+
+The file states its units and conventions; loading validates every field and names the bad one.
+"""
+import math
+import tomllib
+
+import numpy as np
+
+from .catadioptric import CatadioptricCamera
+from ..geometry.mirror import Mirror
+from ..geometry.pinhole import PinholeCamera
+from .rig import CatadioptricRig
+
+FORMAT = "quadproj-catadioptric-camera"
+VERSION = 1
+UNITS = "lengths in metres (any unit, used consistently); angles in radians; pixels with (0, 0) the centre of the top-left pixel"
+CONVENTIONS = ("x_cam = R X_world + t (OpenCV); pixel = K distort(x_cam / z_cam) with OpenCV's (k1, k2, p1, p2, k3); "
+               "X_world = mirror_R X_mirror + mirror_t; mirror: x^2 + y^2 + A z^2 + B z - C = 0 for z_min <= z <= z_max")
+
+
+class CameraFileError(ValueError):
+    """A camera file that cannot be used; the message names the file and the field."""
+
+
+def _mirror_table(cat):
+    m = cat.mirror
+    return {"A": m.A, "B": m.B, "C": m.C, "z_min": m.z_min, "z_max": m.z_max, "kind": m.kind,
+            "R": cat.mirror_R.tolist(), "t": cat.mirror_t.tolist()}
+
+
+def save_camera(path, camera):
+    """Write a CatadioptricCamera or CatadioptricRig to ``path`` as TOML."""
+    import tomli_w
+
+    if isinstance(camera, CatadioptricCamera):
+        mirrors = [camera]
+    elif isinstance(camera, CatadioptricRig):
+        mirrors = camera.mirrors
+    else:
+        raise ValueError(f"camera must be a CatadioptricCamera or CatadioptricRig; got {type(camera).__name__}")
+    pin = mirrors[0].camera
+    document = {
+        "format": FORMAT, "version": VERSION, "units": UNITS, "conventions": CONVENTIONS,
+        "camera": {"width": pin.width, "height": pin.height, "K": pin.K.tolist(), "dist": pin.dist.tolist(),
+                   "R": pin.R.tolist(), "t": pin.t.tolist()},
+        "mirrors": [_mirror_table(cat) for cat in mirrors],
+    }
+    try:
+        with open(path, "wb") as handle:
+            tomli_w.dump(document, handle)
+    except OSError as exc:
+        raise CameraFileError(f"{path}: cannot be written ({exc.strerror or exc})") from None
+
+
+def _field(table, key, where, path):
+    if key not in table:
+        raise CameraFileError(f"{path}: {where} is missing '{key}'")
+    return table[key]
+
+
+def load_camera(path):
+    """Read a camera file: a CatadioptricCamera (one mirror) or a CatadioptricRig (several)."""
+    if not isinstance(path, (str, bytes)) and not hasattr(path, "__fspath__"):
+        raise CameraFileError(f"path must be a file name; got {path!r}")
+    try:
+        with open(path, "rb") as handle:
+            document = tomllib.load(handle)
+    except FileNotFoundError:
+        raise CameraFileError(f"{path}: no such file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise CameraFileError(f"{path}: not valid TOML ({exc})") from None
+    except OSError as exc:
+        raise CameraFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if document.get("format") != FORMAT:
+        raise CameraFileError(f"{path}: 'format' must be '{FORMAT}'; got {document.get('format')!r}")
+    if type(document.get("version")) is not int or document.get("version") != VERSION:
+        raise CameraFileError(f"{path}: 'version' must be {VERSION}; got {document.get('version')!r}")
+    table = _field(document, "camera", "the file", path)
+    if not isinstance(table, dict):
+        raise CameraFileError(f"{path}: 'camera' must be a table ([camera]); got {table!r}")
+    try:
+        pin = PinholeCamera(_field(table, "K", "[camera]", path), _field(table, "width", "[camera]", path),
+                            _field(table, "height", "[camera]", path), table.get("dist"), table.get("R"),
+                            table.get("t"))
+    except ValueError as exc:
+        raise CameraFileError(f"{path}: [camera]: {exc}") from None
+    mirrors = _field(document, "mirrors", "the file", path)
+    if not isinstance(mirrors, list) or not mirrors:
+        raise CameraFileError(f"{path}: 'mirrors' must be a non-empty array of tables ([[mirrors]])")
+    cats = []
+    for index, entry in enumerate(mirrors):
+        where = f"[[mirrors]] #{index}"
+        if not isinstance(entry, dict):
+            raise CameraFileError(f"{path}: {where} must be a table; got {entry!r}")
+        try:
+            mirror = Mirror(_field(entry, "A", where, path), _field(entry, "B", where, path),
+                            _field(entry, "C", where, path), entry.get("z_min", -math.inf),
+                            entry.get("z_max", math.inf))
+            if "kind" in entry and entry["kind"] != mirror.kind:
+                raise ValueError(f"kind is {entry['kind']!r} but A, B, C describe a {mirror.kind}")
+            cats.append(CatadioptricCamera(mirror, pin, entry.get("R"), entry.get("t")))
+        except CameraFileError:
+            raise
+        except ValueError as exc:
+            raise CameraFileError(f"{path}: {where}: {exc}") from None
+    return cats[0] if len(cats) == 1 else CatadioptricRig(cats)
+
+
+def camera_equal(a, b):
+    """True when two cameras or rigs have the same numbers (for round-trip checks)."""
+    ma = a.mirrors if isinstance(a, CatadioptricRig) else [a]
+    mb = b.mirrors if isinstance(b, CatadioptricRig) else [b]
+    if len(ma) != len(mb):
+        return False
+    for x, y in zip(ma, mb):
+        if x.mirror != y.mirror or not np.array_equal(x.mirror_R, y.mirror_R) or not np.array_equal(x.mirror_t, y.mirror_t):
+            return False
+    p, q = ma[0].camera, mb[0].camera
+    return (np.array_equal(p.K, q.K) and np.array_equal(p.dist, q.dist) and np.array_equal(p.R, q.R)
+            and np.array_equal(p.t, q.t) and (p.width, p.height) == (q.width, q.height))

@@ -1,0 +1,5 @@
+"""The command line (``quadproj``, ``python -m quadproj.cli``): the parser in main.py, the file-based commands in
+commands.py, the built-in demo in demo.py. Parses before it imports Warp, so ``--help`` is instant."""
+from .main import build_parser, main
+
+__all__ = ["main", "build_parser"]

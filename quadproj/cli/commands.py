@@ -1,0 +1,248 @@
+"""The file-based commands of the quadproj CLI (project, maps, render, unwarp); argument parsing stays in cli.py."""
+from pathlib import Path
+
+import numpy as np
+
+
+INTEGER_SCALE = {"uchar": 255.0, "uint8": 255.0, "char": 255.0, "int8": 255.0, "ushort": 65535.0, "uint16": 65535.0}
+"""PLY colour properties stored as integers are divided by these (to [0, 1])."""
+
+
+def _existing(path):
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"{path}: no such file")
+    return path
+
+
+def read_table(path):
+    """Rows of a point file: (data (N, K) float64, column names or None). .npy (N, K); .csv (a header row is
+    skipped); ASCII .ply (the vertex element; integer colours scaled to [0, 1])."""
+    path = _existing(path)
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        return np.asarray(np.load(path, allow_pickle=False), dtype=np.float64), None
+    if suffix == ".csv":
+        try:
+            return np.loadtxt(path, delimiter=",", ndmin=2), None
+        except ValueError:  # a header row
+            return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2), None
+    if suffix == ".ply":
+        return _read_ascii_ply(path)
+    raise ValueError(f"{path}: points must be .npy, .csv or .ply; got '{suffix}'")
+
+
+def read_points(path):
+    """(N, 3) points from .npy, .csv (x, y, z per row; a header row is skipped) or ASCII .ply (vertex x y z)."""
+    data, names = read_table(path)
+    if names is not None:
+        return data[:, [names.index("x"), names.index("y"), names.index("z")]]
+    if data.ndim != 2 or data.shape[1] < 3:
+        raise ValueError(f"{path}: points must have shape (N, 3); got {data.shape}")
+    return data[:, :3]
+
+
+def read_coloured_points(path):
+    """Points (N, 3) and colours (N, C) from .npy / .csv (columns x, y, z, then the colour channels) or ASCII .ply
+    (x, y, z and red, green, blue; uchar colours / 255)."""
+    data, names = read_table(path)
+    if names is not None:
+        if not all(c in names for c in ("red", "green", "blue")):
+            raise ValueError(f"{path}: the PLY vertices need red, green and blue properties for a render")
+        return (data[:, [names.index("x"), names.index("y"), names.index("z")]],
+                data[:, [names.index("red"), names.index("green"), names.index("blue")]])
+    if data.ndim != 2 or data.shape[1] < 4:
+        raise ValueError(f"{path}: a coloured point cloud must have shape (N, 3 + C) (x, y, z, colours); "
+                         f"got {data.shape}")
+    return data[:, :3], data[:, 3:]
+
+
+def _read_ascii_ply(path):
+    with open(path, "rb") as handle:
+        header = []
+        while True:
+            line = handle.readline()
+            if not line:
+                raise ValueError(f"{path}: PLY header has no end_header")
+            line = line.decode("ascii", errors="replace").strip()
+            header.append(line)
+            if line == "end_header":
+                break
+        if "format ascii 1.0" not in header:
+            raise ValueError(f"{path}: only ASCII PLY files are read (convert binary ones first)")
+        count = next(int(h.split()[2]) for h in header if h.startswith("element vertex"))
+        names, scales = [], []
+        in_vertex = False
+        for h in header:
+            if h.startswith("element"):
+                in_vertex = h.startswith("element vertex")
+            elif h.startswith("property") and in_vertex:
+                names.append(h.split()[-1])
+                scales.append(INTEGER_SCALE.get(h.split()[1], 1.0) if names[-1] in ("red", "green", "blue") else 1.0)
+        try:
+            data = np.loadtxt(handle, max_rows=count, ndmin=2)
+        except ValueError as exc:
+            raise ValueError(f"{path}: the vertex rows are not numbers ({exc})") from None
+    if not all(c in names for c in ("x", "y", "z")):
+        raise ValueError(f"{path}: the PLY vertices need x, y and z properties")
+    return data / np.array(scales), names
+
+
+def read_image(path, what="image"):
+    """(H, W, C) float32 pixels of any file OpenImageIO reads."""
+    import OpenImageIO as oiio
+
+    path = _existing(path)
+    source = oiio.ImageBuf(str(path))
+    if source.has_error:
+        raise ValueError(f"{path}: cannot be read as an {what} ({source.geterror()})")
+    pixels = source.get_pixels(oiio.FLOAT)
+    if source.has_error or pixels is None:
+        raise ValueError(f"{path}: cannot be read as an {what} ({source.geterror()})")
+    return pixels
+
+
+def write_image(path, image):
+    """Write (H, W, C) float32 pixels; the format follows the file name (PNG, JPEG, EXR, TIFF, ...)."""
+    import OpenImageIO as oiio
+
+    if not oiio.ImageBuf(np.ascontiguousarray(image, dtype=np.float32)).write(str(path)):
+        raise ValueError(f"{path}: cannot be written ({oiio.geterror()})")
+
+
+def _catadioptric(path, command):
+    from ..camera.files import load_camera
+    from ..camera.catadioptric import CatadioptricCamera
+
+    camera = load_camera(path)
+    if not isinstance(camera, CatadioptricCamera):
+        raise ValueError(f"{path}: {command} needs a camera with one mirror")
+    return camera
+
+
+def project_command(args):
+    camera = _catadioptric(args.camera, "project")
+    points = read_points(args.points)
+    result = camera.project(points, device=args.device)
+    table = np.column_stack([result.pixels, result.valid, result.status])
+    out = Path(args.out)
+    if out.suffix.lower() == ".npy":
+        np.save(out, table)
+    elif out.suffix.lower() == ".csv":
+        np.savetxt(out, table, delimiter=",", header="u,v,valid,status", comments="", fmt="%.9g")
+    else:
+        raise ValueError(f"--out must end in .npy or .csv; got '{out.suffix}'")
+    print(f"projected {len(points):,} points: {result.valid.mean():.1%} valid; wrote {out} (columns u, v, valid, status)")
+    return 0
+
+
+def _view(args, camera):
+    """The target view of `quadproj maps`, centred at the camera's centre."""
+    from ..maps import views
+
+    center = camera.camera.center
+    azimuth, elevation = np.radians(args.look)
+    fov = None if args.fov is None else np.radians(args.fov)
+    if fov is not None and not (len(fov) in (1, 2) and np.all(fov > 0)):
+        raise ValueError(f"--fov takes one or two positive angles in degrees; got {args.fov}")
+    if args.view in ("equirectangular", "cylindrical"):
+        width, height = (2 * np.pi, np.pi) if fov is None else (fov[0], fov[-1] if len(fov) == 2 else None)
+        if width > 2 * np.pi + 1e-12:
+            raise ValueError(f"--fov: the horizontal field of view is at most 360 degrees; got {args.fov[0]:g}")
+        lon = (azimuth - width / 2, azimuth + width / 2)
+        if args.view == "cylindrical":
+            height = np.radians(90.0) if height is None else height
+            low, high = elevation - height / 2, elevation + height / 2
+            if not (-np.pi / 2 < low and high < np.pi / 2):
+                raise ValueError("cylindrical view: --look elevation +- half the vertical --fov must stay within "
+                                 f"(-90, 90) degrees; got {np.degrees(low):g}..{np.degrees(high):g}")
+            return views.CylindricalView(args.width, args.height, center=center, lon_range=lon,
+                                         tan_range=(np.tan(low), np.tan(high)))
+        height = np.pi if height is None else height
+        low, high = elevation - height / 2, elevation + height / 2
+        if not (-np.pi / 2 - 1e-12 <= low and high <= np.pi / 2 + 1e-12):
+            raise ValueError("equirectangular view: --look elevation +- half the vertical --fov must stay within "
+                             f"-90..90 degrees; got {np.degrees(low):g}..{np.degrees(high):g}")
+        return views.EquirectangularView(args.width, args.height, center=center, lon_range=lon,
+                                         lat_range=(max(low, -np.pi / 2), min(high, np.pi / 2)))
+    if args.view == "stereographic":
+        return views.StereographicView(args.width, args.height, center=center, f=args.focal)
+    focal = args.focal
+    if fov is not None:
+        if len(fov) != 1 or fov[0] >= np.pi:
+            raise ValueError(f"perspective view: --fov takes one horizontal angle below 180 degrees; got {args.fov}")
+        focal = args.width / 2 / np.tan(fov[0] / 2)
+    K = np.array([[focal, 0, (args.width - 1) / 2], [0, focal, (args.height - 1) / 2], [0, 0, 1]])
+    return views.PerspectiveView(args.width, args.height, R=views.look_rotation(azimuth, elevation), center=center,
+                                 K=K)
+
+
+def _scene(args, camera, view):
+    """The scene surface of `quadproj maps` and its description for the map file."""
+    from ..maps.remap import SceneRange, ScenePlane, SceneSphere
+
+    if args.scene == "sphere":
+        centre = camera.camera.center if args.centre is None else args.centre
+        return SceneSphere(args.radius, center=centre), {"sphere_radius": args.radius,
+                                                          "sphere_centre": np.asarray(centre, float).tolist()}
+    if args.scene == "plane":
+        if args.plane_point is None:
+            raise ValueError("--scene plane needs --plane-point X Y Z (and --plane-normal, default 0 0 1)")
+        plane = ScenePlane(args.plane_point, args.plane_normal)
+        return plane, {"plane_point": plane.point.tolist(), "plane_normal": plane.normal.tolist()}
+    if args.depth is None:
+        raise ValueError("--scene depth needs --depth FILE (a range image of the target view, e.g. EXR)")
+    depth = read_image(args.depth, "image of ranges")[..., 0].astype(np.float64)
+    if depth.shape != (view.height, view.width):
+        raise ValueError(f"{args.depth}: the depth image must be {view.width} x {view.height} (the view's --width x "
+                         f"--height); got {depth.shape[1]} x {depth.shape[0]}")
+    return SceneRange(depth), {"depth_file": str(args.depth)}
+
+
+def maps_command(args):
+    from ..maps.exr_files import write_maps_exr
+    from ..maps.remap import remap_maps
+
+    camera = _catadioptric(args.camera, "maps")
+    view = _view(args, camera)
+    scene, description = _scene(args, camera, view)
+    maps = remap_maps(camera, view, scene, device=args.device, progress=True)
+    write_maps_exr(args.out, maps, {"camera": str(args.camera), "view": args.view, "size": [args.width, args.height],
+                                     "look_deg": list(args.look), "fov_deg": args.fov, "focal_px": args.focal,
+                                     "scene": description})
+    print(f"wrote {args.out}: {args.view} {args.width} x {args.height}, {args.scene} scene, "
+          f"{maps.valid.mean():.1%} of its pixels see the mirror")
+    return 0
+
+
+def render_command(args):
+    from ..maps.render import procedural_environment, render_environment, render_point_cloud
+
+    camera = _catadioptric(args.camera, "render")
+    if args.points is not None and args.environment is not None:
+        raise ValueError("give either --environment or --points, not both")
+    if args.points is not None:
+        points, colours = read_coloured_points(args.points)
+        image = render_point_cloud(camera, points, colours, background=args.background, device=args.device,
+                                   progress=True)
+        what = f"{len(points):,} points"
+    else:
+        source = args.environment or "procedural"
+        env = procedural_environment(2048, 1024) if source == "procedural" else read_image(source, "environment")
+        image = render_environment(camera, env, radius=args.radius, background=args.background, device=args.device)
+        what = f"environment {source}" + ("" if args.radius is None else f" on a sphere of {args.radius:g} m")
+    write_image(args.out, image)
+    print(f"wrote {args.out}: {image.shape[1]} x {image.shape[0]}, {what}")
+    return 0
+
+
+def unwarp_command(args):
+    from ..maps.exr_files import read_maps_exr
+    from ..maps.unwarp import unwarp
+
+    image = read_image(args.image)
+    maps, _ = read_maps_exr(args.maps)
+    out = unwarp(image, maps, method=args.method, device=args.device)
+    write_image(args.out, out)
+    print(f"wrote {args.out} ({out.shape[1]} x {out.shape[0]}, {args.method})")
+    return 0

@@ -1,0 +1,218 @@
+"""quadproj: exact forward projection through quadric mirrors (non-central catadioptric cameras).
+
+Commands:
+  quadproj demo     project a built-in scene through a built-in mirror camera, print a summary, write pictures
+  quadproj project  project points (.npy, .csv, .ply) through a camera file to pixels
+  quadproj maps     remap maps (EXR) from a camera file's image to a virtual view of a scene surface
+  quadproj render   a camera file's image of an environment (EXR, HDR, PNG, ...) or a coloured point cloud
+  quadproj unwarp   resample an image with maps (OpenImageIO st_warp or the Warp sampler)
+  quadproj bench    the benchmark suite: every method on the same ground-truth points -> JSON, Markdown, plots
+  quadproj info     versions and the devices Warp sees
+
+Run `quadproj COMMAND --help` for the options of each command. Exit code 2 means bad input.
+"""
+import argparse
+import sys
+import time
+
+
+def _demo(args):
+    import numpy as np
+
+    import quadproj
+    from quadproj.cli.demo import DEMO_COP, DEMO_MIRROR, demo_scene, reflection_angle_error
+
+    device = quadproj.core.device.resolve_device(args.device)
+    points = demo_scene(args.points)
+    mirror = quadproj.Mirror(**DEMO_MIRROR)
+    print(f"quadproj demo: {mirror.kind} mirror {mirror.equation()}; camera centre {DEMO_COP} (metres)")
+    print(f"scene: {len(points):,} points on the floor, walls and ceiling of a 10 x 10 x 4 room around the mirror")
+    t0 = time.perf_counter()
+    quadproj.forward_project(points[:16], DEMO_COP, mirror, device=device)
+    load = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result = quadproj.forward_project(points, DEMO_COP, mirror, device=device)
+    seconds = time.perf_counter() - t0
+    print(f"projected on {device} in {seconds:.2f} s ({len(points) / seconds:,.0f} points/s); "
+          f"first call (kernel compile or cache load) {load:.2f} s")
+    counts = np.bincount(result.status, minlength=len(quadproj.Status))
+    print(f"valid: {result.valid.mean():.1%}; the others:")
+    for status in quadproj.Status:
+        if status != quadproj.Status.VALID and counts[status]:
+            print(f"  {status.name:20s} {counts[status] / len(points):6.1%}")
+    error = reflection_angle_error(result.mirror_points[result.valid], points[result.valid], DEMO_COP, mirror)
+    print(f"law of reflection on the valid points: max |angle in - angle out| = {error:.1e} rad")
+    if args.out:
+        from quadproj.cli.demo import write_demo_pictures
+
+        for path in write_demo_pictures(args.out, device=device, progress=sys.stderr.isatty()):
+            print(f"wrote {path}")
+    return 0
+
+
+def _info(args):
+    import numpy as np
+
+    import quadproj
+
+    wp = quadproj.core.device.warp()
+    print(f"quadproj {quadproj.__version__}, warp {wp.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}")
+    print("devices: " + ", ".join(str(d) for d in wp.get_devices()))
+    print(f"default device: {quadproj.core.device.resolve_device(None)}; CPU threads: {quadproj.core.device.cpu_threads()}")
+    return 0
+
+
+MAPS_EXAMPLES = """examples:
+  quadproj maps --camera cam.toml --out pano.exr                        # full panorama of a far scene
+  quadproj maps --camera cam.toml --look 0 22.5 --fov 360 135 --width 1024 --height 384 --out pano.exr
+  quadproj maps --camera cam.toml --view perspective --look 90 20 --fov 80 --width 640 --height 480 --out side.exr
+  quadproj maps --camera cam.toml --view stereographic --focal 150 --scene plane --plane-point 0 0 -4 --out floor.exr
+  quadproj maps --camera cam.toml --view perspective --width 640 --height 480 --scene depth --depth range.exr
+then: quadproj unwarp image.png --maps pano.exr --out pano.png
+"""
+
+RENDER_EXAMPLES = """examples:
+  quadproj render --camera cam.toml --out cata.png                          # the built-in environment
+  quadproj render --camera cam.toml --environment studio.exr --radius 8 --out cata.exr
+  quadproj render --camera cam.toml --points scan.ply --out cata.png
+"""
+
+
+class _UsageError(Exception):
+    """A command line that argparse rejects; main() prints it as one line and returns 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        command = self.prog.removeprefix("quadproj").strip()
+        raise _UsageError(f"{command + ': ' if command else ''}{message} (see '{self.prog} --help')")
+
+
+def _camera_command(commands, name, examples, **kwargs):
+    """A sub-command with examples in its epilog and the required --camera option."""
+    import textwrap
+
+    kwargs["description"] = textwrap.fill(kwargs["description"], 100)  # the raw formatter keeps the examples' lines
+    command = commands.add_parser(name, formatter_class=argparse.RawDescriptionHelpFormatter, epilog=examples,
+                                  **kwargs)
+    command.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+    return command
+
+
+def build_parser():
+    parser = _Parser(prog="quadproj", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    demo = commands.add_parser("demo", help="project a built-in scene and print a summary",
+                               description="Project a procedurally generated room through the built-in hyperbolic "
+                                           "mirror camera and print what came out.")
+    demo.add_argument("--points", type=int, default=1_000_000, help="number of scene points (default 1,000,000)")
+    demo.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
+    demo.add_argument("--out", default="quadproj-demo",
+                      help="folder for the pictures and maps (default ./quadproj-demo; '' writes none)")
+    demo.set_defaults(run=_demo)
+    from .commands import maps_command, project_command, render_command, unwarp_command
+
+    project = commands.add_parser("project", help="points -> pixels through a camera file",
+                                  description="Project world points through a catadioptric camera file (TOML).")
+    project.add_argument("points", help="points: .npy (N, 3), .csv (x, y, z rows) or ASCII .ply")
+    project.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
+    project.add_argument("--out", default="pixels.csv", help="pixels .csv or .npy: columns u, v, valid, status")
+    project.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N'")
+    project.set_defaults(run=project_command)
+    maps = _camera_command(
+        commands, "maps", MAPS_EXAMPLES, help="remap maps to a virtual view, as EXR",
+        description="Maps from a camera file's image to a virtual view centred at the camera's centre (OpenCV remap "
+                    "convention: map_x, map_y in source pixels, (0, 0) the centre of the top-left pixel, NaN where "
+                    "the view sees no mirror; docs/maps.md). A non-central camera has no single viewpoint, so the "
+                    "maps hold for one scene surface: a sphere, a plane, or a range image of the view.")
+    maps.add_argument("--view", default="equirectangular",
+                      choices=["equirectangular", "cylindrical", "stereographic", "perspective"])
+    maps.add_argument("--width", type=int, default=1024, help="view width, pixels (default 1024)")
+    maps.add_argument("--height", type=int, default=512, help="view height, pixels (default 512)")
+    maps.add_argument("--look", type=float, nargs=2, default=(0.0, 0.0), metavar=("AZIMUTH", "ELEVATION"),
+                      help="degrees: where the perspective view looks, or the centre of an equirectangular / "
+                           "cylindrical view's field of view (azimuth from world +x towards +y; default 0 0)")
+    maps.add_argument("--fov", type=float, nargs="+", default=None, metavar="DEG",
+                      help="field of view, degrees: equirectangular / cylindrical 'H V' (default 360 180; "
+                           "cylindrical V default 90), perspective 'H' (horizontal; overrides --focal)")
+    maps.add_argument("--focal", type=float, default=300.0, help="pixels (perspective, stereographic; default 300)")
+    maps.add_argument("--scene", default="sphere", choices=["sphere", "plane", "depth"],
+                      help="the scene surface (default sphere)")
+    maps.add_argument("--radius", type=float, default=1e4, help="sphere: radius, metres (default 1e4: far away)")
+    maps.add_argument("--centre", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                      help="sphere: centre, world metres (default the camera's centre)")
+    maps.add_argument("--plane-point", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+                      help="plane: a point on it, world metres")
+    maps.add_argument("--plane-normal", type=float, nargs=3, default=(0.0, 0.0, 1.0), metavar=("X", "Y", "Z"),
+                      help="plane: its normal, world (default 0 0 1)")
+    maps.add_argument("--depth", default=None, metavar="FILE",
+                      help="depth: an image of the view's size (EXR, ...) whose first channel is the distance in "
+                           "metres along each view pixel's ray from the camera centre (<= 0, NaN or inf: no scene)")
+    maps.add_argument("--out", default="maps.exr", help="the maps, OpenEXR (default maps.exr)")
+    maps.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
+    maps.set_defaults(run=maps_command)
+    render = _camera_command(
+        commands, "render", RENDER_EXAMPLES, help="render an environment or a point cloud through a camera file",
+        description="The camera file's image of a scene. An equirectangular environment (longitude -180..180 deg "
+                    "left to right, latitude 90..-90 deg top to bottom) is traced backwards from every pixel: at "
+                    "infinity, or painted on a sphere of --radius metres about the camera centre. A coloured point "
+                    "cloud is projected exactly, one pixel per point, the nearest point winning each pixel.")
+    render.add_argument("--environment", default=None, metavar="FILE",
+                        help="equirectangular image (any format OpenImageIO reads), or 'procedural' for the built-in "
+                             "test environment (the default when --points is not given)")
+    render.add_argument("--radius", type=float, default=None,
+                        help="environment: sphere radius, metres (default: at infinity)")
+    render.add_argument("--points", default=None, metavar="FILE",
+                        help="coloured point cloud: .npy / .csv with columns x, y, z, colours..., or ASCII .ply with "
+                             "x, y, z, red, green, blue (uchar colours are divided by 255)")
+    render.add_argument("--background", type=float, default=0.0, help="value of pixels that see nothing (default 0)")
+    render.add_argument("--out", default="render.png", help="image file; the format follows the name (default "
+                                                            "render.png; use .exr to keep floats)")
+    render.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
+    render.set_defaults(run=render_command)
+    unwarp = commands.add_parser("unwarp", help="resample an image with EXR maps",
+                                 description="Resample an image (any format OpenImageIO reads) with maps from "
+                                             "'quadproj maps'.")
+    unwarp.add_argument("image")
+    unwarp.add_argument("--maps", required=True, help="maps .exr written by quadproj maps or demo")
+    unwarp.add_argument("--out", default="unwarped.png")
+    unwarp.add_argument("--method", default="oiio", choices=["oiio", "warp"])
+    unwarp.add_argument("--device", default=None)
+    unwarp.set_defaults(run=unwarp_command)
+    from ..benchmark.suite import add_arguments as add_bench_arguments
+    from ..benchmark.suite import run_from_args as bench_command
+
+    bench = commands.add_parser("bench", help="benchmark suite -> bench.json, bench.md, plots",
+                                description="Run every projection method on the same ground-truth points of each "
+                                            "mirror and camera and write bench.json, bench.md and PNG plots "
+                                            "(docs/perf.md explains the columns).")
+    add_bench_arguments(bench)
+    bench.set_defaults(run=bench_command)
+    info = commands.add_parser("info", help="versions and devices")
+    info.set_defaults(run=_info)
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        print(f"quadproj: error: {exc}", file=sys.stderr)
+        return 2
+    if args.command is None:
+        parser.print_help()
+        return 2
+    if args.command == "demo" and args.points < 1:
+        print("quadproj: error: --points must be at least 1", file=sys.stderr)
+        return 2
+    try:
+        return args.run(args)
+    except ValueError as exc:  # user errors: one line, exit code 2
+        print(f"quadproj: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

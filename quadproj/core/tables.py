@@ -1,0 +1,116 @@
+"""The one table of codes and tolerances, read by the Warp kernels (as ``wp.constant`` s), the host code and the
+numpy reference alike, so that none of them can drift from the others. Warp-free (imports nothing but the
+standard library).
+
+Lengths are normalised by the mirror size before any of these tolerances applies, so each is a fraction of it.
+"""
+from dataclasses import dataclass
+from enum import IntEnum
+
+
+class Status(IntEnum):
+    """Why a point has, or has no, valid reflection. For an invalid point: the test that its most promising
+    candidate failed."""
+
+    VALID = 0
+    INVALID_POINT = 1          # the point is NaN or infinite
+    NO_REAL_ROOT = 2           # no real root gives a point on the (unclipped) surface
+    OFF_MIRROR = 3             # reflection points exist only outside z_min <= z <= z_max
+    NOT_A_REFLECTION = 4       # on the mirror, but the rays are on opposite sides (refraction-like root)
+    CAMERA_RAY_BLOCKED = 5     # the camera ray meets the mirror before M (M is not the first hit)
+    POINT_RAY_BLOCKED = 6      # the mirror blocks the segment from M to the point
+    DEGENERATE = 7             # camera and point both on the axis: a whole ring reflects, no single answer
+    SOLVER_FAILED = 8          # the root iteration did not converge
+    BEHIND_CAMERA = 9          # CatadioptricCamera: the reflection point is behind the pinhole (z_cam <= 0)
+    OUTSIDE_IMAGE = 10         # CatadioptricCamera: the reflection point projects outside the image
+
+
+class Solver(IntEnum):
+    """The root finder of the full solve (kernels/roots.py)."""
+
+    QR = 0       # balanced companion matrix, Francis double-shift QR
+    ABERTH = 1   # Aberth-Ehrlich; QR where it does not converge
+
+
+SOLVER_NAMES = {"qr": Solver.QR, "aberth": Solver.ABERTH}
+"""The ``solver=`` argument of forward_project -> the kernel's code."""
+
+
+class Certified(IntEnum):
+    """What the certified fast path (kernels/fast_path.py) proved for a point: the ``certified`` output."""
+
+    NOT_CERTIFIED = 0          # left to the full solve
+    REFLECTION = 1             # the only valid reflection there is
+    BEYOND_RIM = 2             # no reflection on the clipped mirror: the sheet's only one lies beyond the rim
+    SEGMENT_CROSSES_SOLID = 3  # no reflection: the segment COP-P passes through the mirror's solid
+
+
+CERTIFIED_STATUS = {Certified.REFLECTION: Status.VALID, Certified.BEYOND_RIM: Status.OFF_MIRROR,
+                    Certified.SEGMENT_CROSSES_SOLID: Status.NOT_A_REFLECTION}
+"""The status of a point the fast path certified."""
+
+MAX_SOLUTIONS = 8
+"""K of ``all_solutions=True``: the most reflections returned per point (a quadric gives at most 8)."""
+
+POLISH_ITERATIONS = 30
+"""Newton steps of the full solve's geometric polish of each seed."""
+CLUSTER_SEEDS = 12
+"""Seeds around the circle of a root cluster (multi-start)."""
+FAST_POLISH_ITERATIONS = 16
+"""Newton steps of the certified fast path."""
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """The tolerances of one precision (fractions of the mirror size, or dimensionless)."""
+
+    eps: float             # machine epsilon
+    # validity of a reflection point M (kernels/geometry.py, reflection.py, fast_path.py)
+    surface: float         # |F(M)| / |grad F(M)|: distance to the surface
+    reflection: float      # sine of the angle between the bisector of the two rays and the normal
+    clip: float            # beyond z_min, z_max
+    blocking: float        # a crossing this close to M is M itself (segment_blocked)
+    converged_step: float  # the fast path's Newton has converged once a step is below this x (1 + |M|)
+    polish_step: float     # the full solve's polish stops below this step (x (1 + |M|)); also "zero" leading terms
+    tiny: float            # a degenerate plane of reflection (|c1, c2| below this x (|c3| + 1))
+    rim_slack: float       # rho^2 = x^2 + y^2 this far below 0 still counts as on the circle
+    # the full solve's candidate handling (kernels/forward.py): seeds this close are one solution; roots with
+    # |imaginary part| below imag x (1 + |z|) count as real; a root within pair_window of c1's root also gets E3
+    # seeds; roots within clip_margin outside the rim are still polished; three roots within cluster_window form
+    # a cluster; seeds with COP and P more than side on opposite sides, or a reflection residual above seed, are
+    # rejected before the polish unless within near_distance of COP or P; coefficients below degree x max drop
+    duplicate: float
+    imag: float
+    pair_window: float
+    clip_margin: float
+    cluster_window: float
+    side: float
+    seed: float
+    near_distance: float
+    degree: float
+    # the host's choice of equation (quadproj.engine.arguments)
+    axial: float           # a COP this close to the axis uses the axial (degree 6) equation
+    plane: float           # a point this close to the plane of COP and axis uses the degree 6 equation
+
+
+FLOAT64 = Tolerances(
+    eps=2.220446049250313e-16, surface=1e-10, reflection=1e-8, clip=1e-12, blocking=1e-10, converged_step=1e-13,
+    polish_step=1e-14, tiny=1e-12, rim_slack=1e-9,
+    duplicate=1e-8, imag=1e-3, pair_window=1e-2, clip_margin=1e-2, cluster_window=1e-2, side=1e-6, seed=1e-2,
+    near_distance=1e-3, degree=1e-12,
+    axial=1e-7, plane=1e-7)
+# float32 resolves 6e-8: residuals of a converged Newton are ~1e-7, so the validity tests are 100x looser, and
+# float32 roots are ~1e-4 accurate where float64's are ~1e-8: wider windows, looser pre-checks
+FLOAT32 = Tolerances(
+    eps=1.1920929e-07, surface=1e-5, reflection=1e-4, clip=1e-6, blocking=1e-5, converged_step=2e-6,
+    polish_step=1e-7, tiny=1e-6, rim_slack=1e-5,
+    duplicate=1e-5, imag=1e-2, pair_window=3e-2, clip_margin=1e-2, cluster_window=3e-2, side=1e-4, seed=3e-2,
+    near_distance=1e-3, degree=1e-6,
+    axial=1e-6, plane=1e-5)
+TOLERANCES = {"float64": FLOAT64, "float32": FLOAT32}
+
+COP_ON_SURFACE = 1e-9
+"""forward_project refuses a COP within this (x mirror size, first order) of the clipped surface."""
+COP_CLEARANCE_FLOAT32 = 1e-3
+"""A COP closer than this (x mirror size) to the mirror surface takes the float64 solve in precision="float32":
+float32's blocking tolerance would otherwise call camera rays blocked (measured: 54% of points at 1e-6)."""

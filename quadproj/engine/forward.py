@@ -1,0 +1,215 @@
+"""Host side of the forward projection: checks (once per call), the precision, device and schedule, then the
+chunks; kernels in kernels/forward.py, kernels/fast_path.py and kernels/forward_float32.py."""
+import numpy as np
+
+from ..core.device import resolve_device, warp
+from ..core.errors import as_finite_vector3, as_points, as_positive_int
+from ..core.results import MAX_SOLUTIONS, ForwardProjection
+from ..core.tables import COP_CLEARANCE_FLOAT32, SOLVER_NAMES
+from ..geometry.mirror import Mirror
+from .chunks import run_in_chunks
+from .parameters import check_cop, distance_to_surface, fast_path_side, projection_parameters
+
+JACOBIAN_NAMES = ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror")
+
+
+def forward_project(points, cop, mirror, *, device=None, all_solutions=False, solver="aberth", threads=None,
+                    jacobians=False, fast_path=None, precision="float64"):
+    """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
+
+    For a point P, M is valid when it lies on the clipped mirror, obeys the law of reflection with COP and P
+    on the same side of the tangent plane, is the first mirror point on the ray from COP, and the segment
+    M -> P does not cross the mirror. Among several valid M (concave mirrors) the one with the shortest path
+    |COP - M| + |M - P| is returned, or all of them with ``all_solutions=True``.
+
+    points: (N, 3) array-like, mirror frame. NaN/inf rows come back invalid (Status.INVALID_POINT).
+    cop: (3,) centre of projection, mirror frame; must be finite and off the mirror surface.
+    mirror: a ``quadproj.Mirror``.
+    device: None (CUDA when present, else "cpu"), "cpu", "cuda" or "cuda:N".
+    solver: "aberth" (Aberth-Ehrlich, default: 1.1-1.3x faster here, falls back to QR where it does not
+        converge) or "qr" (balanced companion matrix, Francis double-shift QR). Both give the same points.
+    threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
+    jacobians: also return, for the returned M, dM/dP, dM/dCOP (N, 3, 3) and dM/d(A, B, C) (N, 3, 3) by the
+        implicit function theorem on the reflection constraints (in the kernel; not with all_solutions).
+    fast_path: True or None tries the certified fast path first where the mirror bounds a convex solid
+        (``Mirror.convex_solid_side``; elsewhere the full solve runs alone): Newton from an approximate start,
+        accepted only where every validity rule holds, which proves it the only valid reflection
+        (docs/fast_path.md); other points go through the full solve. Same answers, several times faster.
+    precision: "float64" (default) or "float32" (mirror_points then float32): where the fast path applies, the
+        fast path and the full solve in float32 (within ~1e-5 mirror sizes and 1e-3 px at 2000 px of float64's;
+        docs/perf.md has the figures per mirror family), the float64 solve elsewhere (float32 roots pick wrong
+        images on concave mirrors). Not with all_solutions, jacobians or fast_path=False.
+    Returns a ``ForwardProjection``.
+    """
+    if not isinstance(mirror, Mirror):
+        raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
+    points = as_points(points)
+    cop = check_cop(cop, mirror)
+    check_solver(solver)
+    if threads is not None:
+        as_positive_int(threads, "threads")
+    all_solutions, jacobians = _as_flag(all_solutions, "all_solutions"), _as_flag(jacobians, "jacobians")
+    sheet_side = fast_path_side(mirror, cop, fast_path)
+    if precision not in ("float64", "float32"):
+        raise ValueError(f"precision must be 'float64' or 'float32'; got {precision!r}")
+    if precision == "float32" and (all_solutions or jacobians or fast_path is False):
+        raise ValueError("precision='float32' is the float32 fast path: it takes no all_solutions, jacobians or "
+                         "fast_path=False (use precision='float64')")
+    if jacobians and all_solutions:
+        raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
+    device = resolve_device(device)
+    # float32 only where its answers agree with float64's (docs/perf.md): a convex solid seen from outside, the
+    # COP not next to the surface; elsewhere the float64 solve, returned as float32
+    if precision == "float32" and sheet_side is not None and \
+            distance_to_surface(cop, mirror) >= COP_CLEARANCE_FLOAT32:
+        from .float32 import project_float32
+
+        m, valid, status = project_float32(points, cop, mirror, sheet_side, device, solver, threads)
+        return ForwardProjection(m.astype(np.float32), valid, status)
+    result = _project_float64(points, cop, mirror, sheet_side, device, solver, threads, all_solutions, jacobians)
+    if precision == "float32":
+        result.mirror_points = result.mirror_points.astype(np.float32)
+    return result
+
+
+def check_solver(solver):
+    """``solver`` must name a root finder of quadproj.core.tables.SOLVER_NAMES."""
+    if not isinstance(solver, str) or solver not in SOLVER_NAMES:
+        raise ValueError(f"solver must be one of {sorted(SOLVER_NAMES)}; got {solver!r}")
+
+
+def _as_flag(value, name):
+    """A bool argument: True, False (or numpy bools); anything else is a ValueError, not a truth value."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False; got {value!r}")
+    return bool(value)
+
+
+def _project_float64(points, cop, mirror, sheet_side, device, solver, threads, all_solutions, jacobians):
+    """The float64 kernel over chunks of checked points, into host arrays (a ForwardProjection)."""
+    wp = warp()
+    count = len(points)
+    k = MAX_SOLUTIONS if all_solutions else 1
+    out_points = np.full((count, k, 3), np.nan)
+    out_valid = np.zeros((count, k), dtype=bool)
+    status = np.zeros(count, dtype=np.int32)
+    jac = {name: np.full((count, 3, 3), np.nan) for name in JACOBIAN_NAMES} if jacobians else {}
+    params = projection_parameters(cop, mirror, sheet_side)
+
+    def run(start, stop, dev):
+        pts = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
+        out = _launch_float64(pts, params, SOLVER_NAMES[solver], all_solutions, jacobians, 256)
+        status[start:stop] = out["status"].numpy()
+        if all_solutions:
+            out_points[start:stop] = out["all_points"].numpy()
+            out_valid[start:stop] = out["all_valid"].numpy().astype(bool)
+        else:
+            out_points[start:stop, 0] = out["mirror_points"].numpy()
+            out_valid[start:stop, 0] = out["valid"].numpy().astype(bool)
+        for name, target in jac.items():
+            target[start:stop] = out[name].numpy()
+
+    if count:
+        run_in_chunks(run, count, device, threads)
+    if not all_solutions:
+        return ForwardProjection(out_points[:, 0], out_valid[:, 0], status, **jac)
+    return ForwardProjection(out_points, out_valid, status)
+
+
+def forward_project_warp(points, cop, mirror, *, all_solutions=False, solver="aberth", jacobians=False,
+                         fast_path=None, block_dim=256, schedule="fused"):
+    """The kernel on device-resident points, results left on that device (no host copies: for GPU pipelines
+    and for timing the kernel alone).
+
+    points: a Warp array of vec3d, or a float64 (N, 3) array from PyTorch, CuPy, JAX or anything with
+    ``__dlpack__`` / ``__cuda_array_interface__``, used in place (quadproj.core.interop.as_warp_points). ``cop`` and
+    ``mirror`` are checked as in ``forward_project``. Returns a dict of Warp arrays: mirror_points (N,) vec3d,
+    valid (N,) uint8, status (N,) int32, all_points and all_valid (N, 8) (shape (1, 8) unless all_solutions),
+    with ``jacobians`` the implicit-function derivatives of the returned M: d_m_d_points, d_m_d_cop,
+    d_m_d_mirror (N,) mat33d (columns: components of P, of COP, and A, B, C; shape (1,) without ``jacobians``),
+    and ``certified`` (N,) uint8: 1 where the certified fast path gave the reflection, 2 where it proved there is
+    none on the clipped mirror, 0 where the full solve ran (shape (1,) unless the fast path ran). ``fast_path``
+    as in ``forward_project``.
+    ``block_dim``: CUDA threads per block (each value compiles the module once more; ignored on the CPU).
+    ``schedule``: "fused" (default: the fast path inside the forward kernel) or "split" (the fast-path kernel
+    alone, then the full solve on the points it left, gathered densely: fewer idle GPU lanes, one small
+    device-to-host copy of the count; without all_solutions and jacobians). Both give the same answers.
+    """
+    from ..core.interop import as_warp_points
+
+    check_solver(solver)
+    all_solutions, jacobians = _as_flag(all_solutions, "all_solutions"), _as_flag(jacobians, "jacobians")
+    points = as_warp_points(points)
+    cop = check_cop(cop, mirror)
+    block_dim = as_positive_int(block_dim, "block_dim")
+    sheet_side = fast_path_side(mirror, cop, fast_path)
+    if schedule not in ("fused", "split"):
+        raise ValueError(f"schedule must be 'fused' or 'split'; got {schedule!r}")
+    if schedule == "split" and (all_solutions or jacobians):
+        raise ValueError("schedule='split' gives the best reflection only: no all_solutions or jacobians")
+    params = projection_parameters(cop, mirror, sheet_side)
+    if schedule == "split" and sheet_side is not None:
+        return _split_schedule(points, cop, mirror, params, SOLVER_NAMES[solver], block_dim)
+    return _launch_float64(points, params, SOLVER_NAMES[solver], all_solutions, jacobians, block_dim)
+
+
+def _launch_float64(points, params, solver, all_solutions, jacobians, block_dim):
+    """forward_project_kernel on a Warp array of points; outputs as described in forward_project_warp."""
+    wp = warp()
+    from ..kernels.forward import forward_project_kernel
+
+    dev, n = points.device, points.shape[0]
+    best = wp.empty(n, dtype=wp.vec3d, device=dev)
+    flag = wp.empty(n, dtype=wp.uint8, device=dev)
+    code = wp.empty(n, dtype=wp.int32, device=dev)
+    shape = (n, MAX_SOLUTIONS) if all_solutions else (1, MAX_SOLUTIONS)
+    many = wp.empty(shape, dtype=wp.vec3d, device=dev)
+    many_flag = wp.empty(shape, dtype=wp.uint8, device=dev)
+    jac = [wp.full(n if jacobians else 1, wp.mat33d(*([np.nan] * 9)), dtype=wp.mat33d, device=dev)
+           for _ in JACOBIAN_NAMES]
+    certified = wp.zeros(n if params.fast_path else 1, dtype=wp.uint8, device=dev)
+    if n:
+        wp.launch(forward_project_kernel, dim=n, inputs=[points, params, solver, int(all_solutions), int(jacobians)],
+                  outputs=[best, flag, code, many, many_flag] + jac + [certified], device=dev, block_dim=block_dim)
+    return dict(mirror_points=best, valid=flag, status=code, all_points=many, all_valid=many_flag,
+                certified=certified, **dict(zip(JACOBIAN_NAMES, jac)))
+
+
+def _split_schedule(points, cop, mirror, params, solver, block_dim):
+    """The fast-path kernel on every point, then forward_project_kernel (full solve only) on the others,
+    gathered into dense arrays (kernels/compaction.py); the outputs of forward_project_warp."""
+    wp = warp()
+    from ..kernels.compaction import gather_kernel, merge_kernel, not_certified_kernel, scatter_kernel
+    from ..kernels.fast_path import fast_path_kernel_float64
+
+    dev, n = points.device, points.shape[0]
+    best = wp.full(n, wp.vec3d(np.nan, np.nan, np.nan), dtype=wp.vec3d, device=dev)
+    flag = wp.zeros(n, dtype=wp.uint8, device=dev)
+    code = wp.zeros(n, dtype=wp.int32, device=dev)
+    certified = wp.zeros(n, dtype=wp.uint8, device=dev)
+    unused = dict(all_points=wp.empty((1, MAX_SOLUTIONS), dtype=wp.vec3d, device=dev),
+                  all_valid=wp.empty((1, MAX_SOLUTIONS), dtype=wp.uint8, device=dev),
+                  **{name: wp.full(1, wp.mat33d(*([np.nan] * 9)), dtype=wp.mat33d, device=dev)
+                     for name in JACOBIAN_NAMES})
+    outputs = dict(mirror_points=best, valid=flag, status=code, certified=certified, **unused)
+    if n == 0:
+        return outputs
+    fast_points = wp.empty(n, dtype=wp.vec3d, device=dev)
+    wp.launch(fast_path_kernel_float64, dim=n, inputs=[points, params], outputs=[fast_points, certified],
+              device=dev, block_dim=block_dim)
+    flags = wp.empty(n, dtype=wp.int32, device=dev)
+    offsets = wp.empty(n, dtype=wp.int32, device=dev)
+    wp.launch(not_certified_kernel, dim=n, inputs=[certified], outputs=[flags], device=dev)
+    wp.utils.array_scan(flags, offsets, inclusive=False)
+    wp.launch(merge_kernel, dim=n, inputs=[fast_points, certified], outputs=[best, flag, code], device=dev)
+    rest = int(offsets[n - 1:].numpy()[0] + flags[n - 1:].numpy()[0])  # the one host sync
+    if rest == 0:
+        return outputs
+    rest_points = wp.empty(rest, dtype=wp.vec3d, device=dev)
+    rest_index = wp.empty(rest, dtype=wp.int32, device=dev)
+    wp.launch(gather_kernel, dim=n, inputs=[points, flags, offsets], outputs=[rest_points, rest_index], device=dev)
+    full_params = projection_parameters(cop, mirror, None)
+    out = _launch_float64(rest_points, full_params, solver, False, False, block_dim)
+    wp.launch(scatter_kernel, dim=rest, inputs=[rest_index, out["mirror_points"], out["valid"], out["status"]],
+              outputs=[best, flag, code], device=dev)
+    return outputs

@@ -1,0 +1,106 @@
+"""The kernels' ProjectionParameters (kernels/parameters.py) from a checked COP and Mirror, filled by name.
+
+The mirror is moved along its axis to its centre (Mirror.centred) and every length divided by the moved mirror's
+size, in float64, before anything reaches a kernel; ``z_shift`` and ``inv_scale`` take the caller's points there.
+"""
+import math
+
+import numpy as np
+
+from ..core.device import warp
+from ..core.errors import as_finite_vector3
+from ..core.tables import COP_ON_SURFACE, TOLERANCES
+
+
+def check_cop(cop, mirror):
+    """cop as a finite (3,) array off the (clipped) mirror surface; ValueError otherwise."""
+    cop = as_finite_vector3(cop, "cop")
+    surface = cop[0] ** 2 + cop[1] ** 2 + mirror.A * cop[2] ** 2 + mirror.B * cop[2] - mirror.C
+    gradient = math.hypot(2 * cop[0], 2 * cop[1], 2 * mirror.A * cop[2] + mirror.B)
+    if abs(surface) <= COP_ON_SURFACE * mirror.size * max(gradient, 1e-300) and mirror.contains_height(cop[2]):
+        raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
+    return cop
+
+
+def check_fast_path(fast_path):
+    """``fast_path`` must be None (auto), True (the same; no error where it cannot run) or False (never)."""
+    if fast_path is not None and not isinstance(fast_path, (bool, np.bool_)):
+        raise ValueError(f"fast_path must be None, True or False; got {fast_path!r}")
+
+
+def fast_path_side(mirror, cop, fast_path):
+    """The kernel's ``sheet_side`` (0.0, +1.0 or -1.0) where the certified fast path runs for this mirror and
+    COP, else None: the mirror must bound a convex solid (Mirror.convex_solid_side) seen only from outside (else
+    the camera may see the mirror from inside the solid, and the proof of docs/fast_path.md fails)."""
+    check_fast_path(fast_path)
+    if fast_path is False:
+        return None
+    side = mirror.convex_solid_side()
+    if side is not None and not mirror.sees_only_the_outside(cop):
+        return None
+    return side
+
+
+def distance_to_surface(cop, mirror):
+    """|F(COP)| / |grad F(COP)| in the normalised, centred frame of the kernels (first-order distance, x size)."""
+    z0, centred = mirror.centred()
+    x, y, z = (np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]) / centred.size
+    A, B, C = centred.A, centred.B / centred.size, centred.C / centred.size ** 2
+    value = x * x + y * y + A * z * z + B * z - C
+    gradient = np.hypot(np.hypot(2 * x, 2 * y), 2 * A * z + B)
+    return abs(value) / gradient if gradient > 0 else np.inf
+
+
+def _float32(value):
+    """A float64 scalar as the nearest float32 (infinities kept; finite values beyond float32's range clipped)."""
+    value = float(value)
+    return float(np.float32(np.clip(value, -3e38, 3e38))) if np.isfinite(value) else value
+
+
+def projection_parameters(cop, mirror, sheet_side=None, precision="float64"):
+    """The kernel's ProjectionParameters for a checked ``cop`` (3,) and ``mirror`` (both mirror frame, caller's
+    units). ``sheet_side``: from fast_path_side (None: no fast path). float64: the kernel takes the caller's
+    points (``inv_scale`` = 1 / size, ``z_shift`` = the centring move). float32: the host normalises the points
+    itself in float64 (normalise_points), so ``inv_scale`` = 1 and ``z_shift`` = 0."""
+    wp = warp()
+    from ..kernels.parameters import make_projection_parameters
+    from ..kernels.precision import FLOAT32, FLOAT64
+
+    z0, centred = mirror.centred()
+    size = centred.size
+    tolerances = TOLERANCES[precision]
+    single = precision == "float32"
+    scalar = _float32 if single else float
+    params = make_projection_parameters(FLOAT32 if single else FLOAT64)()
+    vec3 = wp.vec3f if single else wp.vec3d
+    params.cop = vec3(*[scalar(v) for v in (np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]) / size])
+    params.A, params.B, params.C = scalar(centred.A), scalar(centred.B / size), scalar(centred.C / size ** 2)
+    params.z_min, params.z_max = scalar(centred.z_min / size), scalar(centred.z_max / size)
+    params.inv_scale, params.z_shift = (1.0, 0.0) if single else (1.0 / size, z0)
+    params.is_cone = int(centred.is_cone)
+    params.apex_z = scalar(centred.apex_z / size if centred.is_cone else 0.0)
+    params.axial_tol, params.plane_tol = tolerances.axial, tolerances.plane
+    params.fast_path = int(sheet_side is not None)
+    params.fast_args = vec3(*[scalar(v) for v in fast_path_arguments(mirror, sheet_side)])
+    return params
+
+
+def fast_path_arguments(mirror, sheet_side):
+    """The fast path's (sheet_side, focus_z, far_z) in the normalised, centred frame: far_z is the rim where the
+    normals turn sideways (the open end of a paraboloid or hyperboloid sheet); zeros without a fast path."""
+    if sheet_side is None:
+        return (0.0, 0.0, 0.0)
+    z0, centred = mirror.centred()
+    size = centred.size
+    opens_down = sheet_side < 0 or (mirror.A == 0.0 and mirror.B > 0.0)
+    far_z = mirror.z_min if opens_down else mirror.z_max
+    return (float(sheet_side), (mirror.inner_focus_z() - z0) / size, (far_z - z0) / size)
+
+
+def normalise_points(points, mirror, dtype=np.float64):
+    """Points (N, 3) in the caller's mirror frame -> the kernels' normalised, centred frame (computed in float64,
+    then cast to ``dtype``), and back: returns (normalised, to_caller) with to_caller(m) the inverse."""
+    z0, centred = mirror.centred()
+    size = centred.size
+    normalised = ((np.asarray(points, dtype=np.float64) - [0.0, 0.0, z0]) / size).astype(dtype)
+    return normalised, lambda m: np.asarray(m, dtype=np.float64) * size + [0.0, 0.0, z0]

@@ -1,0 +1,286 @@
+"""Rotationally symmetric quadric mirrors x^2 + y^2 + A z^2 + B z - C = 0, clipped to z_min <= z <= z_max.
+
+Lengths are in the user's unit (metres in the docs); the mirror frame has the symmetry axis along z.
+"""
+import math
+from dataclasses import dataclass
+
+from ..core.errors import as_finite_float
+
+
+def _bound(value, name):
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a number or +-inf; got {value!r}") from exc
+    if math.isnan(number):
+        raise ValueError(f"{name} must be a number or +-inf; got nan")
+    return number
+
+
+@dataclass(frozen=True)
+class Mirror:
+    """The mirror surface x^2 + y^2 + A z^2 + B z - C = 0 (mirror frame), kept where z_min <= z <= z_max.
+
+    A = 1: sphere; A > 0: ellipsoid; A = 0: paraboloid (B != 0) or cylinder (B = 0); A < 0: hyperboloid or,
+    when C + B^2/(4A) = 0, a cone. Use the named constructors for geometric parameters. Raises ValueError for
+    non-finite coefficients, an empty z range, or a surface with no real point in the range.
+    """
+
+    A: float
+    B: float
+    C: float
+    z_min: float = -math.inf
+    z_max: float = math.inf
+
+    def __post_init__(self):
+        for name in ("A", "B", "C"):
+            object.__setattr__(self, name, as_finite_float(getattr(self, name), name))
+        object.__setattr__(self, "z_min", _bound(self.z_min, "z_min"))
+        object.__setattr__(self, "z_max", _bound(self.z_max, "z_max"))
+        if not self.z_min < self.z_max:
+            raise ValueError(f"z_min must be below z_max; got z_min={self.z_min}, z_max={self.z_max}")
+        if self.A == 0.0 and self.B == 0.0 and self.C == 0.0:
+            raise ValueError("A, B and C must not all be zero (x^2 + y^2 = 0 is a line, not a mirror)")
+        if not self.max_radius_squared() > 0.0:
+            raise ValueError(f"the surface x^2 + y^2 + {self.A} z^2 + {self.B} z - {self.C} = 0 has no real point "
+                             f"with {self.z_min} <= z <= {self.z_max} (or only the axis)")
+
+    # named constructors -------------------------------------------------------------------------------------
+    @classmethod
+    def sphere(cls, radius, center_z=0.0, z_min=-math.inf, z_max=math.inf):
+        """Sphere of ``radius`` centred at (0, 0, center_z)."""
+        r = _positive(radius, "radius")
+        c = as_finite_float(center_z, "center_z")
+        return cls(1.0, -2.0 * c, r * r - c * c, z_min, z_max)
+
+    @classmethod
+    def ellipsoid(cls, radius, half_height, center_z=0.0, z_min=-math.inf, z_max=math.inf):
+        """Spheroid with equatorial ``radius`` (x, y) and polar semi-axis ``half_height`` (z), centred at center_z."""
+        a = _positive(radius, "radius")
+        c = _positive(half_height, "half_height")
+        z0 = as_finite_float(center_z, "center_z")
+        try:
+            A = (a / c) ** 2
+        except OverflowError:
+            raise ValueError(f"radius / half_height must be below 1e154; got {a} / {c}") from None
+        return cls(A, -2.0 * A * z0, a * a - A * z0 * z0, z_min, z_max)
+
+    @classmethod
+    def paraboloid(cls, focal_length, vertex_z=0.0, z_min=-math.inf, z_max=math.inf):
+        """x^2 + y^2 = 4 f (z - vertex_z): focus at (0, 0, vertex_z + f); f > 0 opens towards +z, f < 0 towards -z."""
+        f = as_finite_float(focal_length, "focal_length")
+        if f == 0.0:
+            raise ValueError("focal_length must be non-zero; got 0.0")
+        z0 = as_finite_float(vertex_z, "vertex_z")
+        return cls(0.0, -4.0 * f, -4.0 * f * z0, z_min, z_max)
+
+    @classmethod
+    def hyperboloid(cls, a, b, center_z=0.0, sheet="upper", z_rim=None):
+        """Two-sheet hyperboloid (z - center_z)^2 / a^2 - (x^2 + y^2) / b^2 = 1, one sheet kept.
+
+        Vertices at center_z +- a, foci at center_z +- sqrt(a^2 + b^2). ``sheet`` "upper" keeps z >= center_z + a
+        up to ``z_rim`` (default unbounded), "lower" keeps z <= center_z - a down to ``z_rim``.
+        """
+        a = _positive(a, "a")
+        b = _positive(b, "b")
+        z0 = as_finite_float(center_z, "center_z")
+        A = -(b / a) ** 2
+        B = -2.0 * A * z0
+        C = -(A * z0 * z0 + b * b)
+        if sheet == "upper":
+            return cls(A, B, C, z0, math.inf if z_rim is None else z_rim)
+        if sheet == "lower":
+            return cls(A, B, C, -math.inf if z_rim is None else z_rim, z0)
+        raise ValueError(f"sheet must be 'upper' or 'lower'; got {sheet!r}")
+
+    @classmethod
+    def cone(cls, half_angle, apex_z=0.0, nappe="upper", z_rim=None):
+        """Cone with apex (0, 0, apex_z) and ``half_angle`` (radians, 0..pi/2) between axis and surface.
+
+        ``nappe`` "upper" keeps z >= apex_z (up to z_rim), "lower" keeps z <= apex_z (down to z_rim).
+        """
+        angle = as_finite_float(half_angle, "half_angle")
+        if not 0.0 < angle < math.pi / 2:
+            raise ValueError(f"half_angle must be in (0, pi/2) radians; got {angle}")
+        z0 = as_finite_float(apex_z, "apex_z")
+        A = -math.tan(angle) ** 2
+        if nappe == "upper":
+            return cls(A, -2.0 * A * z0, -A * z0 * z0, z0, math.inf if z_rim is None else z_rim)
+        if nappe == "lower":
+            return cls(A, -2.0 * A * z0, -A * z0 * z0, -math.inf if z_rim is None else z_rim, z0)
+        raise ValueError(f"nappe must be 'upper' or 'lower'; got {nappe!r}")
+
+    # derived quantities -------------------------------------------------------------------------------------
+    def radius_squared(self, z):
+        """rho^2(z) = x^2 + y^2 of the surface at height z (negative where the surface has no point)."""
+        return self.C - self.A * z * z - self.B * z
+
+    def max_radius_squared(self):
+        """Largest rho^2 over the z range (inf when it grows without bound)."""
+        values = []
+        for z, direction in ((self.z_min, -1.0), (self.z_max, 1.0)):
+            if math.isfinite(z):
+                values.append(self.radius_squared(z))
+            elif self.A != 0.0:
+                values.append(math.inf if self.A < 0.0 else -math.inf)
+            elif self.B != 0.0:
+                values.append(math.inf if self.B * direction < 0.0 else -math.inf)
+            else:
+                values.append(self.C)
+        if self.A != 0.0 and self.z_min <= -self.B / (2.0 * self.A) <= self.z_max:
+            values.append(self.radius_squared(-self.B / (2.0 * self.A)))
+        return max(values)
+
+    @property
+    def is_cone(self):
+        """True for a cone (A < 0 and C + B^2/(4A) = 0 to rounding)."""
+        if self.A >= 0.0:
+            return False
+        return abs(self.C + self.B ** 2 / (4.0 * self.A)) <= 1e-12 * (abs(self.C) + self.B ** 2 / (4.0 * abs(self.A)) + 1e-300)
+
+    @property
+    def apex_z(self):
+        """Height of the cone's apex, or of the quadric's centre (-B / 2A) for A != 0; None for A = 0."""
+        return None if self.A == 0.0 else -self.B / (2.0 * self.A)
+
+    @property
+    def kind(self):
+        """'sphere', 'ellipsoid', 'paraboloid', 'cylinder', 'hyperboloid' or 'cone'."""
+        if self.A == 1.0:
+            return "sphere"
+        if self.A > 0.0:
+            return "ellipsoid"
+        if self.A == 0.0:
+            return "paraboloid" if self.B != 0.0 else "cylinder"
+        return "cone" if self.is_cone else "hyperboloid"
+
+    @property
+    def size(self):
+        """A characteristic length (same unit as the coefficients): lengths are divided by it in the kernels,
+        and tolerances (e.g. the 1e-9 accuracy target) are relative to it."""
+        parts = [math.sqrt(abs(self.C)), abs(self.B)]
+        for z in (self.z_min, self.z_max):
+            if math.isfinite(z):
+                parts.append(abs(z))
+                parts.append(math.sqrt(max(self.radius_squared(z), 0.0)))
+        size = max(parts)
+        return size if size > 0.0 else 1.0
+
+    def equation(self):
+        """The surface and its clip range as text, e.g. 'x^2 + y^2 - 0.64 z^2 + 0.64 = 0, -3 <= z <= 0'."""
+        terms = "x^2 + y^2"
+        for value, unit in ((self.A, " z^2"), (self.B, " z"), (-self.C, "")):
+            if value != 0.0:
+                terms += f" {'-' if value < 0 else '+'} {abs(value):g}{unit}"
+        lo = "" if self.z_min == -math.inf else f"{self.z_min:g} <= "
+        hi = "" if self.z_max == math.inf else f" <= {self.z_max:g}"
+        return f"{terms} = 0" + (f", {lo}z{hi}" if lo or hi else "")
+
+    def centred(self):
+        """(z0, mirror): the same surface in a frame moved by z0 along the axis (z = z' + z0). z0 is, of the
+        surface's centre, its vertices and the middle of a finite clip range, the one nearest to z = 0 (so a
+        mirror near the origin stays put and one far along the axis comes to the origin). The kernels work
+        there, so that a mirror far from the origin keeps its precision."""
+        candidates = []  # (z, "centre" | "vertex" | "middle")
+        if self.is_cone:
+            candidates.append((self.apex_z, "apex"))
+        else:
+            if self.A != 0.0:
+                candidates.append((-self.B / (2.0 * self.A), "centre"))
+                disc = self.B * self.B + 4.0 * self.A * self.C
+                if disc >= 0.0:
+                    q = -0.5 * (self.B + math.copysign(math.sqrt(disc), self.B))
+                    if q != 0.0:
+                        candidates += [(q / self.A, "vertex"), (-self.C / q, "vertex")]
+            elif self.B != 0.0:
+                candidates.append((self.C / self.B, "vertex"))
+            if math.isfinite(self.z_min) and math.isfinite(self.z_max):
+                candidates.append((0.5 * (self.z_min + self.z_max), "middle"))
+        if not candidates:
+            return 0.0, self
+        z0, kind = min(candidates, key=lambda c: abs(c[0]))
+        if z0 == 0.0:
+            return 0.0, self
+        B = 0.0 if kind in ("centre", "apex") else 2.0 * self.A * z0 + self.B
+        C = 0.0 if kind in ("vertex", "apex") else self.C - self.A * z0 * z0 - self.B * z0
+        return z0, Mirror(self.A, B, C, self.z_min - z0, self.z_max - z0)
+
+    def convex_solid_side(self):
+        """Whether the clipped mirror lies on the boundary of a convex solid K (the certified fast path's
+        condition, docs/fast_path.md): None where it does not (one-sheet hyperboloid, cone, cylinder, or both
+        sheets of a hyperboloid in the clip range), 0.0 for K = {F <= 0} (sphere, ellipsoid, paraboloid), and for
+        one sheet of a two-sheet hyperboloid +1.0 (the sheet above its centre) or -1.0 (below)."""
+        if self.A > 0.0 or (self.A == 0.0 and self.B != 0.0):
+            return 0.0
+        if self.A == 0.0 or self.is_cone:
+            return None
+        z0 = -self.B / (2.0 * self.A)
+        d = self.C + self.B ** 2 / (4.0 * self.A)
+        if d >= 0.0:  # one sheet
+            return None
+        h = math.sqrt(d / self.A)
+        upper = self.z_max >= z0 + h
+        lower = self.z_min <= z0 - h
+        if upper == lower:
+            return None
+        return 1.0 if upper else -1.0
+
+    def sees_only_the_outside(self, cop):
+        """True where a camera at ``cop`` can reach the mirror only from outside the convex solid of
+        ``convex_solid_side``: where the solid's boundary is cut off below z_min (above z_max), the camera is
+        not below z_min (above z_max), so a camera ray that enters the solid must cross the mirror first."""
+        side = self.convex_solid_side()
+        if side is None or self.solid_contains(cop):
+            return False
+        if self.A > 0.0:
+            z0 = -self.B / (2.0 * self.A)
+            h = math.sqrt((self.C + self.B ** 2 / (4.0 * self.A)) / self.A)
+            low, high = z0 - h, z0 + h
+        elif self.A == 0.0:
+            low, high = (-math.inf, self.C / self.B) if self.B > 0.0 else (self.C / self.B, math.inf)
+        else:
+            z0 = -self.B / (2.0 * self.A)
+            h = math.sqrt((self.C + self.B ** 2 / (4.0 * self.A)) / self.A)
+            low, high = (z0 + h, math.inf) if side > 0 else (-math.inf, z0 - h)
+        z = float(cop[2])
+        cut_below = self.z_min > low
+        cut_above = self.z_max < high
+        return (not cut_below or z >= self.z_min) and (not cut_above or z <= self.z_max)
+
+    def solid_contains(self, point):
+        """True where ``point`` (3,) lies in the convex solid of ``convex_solid_side`` (boundary included);
+        False where it does not or there is no such solid."""
+        side = self.convex_solid_side()
+        if side is None:
+            return False
+        x, y, z = (float(c) for c in point)
+        if x * x + y * y + self.A * z * z + self.B * z - self.C > 0.0:
+            return False
+        return self.A >= 0.0 or side * (z + self.B / (2.0 * self.A)) > 0.0
+
+    def inner_focus_z(self):
+        """Height of a point inside the convex solid of ``convex_solid_side`` (None where there is none): the
+        centre of a sphere or ellipsoid, the focus of a paraboloid or of the hyperboloid's sheet. The fast path
+        starts from the mirror point whose normal bisects the directions from there to the COP and the point."""
+        side = self.convex_solid_side()
+        if side is None:
+            return None
+        if self.A > 0.0:
+            return -self.B / (2.0 * self.A)
+        if self.A == 0.0:
+            return self.C / self.B - self.B / 4.0
+        z0 = -self.B / (2.0 * self.A)
+        d = -(self.C + self.B ** 2 / (4.0 * self.A))  # > 0: (z - z0)^2 / (d / -A) - r^2 / d = 1
+        return z0 + side * math.sqrt(d / -self.A + d)
+
+    def contains_height(self, z):
+        """True where z_min <= z <= z_max."""
+        return self.z_min <= z <= self.z_max
+
+
+def _positive(value, name):
+    number = as_finite_float(value, name)
+    if number <= 0.0:
+        raise ValueError(f"{name} must be positive; got {number}")
+    return number

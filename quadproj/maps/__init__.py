@@ -1,0 +1,11 @@
+"""Dense work on a camera's image: remap maps to virtual views (remap.py, views.py), ray maps, forward lookup
+tables (lut.py), resampling (unwarp.py), synthetic renders (render.py) and EXR map files (exr_files.py).
+
+``quadproj.maps`` itself is the remap API (as before the subpackage existed): remap_maps, ray_map, the scene
+surfaces, st_map and fixed-point maps.
+"""
+from .remap import (CPU_TILE_ROWS, GPU_TILE_PIXELS, INTER_BITS, RayMap, RemapMaps, SceneRange, ScenePlane,
+                    SceneSphere, ray_map, remap_maps, st_map, to_fixed_point)
+
+__all__ = ["remap_maps", "RemapMaps", "ray_map", "RayMap", "SceneSphere", "ScenePlane", "SceneRange", "st_map",
+           "to_fixed_point", "INTER_BITS", "CPU_TILE_ROWS", "GPU_TILE_PIXELS"]

@@ -1,0 +1,230 @@
+"""Remap maps from a catadioptric image to a virtual view, in tiles of rows (bounded memory for any size).
+
+A non-central camera has no single viewpoint, so a virtual view of its image exists only for a chosen scene
+surface: each target pixel's ray (quadproj.maps.views) meets the scene (SceneSphere, ScenePlane, or a range image)
+at a world point, and the exact forward projection turns that point into a source pixel. Maps follow OpenCV's
+cv2.remap convention: float32 map_x, map_y with pixel centres at integers; NaN where the target pixel has no
+source (plus a validity mask).
+
+``ray_map`` is the other direction: per source pixel, the reflected ray it sees (docs/maps.md).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..camera.catadioptric import CatadioptricCamera
+from ..core.errors import as_finite_float, as_finite_vector3
+
+
+@dataclass
+class SceneSphere:
+    """The scene as a sphere of ``radius`` about ``center`` (world): e.g. a far environment."""
+
+    radius: float
+    center: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        self.radius = as_finite_float(self.radius, "radius")
+        if self.radius <= 0:
+            raise ValueError(f"radius must be positive; got {self.radius}")
+        self.center = as_finite_vector3(self.center, "center")
+
+    def distance(self, origin, directions, rows=None):
+        """Ray parameter t >= 0 of the far intersection (the sphere seen from inside); NaN where none.
+
+        origin: (3,) or one per ray (N, 3); directions: (N, 3) unit vectors; returns t (N,) in metres."""
+        oc = origin - self.center
+        b = np.sum(directions * oc, axis=-1)
+        disc = b * b - (np.sum(oc * oc, axis=-1) - self.radius ** 2)
+        with np.errstate(invalid="ignore"):
+            t = -b + np.sqrt(disc)
+        return np.where((disc >= 0) & (t >= 0), t, np.nan)
+
+
+@dataclass
+class ScenePlane:
+    """The scene as the plane through ``point`` with ``normal`` (world), e.g. a floor."""
+
+    point: tuple
+    normal: tuple
+
+    def __post_init__(self):
+        self.point = as_finite_vector3(self.point, "point")
+        normal = as_finite_vector3(self.normal, "normal")
+        if np.linalg.norm(normal) == 0:
+            raise ValueError("normal must be non-zero")
+        self.normal = normal / np.linalg.norm(normal)
+
+    def distance(self, origin, directions, rows=None):
+        """Ray parameter t > 0 of the intersection; NaN where the ray is parallel or points away."""
+        denominator = directions @ self.normal
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((self.point - origin) @ self.normal) / denominator
+        return np.where(np.isfinite(t) & (t > 0), t, np.nan)
+
+
+@dataclass
+class SceneRange:
+    """The scene as a range image of the target view: distance along each target pixel's ray, (H, W)."""
+
+    range_image: np.ndarray
+
+    def distance(self, origin, directions, rows):
+        image = np.asarray(self.range_image, dtype=np.float64)
+        t = image[rows].ravel()
+        return np.where(np.isfinite(t) & (t > 0), t, np.nan)
+
+
+@dataclass
+class RemapMaps:
+    """map_x, map_y: (H, W) float32 source pixel coordinates (cv2.remap convention), NaN where invalid;
+    valid: (H, W) bool."""
+
+    map_x: np.ndarray
+    map_y: np.ndarray
+    valid: np.ndarray
+
+
+CPU_TILE_ROWS = 64
+GPU_TILE_PIXELS = 1 << 20
+
+
+def _tile_rows(tile_rows, width, device):
+    """The rows per tile: ``tile_rows`` checked, or the default for ``device`` (resolved as forward_project
+    does)."""
+    if tile_rows is None:
+        from ..core.device import resolve_device
+
+        if resolve_device(device) == "cpu":
+            return CPU_TILE_ROWS
+        return max(CPU_TILE_ROWS, GPU_TILE_PIXELS // max(int(width), 1))
+    if isinstance(tile_rows, (bool, np.bool_)) or int(tile_rows) != tile_rows or int(tile_rows) < 1:
+        raise ValueError(f"tile_rows must be a positive integer; got {tile_rows!r}")
+    return int(tile_rows)
+
+
+def remap_maps(camera, view, scene, *, tile_rows=None, device=None, progress=False, engine="warp"):
+    """Maps that take the catadioptric ``camera``'s image to ``view`` for the scene surface ``scene``.
+
+    Works in tiles of ``tile_rows`` target rows (memory bounded by the tile; default: 64 rows on the CPU, about
+    a million pixels on a GPU, where each tile's launch and copies cost more than on the CPU). ``progress``
+    shows a tqdm bar.
+    ``engine`` "warp" projects with the Warp kernels on ``device``; a callable ``engine(camera, points_world)``
+    returning a CatadioptricProjection projects with it instead, on the CPU (for benchmarks and cross-checks:
+    quadproj.reference.baseline_camera.project_numpy, the numpy baseline).
+    """
+    if engine != "warp" and not callable(engine):
+        raise ValueError(f"engine must be 'warp' or a callable (camera, points_world); got {engine!r}")
+    if not isinstance(camera, CatadioptricCamera):
+        raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
+    if not hasattr(view, "directions"):
+        raise ValueError(f"view must be one of the quadproj.maps.views classes; got {type(view).__name__}")
+    if not hasattr(scene, "distance"):
+        raise ValueError(f"scene must be SceneSphere, ScenePlane or SceneRange; got {type(scene).__name__}")
+    if isinstance(scene, SceneRange) and np.shape(scene.range_image) != (view.height, view.width):
+        raise ValueError(f"range_image must have the view's shape ({view.height}, {view.width}); "
+                         f"got {np.shape(scene.range_image)}")
+    tile_rows = _tile_rows(tile_rows, view.width, device if engine == "warp" else "cpu")
+    map_x = np.full((view.height, view.width), np.nan, dtype=np.float32)
+    map_y = np.full((view.height, view.width), np.nan, dtype=np.float32)
+    valid = np.zeros((view.height, view.width), dtype=bool)
+    starts = range(0, view.height, int(tile_rows))
+    if progress:
+        from tqdm import tqdm
+
+        starts = tqdm(starts, desc="remap maps", unit="tile")
+    for start in starts:
+        rows = np.arange(start, min(start + int(tile_rows), view.height))
+        pixels = view.pixel_grid(rows)
+        directions, seen = view.directions(pixels)
+        t = scene.distance(view.center, directions, rows)
+        points = view.center + t[:, None] * directions
+        ok = seen & np.isfinite(t)
+        points = np.where(ok[:, None], points, np.nan)
+        result = camera.project(points, device=device) if engine == "warp" else engine(camera, points)
+        good = (result.valid & ok).reshape(len(rows), view.width)
+        source = result.pixels.reshape(len(rows), view.width, 2)
+        map_x[rows] = np.where(good, source[..., 0], np.nan)
+        map_y[rows] = np.where(good, source[..., 1], np.nan)
+        valid[rows] = good
+    return RemapMaps(map_x, map_y, valid)
+
+
+@dataclass
+class RayMap:
+    """Per source pixel (pixel centres at integers, row v, column u) the ray the catadioptric camera sees:
+    mirror_points (H, W, 3) float64, world frame, metres: where the pixel's camera ray first meets the mirror;
+    directions (H, W, 3) float64: the unit reflected direction (world); valid (H, W) bool. NaN where invalid."""
+
+    mirror_points: np.ndarray
+    directions: np.ndarray
+    valid: np.ndarray
+
+
+def ray_map(camera, *, tile_rows=None, device=None, progress=False):
+    """The RayMap of every pixel of ``camera``'s image, by CatadioptricCamera.backproject in tiles of
+    ``tile_rows`` image rows (memory of the Warp arrays bounded by the tile; default as for remap_maps).
+    ``progress`` shows a tqdm bar."""
+    if not isinstance(camera, CatadioptricCamera):
+        raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
+    tile_rows = _tile_rows(tile_rows, camera.camera.width, device)
+    height, width = camera.camera.height, camera.camera.width
+    points = np.full((height, width, 3), np.nan)
+    directions = np.full((height, width, 3), np.nan)
+    valid = np.zeros((height, width), dtype=bool)
+    starts = range(0, height, int(tile_rows))
+    if progress:
+        from tqdm import tqdm
+
+        starts = tqdm(starts, desc="ray map", unit="tile")
+    for start in starts:
+        rows = slice(start, min(start + int(tile_rows), height))
+        v, u = np.mgrid[rows, 0:width]
+        rays = camera.backproject(np.column_stack([u.ravel(), v.ravel()]).astype(np.float64), device=device)
+        shape = v.shape
+        points[rows] = rays.origins.reshape(shape + (3,))
+        directions[rows] = rays.directions.reshape(shape + (3,))
+        valid[rows] = rays.valid.reshape(shape)
+    points[~valid] = np.nan
+    directions[~valid] = np.nan
+    return RayMap(points, directions, valid)
+
+
+def st_map(maps, source_width, source_height, *, orientation="oiio"):
+    """ST map (H, W, 2) float32 of remap maps for a source image of the given size.
+
+    s = (map_x + 0.5) / source_width, t = (map_y + 0.5) / source_height (the +0.5 puts pixel centres at integers
+    in the maps and at half-integers in s, t). ``orientation`` "oiio": t grows downwards, as OpenImageIO's
+    ImageBufAlgo.st_warp reads it by default; "nuke": t grows upwards (t = 1 - that), Nuke's STMap (and st_warp with
+    flip_t=True). Invalid pixels get NaN.
+    """
+    if orientation not in ("oiio", "nuke"):
+        raise ValueError(f"orientation must be 'oiio' or 'nuke'; got {orientation!r}")
+    s = (maps.map_x.astype(np.float64) + 0.5) / source_width
+    t = (maps.map_y.astype(np.float64) + 0.5) / source_height
+    if orientation == "nuke":
+        t = 1.0 - t
+    out = np.stack([s, t], axis=-1).astype(np.float32)
+    out[~maps.valid] = np.nan
+    return out
+
+
+INTER_BITS = 5
+"""OpenCV's fixed-point remap precision: 1/32 pixel (cv::INTER_BITS)."""
+
+
+def to_fixed_point(maps):
+    """OpenCV's fixed-point maps (what cv2.convertMaps(map_x, map_y, cv2.CV_16SC2) returns): ``xy`` (H, W, 2) int16,
+    the integer parts, and ``fraction`` (H, W) uint16, (fy * 32 + fx) with fx, fy in 1/32 pixel. Invalid pixels get
+    xy = (-32768, -32768), outside any image, so cv2.remap fills them with its border value."""
+    scale = 1 << INTER_BITS
+    with np.errstate(invalid="ignore"):
+        fx = np.rint(np.nan_to_num(maps.map_x.astype(np.float64)) * scale).astype(np.int64)
+        fy = np.rint(np.nan_to_num(maps.map_y.astype(np.float64)) * scale).astype(np.int64)
+    if np.any(np.abs(fx[maps.valid]) >= 32768 * scale) or np.any(np.abs(fy[maps.valid]) >= 32768 * scale):
+        raise ValueError("maps reach beyond +-32767 pixels: fixed-point maps cannot hold them")
+    xy = np.stack([fx >> INTER_BITS, fy >> INTER_BITS], axis=-1).astype(np.int16)
+    fraction = ((fy & (scale - 1)) * scale + (fx & (scale - 1))).astype(np.uint16)
+    xy[~maps.valid] = -32768
+    fraction[~maps.valid] = 0
+    return xy, fraction

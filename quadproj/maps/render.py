@@ -1,0 +1,154 @@
+"""Synthetic catadioptric images, two ways that must agree.
+
+Backward (``render_environment``): each camera pixel's reflected ray looks up an equirectangular environment,
+either at infinity (the ray's direction) or on a sphere of finite ``radius`` (the direction, from the sphere's
+centre, of where the ray meets it). EquirectangularView convention: x at longitude 0, z up, row 0 at latitude
++pi/2. Forward (``render_point_cloud``): every point of a coloured point cloud is projected exactly and splatted
+on its nearest pixel, the nearest point (shortest light path COP -> mirror -> point) winning each pixel.
+Images are (H, W, C) float32; pixels that see nothing get ``background``.
+"""
+import numpy as np
+
+from ..core.errors import as_finite_vector3, as_points
+from .remap import RemapMaps, SceneSphere
+from .unwarp import unwarp
+
+
+def environment_lookup_maps(directions, env_width, env_height):
+    """Remap-map coordinates (x, y) in an equirectangular image of the given size for unit directions (N, 3)."""
+    lon = np.arctan2(directions[:, 1], directions[:, 0])
+    lat = np.arcsin(np.clip(directions[:, 2], -1.0, 1.0))
+    x = (lon + np.pi) / (2 * np.pi) * env_width - 0.5
+    y = (np.pi / 2 - lat) / np.pi * env_height - 0.5
+    return np.clip(x, 0, env_width - 1), np.clip(y, 0, env_height - 1)
+
+
+def _as_environment(environment):
+    env = np.asarray(environment, dtype=np.float32)
+    if env.ndim == 2:
+        env = env[..., None]
+    if env.ndim != 3:
+        raise ValueError(f"environment must have shape (He, We) or (He, We, C); got {env.shape}")
+    return env
+
+
+def sample_environment(environment, directions, *, device=None):
+    """Colours (N, C) float32 of an equirectangular ``environment`` in unit world ``directions`` (N, 3) (bilinear,
+    the Warp sampler of unwarp); NaN directions give 0."""
+    env = _as_environment(environment)
+    directions = np.asarray(directions, dtype=np.float64)
+    ok = np.all(np.isfinite(directions), axis=1)
+    x, y = environment_lookup_maps(np.nan_to_num(directions), env.shape[1], env.shape[0])
+    maps = RemapMaps(np.where(ok, x, np.nan).astype(np.float32)[:, None],
+                     np.where(ok, y, np.nan).astype(np.float32)[:, None], ok[:, None])
+    return unwarp(env, maps, method="warp", device=device)[:, 0, :]
+
+
+def render_environment(camera, environment, *, radius=None, center=None, background=0.0, device=None):
+    """The catadioptric camera's image (H, W, C) float32 of an equirectangular ``environment`` (He, We, C).
+
+    ``radius`` None: the environment is at infinity (each pixel shows the environment in its reflected ray's
+    direction). A radius (metres): the environment is painted on the sphere of that radius about ``center`` (world;
+    default the camera's centre), and each pixel shows the sphere point its reflected ray reaches.
+    """
+    from .remap import ray_map
+
+    env = _as_environment(environment)
+    rays = ray_map(camera, tile_rows=camera.camera.height, device=device)
+    origins = rays.mirror_points.reshape(-1, 3)
+    directions = rays.directions.reshape(-1, 3)
+    if radius is not None:
+        center = camera.camera.center if center is None else as_finite_vector3(center, "center")
+        sphere = SceneSphere(radius, center=center)
+        t = sphere.distance(origins, directions)
+        directions = (origins + t[:, None] * directions - sphere.center) / sphere.radius
+    image = sample_environment(env, directions, device=device)
+    seen = np.all(np.isfinite(directions), axis=1)
+    image[~seen] = background
+    return image.reshape(rays.valid.shape + (env.shape[2],))
+
+
+def environment_point_cloud(environment, count, radius, *, center=(0.0, 0.0, 0.0), elevation_range=None, seed=0,
+                            device=None):
+    """``count`` points (N, 3) uniformly distributed on the sphere of ``radius`` metres about ``center`` (world),
+    within ``elevation_range`` (radians, default the whole sphere), coloured (N, C) by the environment in their
+    direction from the centre: the point cloud that render_environment(..., radius, center) paints."""
+    count = int(count)
+    if count < 1:
+        raise ValueError(f"count must be a positive integer; got {count}")
+    radius = SceneSphere(radius).radius
+    center = as_finite_vector3(center, "center")
+    low, high = (-np.pi / 2, np.pi / 2) if elevation_range is None else map(float, elevation_range)
+    if not -np.pi / 2 <= low < high <= np.pi / 2:
+        raise ValueError(f"elevation_range must be (low, high) radians with -pi/2 <= low < high <= pi/2; "
+                         f"got {elevation_range}")
+    rng = np.random.default_rng(seed)
+    z = rng.uniform(np.sin(low), np.sin(high), count)  # uniform in z: uniform on the sphere's area
+    azimuth = rng.uniform(-np.pi, np.pi, count)
+    rho = np.sqrt(1.0 - z * z)
+    directions = np.column_stack([rho * np.cos(azimuth), rho * np.sin(azimuth), z])
+    return center + radius * directions, sample_environment(environment, directions, device=device)
+
+
+def render_point_cloud(camera, points, colours, *, background=0.0, device=None, chunk=1_000_000, progress=False,
+                       return_depth=False):
+    """The catadioptric camera's image (H, W, C) float32 of a coloured point cloud, with a z-buffer.
+
+    points (N, 3) world, metres; colours (N, C) or (N,). Each point is projected exactly (CatadioptricCamera.project)
+    and lands on its nearest pixel (floor(u + 0.5), floor(v + 0.5)); where several land on one pixel the one with the
+    shortest light path |COP - M| + |M - P| (M its mirror point) wins. Works in chunks of ``chunk`` points (bounded
+    memory); ``progress`` shows a tqdm bar. Pixels without a point get ``background`` (a number or one per channel).
+    With ``return_depth`` also the winning path lengths (H, W) float64, NaN where no point landed.
+    """
+    points = as_points(points, "points")
+    colours = np.asarray(colours, dtype=np.float32)
+    if colours.ndim == 1:
+        colours = colours[:, None]
+    if colours.ndim != 2 or len(colours) != len(points):
+        raise ValueError(f"colours must have shape (N, C) with N = {len(points)} (one row per point); "
+                         f"got {colours.shape}")
+    chunk = int(chunk)
+    if chunk < 1:
+        raise ValueError(f"chunk must be a positive integer; got {chunk}")
+    height, width = camera.camera.height, camera.camera.width
+    background = np.broadcast_to(np.asarray(background, dtype=np.float32), (colours.shape[1],))
+    image = np.empty((height * width, colours.shape[1]), dtype=np.float32)
+    image[:] = background
+    depth = np.full(height * width, np.inf)
+    cop = camera.camera.center
+    starts = range(0, len(points), chunk)
+    if progress:
+        from tqdm import tqdm
+
+        starts = tqdm(starts, desc="point cloud", unit="chunk")
+    for start in starts:
+        pts = points[start:start + chunk]
+        result = camera.project(pts, device=device)
+        ok = np.nonzero(result.valid)[0]
+        m = result.mirror_points[ok]
+        path = np.linalg.norm(m - cop, axis=1) + np.linalg.norm(pts[ok] - m, axis=1)
+        pixel = np.floor(result.pixels[ok] + 0.5).astype(np.int64)  # valid pixels lie in -0.5 <= u < W - 0.5
+        index = pixel[:, 1] * width + pixel[:, 0]
+        order = np.lexsort((path, index))  # by pixel, then by path length: the first of each pixel wins
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = index[order[1:]] != index[order[:-1]]
+        winners = order[first]
+        nearer = path[winners] < depth[index[winners]]
+        winners = winners[nearer]
+        depth[index[winners]] = path[winners]
+        image[index[winners]] = colours[start + ok[winners]]
+    image = image.reshape(height, width, -1)
+    if return_depth:
+        return image, np.where(np.isfinite(depth), depth, np.nan).reshape(height, width)
+    return image
+
+
+def procedural_environment(width=512, height=256):
+    """A smooth, colourful test environment (He, We, 3) in [0, 1]: bands of longitude and latitude, a sky."""
+    lat = np.pi / 2 - (np.arange(height) + 0.5) / height * np.pi
+    lon = -np.pi + (np.arange(width) + 0.5) / width * 2 * np.pi
+    lon, lat = np.meshgrid(lon, lat)
+    r = 0.5 + 0.4 * np.sin(3 * lon) * np.cos(lat)
+    g = 0.5 + 0.4 * np.sin(4 * lat + lon)
+    b = 0.35 + 0.55 * np.clip(np.sin(lat), 0, 1) + 0.1 * np.cos(5 * lon)
+    return np.clip(np.stack([r, g, b], axis=-1), 0, 1).astype(np.float32)

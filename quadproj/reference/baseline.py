@@ -1,0 +1,356 @@
+"""The numpy baseline: the same mathematics as the Warp kernel, vectorised over points with numpy.
+
+Coefficients of FP(z) = c1^2 F8(z) by batched polynomial products, deflation of the known factors,
+``numpy.linalg.eigvals`` on stacked companion matrices (grouped by degree), then vectorised seeds, the same
+geometric polish and the same validity rules. It is the correctness reference of the tests and the speed
+baseline of bench/. Mirror frame, float64; lengths normalised by ``mirror.size`` internally.
+"""
+import numpy as np
+
+from ..core.errors import as_finite_vector3, as_points
+from ..core.results import ForwardProjection
+from ..core.tables import CLUSTER_SEEDS, FLOAT64, MAX_SOLUTIONS, POLISH_ITERATIONS, Status
+from ..geometry.mirror import Mirror
+from .baseline_polynomial import (_evaluate, _normalise, deflate_linear, e3_coefficients, forward_polynomial,
+                                  plane_coefficients, polynomial_roots)
+
+__all__ = ["forward_project_numpy", "reflection_jacobians", "forward_polynomial", "deflate_linear",
+           "e3_coefficients", "plane_coefficients", "polynomial_roots"]
+
+# the kernels' float64 table (quadproj.core.tables), so that the reference cannot drift from them
+_IMAG_TOL, _PAIR_WINDOW, _CLIP_MARGIN = FLOAT64.imag, FLOAT64.pair_window, FLOAT64.clip_margin
+_CLUSTER_WINDOW, _CLUSTER_SEEDS, _NEAR_DISTANCE = FLOAT64.cluster_window, CLUSTER_SEEDS, FLOAT64.near_distance
+_SURFACE_TOL, _REFLECTION_TOL, _CLIP_TOL = FLOAT64.surface, FLOAT64.reflection, FLOAT64.clip
+_DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = FLOAT64.duplicate, FLOAT64.side, FLOAT64.seed
+_BLOCKING_TOL, _TINY, _RIM_SLACK = FLOAT64.blocking, FLOAT64.tiny, FLOAT64.rim_slack
+_POLISH_ITERATIONS = POLISH_ITERATIONS
+AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
+
+
+# geometry ------------------------------------------------------------------------------------------------------
+def _gradient(m, A, B):
+    return np.stack([2 * m[..., 0], 2 * m[..., 1], 2 * A * m[..., 2] + B], axis=-1)
+
+
+def _unit(x):
+    return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+
+def _dot(a, b):
+    return np.einsum("...i,...i->...", a, b)
+
+
+def reflection_residual(m, cop, point, A, B):
+    """|(unit(COP - M) + unit(P - M)) x unit(n)|, broadcasting over leading axes."""
+    return np.linalg.norm(np.cross(_unit(cop - m) + _unit(point - m), _unit(_gradient(m, A, B))), axis=-1)
+
+
+def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
+    """Newton on the Fermat (path length) stationarity with a least-squares multiplier; (M, 3) arrays."""
+    eye = np.eye(3)
+    hess_f = np.diag([2.0, 2.0, 2.0 * A])
+    active = np.ones(len(m), bool)
+    for _ in range(iterations):
+        if not active.any():
+            break
+        idx = np.nonzero(active)[0]
+        mm, cc, pp = m[idx], cop[idx], point[idx]
+        d_cop, d_point = mm - cc, mm - pp
+        len_cop = np.linalg.norm(d_cop, axis=1)[:, None, None]
+        len_point = np.linalg.norm(d_point, axis=1)[:, None, None]
+        a, b = _unit(d_cop), _unit(d_point)
+        g = _gradient(mm, A, B)
+        grad_l = a + b
+        lam = -_dot(grad_l, g) / _dot(g, g)
+        hess = (eye - a[:, :, None] * a[:, None, :]) / len_cop + (eye - b[:, :, None] * b[:, None, :]) / len_point
+        hess = hess + lam[:, None, None] * hess_f
+        kkt = np.zeros((len(idx), 4, 4))
+        kkt[:, :3, :3], kkt[:, :3, 3], kkt[:, 3, :3] = hess, g, g
+        rhs = np.concatenate([-(grad_l + lam[:, None] * g), -_mirror_value(mm, A, B, C)[:, None]], axis=1)
+        with np.errstate(all="ignore"):
+            singular = ~(np.abs(np.linalg.det(kkt)) > 1e-300)
+            kkt[singular] = np.eye(4)
+            step = np.linalg.solve(kkt, rhs[..., None])[..., 0]
+            step[singular] = np.nan
+        dm = step[:, :3]
+        m[idx] = mm + dm
+        active[idx] = np.linalg.norm(dm, axis=1) > FLOAT64.polish_step * (1 + np.linalg.norm(m[idx], axis=1))
+    return m
+
+
+def _mirror_value(m, A, B, C):
+    return m[..., 0] ** 2 + m[..., 1] ** 2 + A * m[..., 2] ** 2 + B * m[..., 2] - C
+
+
+def segment_blocked(m, target, A, B, z_min, z_max):
+    """True where the open segment M -> target meets the clipped mirror again."""
+    d = target - m
+    q = d[..., 0] ** 2 + d[..., 1] ** 2 + A * d[..., 2] ** 2
+    lin = _dot(_gradient(m, A, B), d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(np.abs(q) <= 1e-14 * _dot(d, d), 0.0, -lin / q)
+    z = m[..., 2] + t * d[..., 2]
+    far_enough = t * np.linalg.norm(d, axis=-1) > _BLOCKING_TOL
+    crossing = far_enough & (t < 1 - 1e-12) & (z >= z_min) & (z <= z_max)
+    # a crossing merged with M: the segment enters F < 0 at M and ends where F > 0 (see kernels/geometry.py)
+    merged = (~far_enough & (t > 0) & (lin < 0) & (lin + q > 0) & (m[..., 2] > z_min + _BLOCKING_TOL)
+              & (m[..., 2] < z_max - _BLOCKING_TOL))
+    return crossing | merged
+
+
+def _seeds_on_circle(z, rho2, c1, c2, c3, cop, point, A, B):
+    norm = np.sqrt(c1 * c1 + c2 * c2)
+    ok = norm > _TINY * (np.abs(c3) + 1.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n1, n2, offset = c1 / norm, c2 / norm, -c3 / norm
+    chord2 = rho2 - offset * offset
+    ok &= chord2 >= -_RIM_SLACK
+    half = np.sqrt(np.maximum(chord2, 0.0))
+    plus = np.stack([offset * n1 - half * n2, offset * n2 + half * n1, z], axis=-1)
+    minus = np.stack([offset * n1 + half * n2, offset * n2 - half * n1, z], axis=-1)
+    with np.errstate(invalid="ignore"):
+        pick = (reflection_residual(plus, cop, point, A, B) <= reflection_residual(minus, cop, point, A, B))[..., None]
+    return np.where(pick, plus, minus), np.where(pick, minus, plus), ok
+
+
+def _seeds_from_e3(z, A, B, C, d_y, d_z, v, w):
+    """Up to 4 seeds (N, 4, 3) at height z (N,) from E3's roots y and x = +-sqrt(rho2 - y^2)."""
+    k31, k32, k33 = e3_coefficients(A, B, C, d_y, d_z, v, w)
+    qa, qb, qc = _evaluate(k31, z)[0], _evaluate(k32, z)[0], _evaluate(k33, z)[0]
+    disc = qb * qb - 4 * qa * qc
+    ok = (np.abs(qa) > 1e-14) & (disc >= 0)
+    rho2 = C - A * z * z - B * z
+    seeds = np.full((len(z), 4, 3), np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for k, sign in enumerate((-1.0, 1.0)):
+            y = (-qb + sign * np.sqrt(disc)) / (2 * qa)
+            x2 = rho2 - y * y
+            good = ok & (x2 >= -_RIM_SLACK)
+            x = np.sqrt(np.maximum(x2, 0.0))
+            seeds[good, 2 * k] = np.stack([x, y, z], axis=1)[good]
+            seeds[good, 2 * k + 1] = np.stack([-x, y, z], axis=1)[good]
+    return seeds
+
+
+def reflection_jacobians(m, cop, points, A, B):
+    """dM/dP, dM/dCOP, dM/d(A, B, C) (each (N, 3, 3)) by the implicit function theorem, as the kernel does."""
+    a, b = _unit(m - cop), _unit(m - points)
+    len_cop = np.linalg.norm(m - cop, axis=1)[:, None, None]
+    len_point = np.linalg.norm(m - points, axis=1)[:, None, None]
+    g = _gradient(m, A, B)
+    lam = -_dot(a + b, g) / _dot(g, g)
+    eye = np.eye(3)
+    proj_cop = (eye - a[:, :, None] * a[:, None, :]) / len_cop
+    proj_point = (eye - b[:, :, None] * b[:, None, :]) / len_point
+    kkt = np.zeros((len(m), 4, 4))
+    kkt[:, :3, :3] = proj_cop + proj_point + lam[:, None, None] * np.diag([2.0, 2.0, 2.0 * A])
+    kkt[:, :3, 3], kkt[:, 3, :3] = g, g
+    # right-hand sides dG/dtheta for theta = P (3), COP (3), A, B, C
+    rhs = np.zeros((len(m), 4, 9))
+    rhs[:, :3, 0:3] = -proj_point
+    rhs[:, :3, 3:6] = -proj_cop
+    z = m[:, 2]
+    rhs[:, 2, 6], rhs[:, 3, 6] = 2 * lam * z, z * z
+    rhs[:, 2, 7], rhs[:, 3, 7] = lam, z
+    rhs[:, 3, 8] = -1.0
+    with np.errstate(all="ignore"):
+        d = -np.linalg.solve(kkt, rhs)[:, :3]
+    return d[:, :, 0:3], d[:, :, 3:6], d[:, :, 6:9]
+
+
+def forward_project_numpy(points, cop, mirror, *, all_solutions=False, jacobians=False):
+    """Same contract as ``quadproj.forward_project`` (CPU, numpy only); returns a ForwardProjection."""
+    result = _forward_project_numpy(points, cop, mirror, all_solutions=all_solutions)
+    if jacobians:
+        if all_solutions:
+            raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
+        jac = [np.full((len(result.status), 3, 3), np.nan) for _ in range(3)]
+        ok = result.valid
+        if ok.any():
+            parts = reflection_jacobians(result.mirror_points[ok], np.asarray(cop, float),
+                                         np.asarray(points, float)[ok], mirror.A, mirror.B)
+            for target, part in zip(jac, parts):
+                target[ok] = part
+        result.d_m_d_points, result.d_m_d_cop, result.d_m_d_mirror = jac
+    return result
+
+
+def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
+    if not isinstance(mirror, Mirror):
+        raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
+    points = as_points(points)
+    cop = as_finite_vector3(cop, "cop")
+    n = len(points)
+    if n == 0:
+        shape = (0, MAX_SOLUTIONS) if all_solutions else (0,)
+        return ForwardProjection(np.zeros(shape + (3,)), np.zeros(shape, bool), np.zeros(0, np.int32))
+    z_shift, mirror = mirror.centred()  # work at the mirror's centre (see Mirror.centred)
+    points = points - [0.0, 0.0, z_shift]
+    cop = cop - [0.0, 0.0, z_shift]
+    size = mirror.size
+    A, B, C = mirror.A, mirror.B / size, mirror.C / size ** 2
+    z_min, z_max = mirror.z_min / size, mirror.z_max / size
+    status = np.full(n, int(Status.NO_REAL_ROOT), dtype=np.int32)
+    finite = np.all(np.isfinite(points), axis=1)
+    status[~finite] = Status.INVALID_POINT
+    p = np.where(finite[:, None], points, 0.0) / size
+    c = cop / size
+
+    # rotate about z: COP to x = 0 (or, for a camera on the axis, each point to x = 0)
+    d_y = np.hypot(c[0], c[1])
+    axial = d_y <= AXIAL_TOLERANCE
+    if axial:
+        r_point = np.hypot(p[:, 0], p[:, 1])
+        degenerate = finite & (r_point <= AXIAL_TOLERANCE)
+        status[degenerate] = Status.DEGENERATE
+        safe = np.where(r_point > 0, r_point, 1.0)
+        cos_a, sin_a = np.where(r_point > 0, p[:, 1] / safe, 1.0), np.where(r_point > 0, p[:, 0] / safe, 0.0)
+    else:
+        degenerate = np.zeros(n, bool)
+        cos_a, sin_a = np.full(n, c[1] / d_y), np.full(n, c[0] / d_y)
+    rotate = lambda q: np.stack([q[..., 0] * cos_a - q[..., 1] * sin_a, q[..., 0] * sin_a + q[..., 1] * cos_a,
+                                 q[..., 2]], axis=-1)
+    p_r = rotate(p)
+    cop_r = rotate(np.broadcast_to(c, p.shape))
+    u, v, w = p_r[:, 0], p_r[:, 1], p_r[:, 2]
+    d_y_poly = np.zeros(n) if axial else cop_r[:, 1]
+    d_z = c[2]
+    in_plane = np.zeros(n, bool) if axial else np.abs(u) <= PLANE_TOLERANCE
+    u_poly = np.where(in_plane | axial, 0.0, u)
+
+    fp, c1 = forward_polynomial(A, B, C, d_y_poly, d_z, u_poly, v, w)
+    poly = _normalise(fp)
+    for _ in range(2):
+        poly = deflate_linear(poly, c1[:, 1], c1[:, 0])
+    reduced = in_plane | axial
+    if reduced.any():
+        extra = deflate_linear(deflate_linear(poly, c1[:, 1], c1[:, 0]), c1[:, 1], c1[:, 0])
+        poly = np.where(reduced[:, None], np.pad(extra, ((0, 0), (0, 2))), poly)
+    if mirror.is_cone:
+        apex = mirror.apex_z / size
+        for _ in range(4):
+            poly = deflate_linear(poly, np.ones(n), np.full(n, -apex))
+    poly = _normalise(poly)
+    roots = polynomial_roots(poly)
+
+    # real roots -> polished z -> one seed each
+    z = roots.real
+    real = np.abs(roots.imag) <= _IMAG_TOL * (1 + np.abs(z))
+    for _ in range(2):
+        value, slope = _evaluate(poly, z)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            z_new = z - value / slope
+        better = np.abs(_evaluate(poly, z_new)[0]) < np.abs(value)
+        z = np.where(better & np.isfinite(z_new), z_new, z)
+    rho2 = C - A * z * z - B * z
+    real &= rho2 >= -_RIM_SLACK
+    off_rim = real & ((z < z_min - _CLIP_MARGIN) | (z > z_max + _CLIP_MARGIN))
+    real &= ~off_rim
+    pc1, pc2, pc3 = plane_coefficients(A, B, d_y_poly, d_z, u_poly, v, w)
+    e = [_evaluate(pc, z)[0] for pc in (pc1, pc2, pc3)]
+    best, other, seed_ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
+    complex_pair = roots.imag != 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        near_pair = (c1[:, 1:2] != 0) & (np.abs(z + c1[:, 0:1] / c1[:, 1:2]) <= _PAIR_WINDOW)
+    groups = [np.where((real & seed_ok)[..., None], best, np.nan),
+              np.where((real & seed_ok & complex_pair)[..., None], other, np.nan)]
+    fallback = real & (~seed_ok | near_pair)
+    if fallback.any():
+        rows, cols = np.nonzero(fallback)
+        e3 = np.full((n, MAX_SOLUTIONS * 4, 3), np.nan)
+        sub = _seeds_from_e3(z[rows, cols], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
+        for j in range(4):
+            e3[rows, cols * 4 + j] = sub[:, j]
+        groups.append(e3)
+    pair = in_plane & (c1[:, 1] != 0)
+    if pair.any():
+        rows = np.nonzero(pair)[0]
+        extra = np.full((n, 4, 3), np.nan)
+        extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
+        groups.append(extra)
+    # three or more roots within 1e-2: none is accurate, so start the polish all around the circle (no precheck)
+    close = (np.abs(roots.real[:, :, None] - roots.real[:, None, :]) + np.abs(roots.imag[:, None, :])
+             <= _CLUSTER_WINDOW * (1 + np.abs(roots.real[:, :, None])))
+    close &= ~np.eye(MAX_SOLUTIONS, dtype=bool)
+    first_of_cluster = ~np.any(np.tril(np.ones((MAX_SOLUTIONS, MAX_SOLUTIONS), bool), -1) & close, axis=2)
+    cluster = real & (close.sum(axis=2) >= 2) & first_of_cluster
+    if cluster.any():
+        rows, cols = np.nonzero(cluster)
+        angles = 2 * np.pi * np.arange(_CLUSTER_SEEDS) / _CLUSTER_SEEDS
+        radius = np.sqrt(np.maximum(rho2[rows, cols], 0.0))[:, None]
+        ring = np.full((n, MAX_SOLUTIONS * _CLUSTER_SEEDS, 3), np.nan)
+        ring_seeds = np.stack([radius * np.cos(angles), radius * np.sin(angles),
+                               np.broadcast_to(z[rows, cols][:, None], radius.shape[:1] + angles.shape)], axis=-1)
+        for j in range(_CLUSTER_SEEDS):
+            ring[rows, cols * _CLUSTER_SEEDS + j] = ring_seeds[:, j]
+        groups.append(ring)
+    precheck = np.concatenate([np.full(g.shape[:2], not (cluster.any() and g is groups[-1])) for g in groups], axis=1)
+    seeds = np.concatenate(groups, axis=1)  # (n, S, 3)
+    used = np.any(np.isfinite(seeds[..., 0]), axis=0)  # drop seed slots no point uses
+    seeds, precheck = seeds[:, used], precheck[:, used]
+    seeds[~finite | degenerate] = np.nan
+
+    # polish every seed, then the validity rules
+    s = seeds.shape[1]
+    has_seed = np.all(np.isfinite(seeds), axis=2)
+    g0 = _gradient(seeds, A, B)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        side0 = _dot(g0, _unit(cop_r[:, None] - seeds)) * _dot(g0, _unit(p_r[:, None] - seeds)) / _dot(g0, g0)
+        residual0 = reflection_residual(seeds, cop_r[:, None], p_r[:, None], A, B)
+    # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
+        far = np.minimum(np.linalg.norm(cop_r[:, None] - seeds, axis=2),
+                         np.linalg.norm(p_r[:, None] - seeds, axis=2)) > _NEAR_DISTANCE
+    refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
+    has_seed &= ~refraction_like
+    rows, cols = np.nonzero(has_seed)
+    m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)
+    code = np.full(len(rows), int(Status.VALID))
+    with np.errstate(invalid="ignore"):
+        grad = _gradient(m, A, B)
+        on_surface = (np.linalg.norm(m, axis=1) < 1e6) & (
+            np.abs(_mirror_value(m, A, B, C)) <= _SURFACE_TOL * np.linalg.norm(grad, axis=1))
+        clipped = (m[:, 2] >= z_min - _CLIP_TOL) & (m[:, 2] <= z_max + _CLIP_TOL)
+        same_side = _dot(grad, cop_r[rows] - m) * _dot(grad, p_r[rows] - m) > 0
+        law = same_side & (reflection_residual(m, cop_r[rows], p_r[rows], A, B) <= _REFLECTION_TOL)
+        cam_blocked = segment_blocked(m, cop_r[rows], A, B, z_min, z_max)
+        pt_blocked = segment_blocked(m, p_r[rows], A, B, z_min, z_max)
+    code = np.select([~on_surface, ~clipped, ~law, cam_blocked, pt_blocked],
+                     [Status.NO_REAL_ROOT, Status.OFF_MIRROR, Status.NOT_A_REFLECTION,
+                      Status.CAMERA_RAY_BLOCKED, Status.POINT_RAY_BLOCKED], Status.VALID)
+    fail = np.full((n, s), -1)
+    fail[rows, cols] = np.where(code == Status.VALID, -1, code)
+    fail[refraction_like] = Status.NOT_A_REFLECTION
+    fail_any = np.maximum(fail.max(axis=1), np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
+    status = np.where(status == Status.NO_REAL_ROOT, np.maximum(status, fail_any), status)
+
+    # keep distinct valid points, shortest path first
+    good = code == Status.VALID
+    width = max(1, int(np.bincount(rows[good], minlength=n).max(initial=0)))
+    order = np.argsort(~good, kind="stable")  # valid first, then by point
+    rows_g, m_g = rows[order][:good.sum()], m[order][:good.sum()]
+    order = np.argsort(rows_g, kind="stable")
+    rows_g, m_g = rows_g[order], m_g[order]
+    slot = np.arange(len(rows_g)) - np.searchsorted(rows_g, rows_g)
+    accepted = np.full((n, width, 3), np.nan)
+    accepted[rows_g, slot] = m_g
+    path = np.linalg.norm(accepted - cop_r[:, None], axis=2) + np.linalg.norm(p_r[:, None] - accepted, axis=2)
+    order = np.argsort(np.where(np.isfinite(path), path, np.inf), axis=1, kind="stable")
+    accepted = np.take_along_axis(accepted, order[..., None], axis=1)
+    for j in range(1, width):
+        near = np.linalg.norm(accepted[:, :j] - accepted[:, j:j + 1], axis=2) <= _DUPLICATE_TOL
+        accepted[near.any(axis=1), j] = np.nan
+    keep = np.all(np.isfinite(accepted), axis=2)
+    order = np.argsort(~keep, axis=1, kind="stable")
+    accepted = np.take_along_axis(accepted, order[..., None], axis=1)[:, :MAX_SOLUTIONS]
+    if accepted.shape[1] < MAX_SOLUTIONS:
+        accepted = np.pad(accepted, ((0, 0), (0, MAX_SOLUTIONS - accepted.shape[1]), (0, 0)),
+                          constant_values=np.nan)
+    valid = np.all(np.isfinite(accepted), axis=2)
+    status[valid[:, 0]] = Status.VALID
+    status = np.where(status < 0, int(Status.NO_REAL_ROOT), status).astype(np.int32)
+    unrotated = np.stack([accepted[..., 0] * cos_a[:, None] + accepted[..., 1] * sin_a[:, None],
+                          -accepted[..., 0] * sin_a[:, None] + accepted[..., 1] * cos_a[:, None],
+                          accepted[..., 2]], axis=-1) * size + [0.0, 0.0, z_shift]
+    if all_solutions:
+        return ForwardProjection(unrotated, valid, status)
+    return ForwardProjection(unrotated[:, 0], valid[:, 0], status)
