@@ -1,4 +1,4 @@
-"""Compaction for the split schedule of the forward projection (quadproj.forward.forward_project_warp,
+"""Compaction for the split schedule of the forward projection (quadproj.engine.forward.forward_project_warp,
 schedule="split"): the fast-path kernel answers most points, the points it leaves are gathered into a dense
 array for the full solve (so that GPU warps run it without idle lanes), and its answers are scattered back.
 """

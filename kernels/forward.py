@@ -1,7 +1,8 @@
 """The forward projection kernel: for each 3D point, every valid reflection point on a quadric mirror.
 
-Host wrapper: ``quadproj.forward.forward_project``. Lengths inside the kernel are normalised by the mirror
-size (the host passes the mirror and COP already divided by it, and ``inv_scale`` for the points). The
+Host wrappers: quadproj/engine/forward.py (forward_project) and quadproj/engine/rig.py. Lengths inside the kernel
+are normalised by the mirror size (kernels/parameters.py: the host passes the mirror and COP already divided by
+it, and ``inv_scale`` for the points). The
 per-point solve (reflections_of_point and its helpers) is built per precision by make_forward; the kernels here
 are float64, kernels/forward_float32.py holds the float32 one.
 """

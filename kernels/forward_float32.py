@@ -1,8 +1,8 @@
 """The float32 forward projection kernel: the full solve of kernels/forward.py built in float32
 (make_forward(FLOAT32): coefficients, roots, seeds and the geometric Newton polish all in float32).
 
-Host wrapper: ``quadproj.forward_float32``. The host moves the mirror to its centre and divides every length by
-its size in float64 first (``kernel_arguments``), so the kernel sees points and mirror of order 1.
+Host wrapper: quadproj/engine/float32.py. The host moves the mirror to its centre and divides every length by
+its size in float64 first (quadproj.engine.parameters), so the kernel sees points and mirror of order 1.
 """
 import warp as wp
 

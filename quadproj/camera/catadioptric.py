@@ -7,11 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.errors import ShapeError, as_finite_vector3, as_points
+from ..core.errors import ShapeError, as_finite_vector3, as_points, as_rotation
 from ..engine.camera import backproject, pixel_jacobians
 from ..engine.forward import forward_project
 from ..geometry.mirror import Mirror
-from ..geometry.pinhole import PinholeCamera, _as_rotation
+from ..geometry.pinhole import PinholeCamera
 from ..core.tables import Status
 
 
@@ -46,6 +46,13 @@ class CatadioptricProjection:
     d_pixels_d_points: np.ndarray = None
     d_pixels_d_params: np.ndarray = None
 
+    def with_jacobians(self, d_pixels_d_points, d_pixels_d_params):
+        """This projection with its Jacobians set (NaN in the rows that are not valid)."""
+        d_pixels_d_points[~self.valid] = np.nan
+        d_pixels_d_params[~self.valid] = np.nan
+        self.d_pixels_d_points, self.d_pixels_d_params = d_pixels_d_points, d_pixels_d_params
+        return self
+
 
 @dataclass
 class Rays:
@@ -67,7 +74,7 @@ class CatadioptricCamera:
             raise ValueError(f"camera must be a quadproj.PinholeCamera; got {type(camera).__name__}")
         self.mirror = mirror
         self.camera = camera
-        self.mirror_R = np.eye(3) if mirror_R is None else _as_rotation(mirror_R, "mirror_R")
+        self.mirror_R = np.eye(3) if mirror_R is None else as_rotation(mirror_R, "mirror_R")
         self.mirror_t = np.zeros(3) if mirror_t is None else as_finite_vector3(mirror_t, "mirror_t")
 
     def to_mirror(self, points_world):
@@ -94,12 +101,9 @@ class CatadioptricCamera:
         result = forward_project(self.to_mirror(points_world), self.center_in_mirror_frame(), self.mirror,
                                  device=device, jacobians=jacobians, precision=precision)
         projection = self.image_of(result)
-        if jacobians:
-            d_points, d_params = pixel_jacobians(self, points_world, result, projection.mirror_points)
-            d_points[~projection.valid] = np.nan
-            d_params[~projection.valid] = np.nan
-            projection.d_pixels_d_points, projection.d_pixels_d_params = d_points, d_params
-        return projection
+        if not jacobians:
+            return projection
+        return projection.with_jacobians(*pixel_jacobians(self, points_world, result, projection.mirror_points))
 
     def center_in_mirror_frame(self):
         """The pinhole's centre of projection in the mirror frame, (3,)."""

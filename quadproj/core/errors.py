@@ -62,3 +62,19 @@ def as_positive_int(value, name):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < 1:
         raise ValueError(f"{name} must be a positive integer; got {value!r}")
     return int(value)
+
+
+def as_rotation(R, name):
+    """R as a (3, 3) float64 rotation matrix (orthonormal, det +1, within 1e-9); ValueError otherwise."""
+    try:
+        R = np.asarray(R, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a 3x3 rotation matrix; got {R!r}") from exc
+    if R.shape != (3, 3):
+        raise ShapeError(name, "(3, 3)", tuple(R.shape))
+    if not np.all(np.isfinite(R)):
+        raise ValueError(f"{name} must be finite")
+    if np.abs(R @ R.T - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
+        raise ValueError(f"{name} must be a rotation (orthonormal, det +1); got R R^T - I up to "
+                         f"{np.abs(R @ R.T - np.eye(3)).max():.1e}, det {np.linalg.det(R):.3f}")
+    return R

@@ -6,7 +6,7 @@ the image spans -0.5 <= u < width - 0.5, -0.5 <= v < height - 0.5.
 """
 import numpy as np
 
-from ..core.errors import ShapeError, as_finite_vector3
+from ..core.errors import ShapeError, as_finite_vector3, as_rotation
 
 _UNDISTORT_ITERATIONS = 20
 
@@ -20,21 +20,6 @@ def rodrigues(rvec):
     k = r / angle
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * kx @ kx
-
-
-def _as_rotation(R, name):
-    try:
-        R = np.asarray(R, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a 3x3 rotation matrix; got {R!r}") from exc
-    if R.shape != (3, 3):
-        raise ShapeError(name, "(3, 3)", tuple(R.shape))
-    if not np.all(np.isfinite(R)):
-        raise ValueError(f"{name} must be finite")
-    if np.abs(R @ R.T - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
-        raise ValueError(f"{name} must be a rotation (orthonormal, det +1); got R R^T - I up to "
-                         f"{np.abs(R @ R.T - np.eye(3)).max():.1e}, det {np.linalg.det(R):.3f}")
-    return R
 
 
 class PinholeCamera:
@@ -61,7 +46,7 @@ class PinholeCamera:
         self.K = K
         self.width, self.height = int(width), int(height)
         self.dist = np.pad(dist, (0, 5 - dist.size))
-        self.R = np.eye(3) if R is None else _as_rotation(R, "R")
+        self.R = np.eye(3) if R is None else as_rotation(R, "R")
         self.t = np.zeros(3) if t is None else as_finite_vector3(t, "t")
 
     @classmethod

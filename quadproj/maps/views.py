@@ -8,8 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.errors import as_finite_vector3, as_positive_int
-from ..geometry.pinhole import _as_rotation
+from ..core.errors import as_finite_vector3, as_positive_int, as_rotation
 
 
 @dataclass
@@ -22,7 +21,7 @@ class _View:
     def __post_init__(self):
         self.width = as_positive_int(self.width, "width")
         self.height = as_positive_int(self.height, "height")
-        self.R = _as_rotation(self.R, "R")
+        self.R = as_rotation(self.R, "R")
         self.center = as_finite_vector3(self.center, "center")
 
     def pixel_grid(self, rows):

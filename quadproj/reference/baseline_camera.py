@@ -13,12 +13,9 @@ def project_numpy(camera, points_world, *, jacobians=False):
     result = forward_project_numpy(camera.to_mirror(points_world), camera.center_in_mirror_frame(), camera.mirror,
                                    jacobians=jacobians)
     projection = camera.image_of(result)
-    if jacobians:
-        d_points, d_params = pixel_jacobians_numpy(camera, points_world, result, projection.mirror_points)
-        d_points[~projection.valid] = np.nan
-        d_params[~projection.valid] = np.nan
-        projection.d_pixels_d_points, projection.d_pixels_d_params = d_points, d_params
-    return projection
+    if not jacobians:
+        return projection
+    return projection.with_jacobians(*pixel_jacobians_numpy(camera, points_world, result, projection.mirror_points))
 
 
 def _skew(v):
