@@ -274,8 +274,8 @@ def make_forward(precision):
                             if seed_ok == 0 or near_pair:
                                 sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                                         z_min, z_max, sols, lens, count, fail)
-                            # three or more roots within 1e-2: none is accurate (e.g. a cylinder seen at the height of
-                            # the point), so start the polish all around the circle, once per cluster
+                            # three or more roots within cluster_window: none is accurate (e.g. a cylinder seen at the
+                            # height of the point), so start the polish all around the circle, once per cluster
                             neighbours = int(0)
                             first_of_cluster = int(1)
                             for j in range(degree):

@@ -63,7 +63,8 @@ def make_reflection(precision):
         """Newton on the stationarity of the path length |M - COP| + |M - P| on the mirror (Fermat).
 
         Unknowns M and a Lagrange multiplier (re-estimated by least squares each step); equations
-        grad L + lambda grad F = 0, F = 0. Stops early once the step is below 1e-14 (1 + |M|). Returns M.
+        grad L + lambda grad F = 0, F = 0. Stops early once the step is below the precision's polish_step x
+        (1 + |M|) (quadproj.core.tables). Returns M.
         """
         for it in range(iterations):
             kkt, residual, lam, proj_cop, proj_point = fermat_system(m, cop, point, A, B, C)
