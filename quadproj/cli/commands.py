@@ -1,11 +1,10 @@
-"""The file-based commands of the quadproj CLI (project, maps, render, unwarp); argument parsing stays in cli.py."""
+"""The file-based commands of the quadproj CLI (project, maps, render, unwarp); argument parsing stays in main.py,
+point-cloud files are read in point_files.py."""
 from pathlib import Path
 
 import numpy as np
 
-
-INTEGER_SCALE = {"uchar": 255.0, "uint8": 255.0, "char": 255.0, "int8": 255.0, "ushort": 65535.0, "uint16": 65535.0}
-"""PLY colour properties stored as integers are divided by these (to [0, 1])."""
+from .point_files import read_coloured_points, read_points
 
 
 def _existing(path):
@@ -13,79 +12,6 @@ def _existing(path):
     if not path.exists():
         raise ValueError(f"{path}: no such file")
     return path
-
-
-def read_table(path):
-    """Rows of a point file: (data (N, K) float64, column names or None). .npy (N, K); .csv (a header row is
-    skipped); ASCII .ply (the vertex element; integer colours scaled to [0, 1])."""
-    path = _existing(path)
-    suffix = path.suffix.lower()
-    if suffix == ".npy":
-        return np.asarray(np.load(path, allow_pickle=False), dtype=np.float64), None
-    if suffix == ".csv":
-        try:
-            return np.loadtxt(path, delimiter=",", ndmin=2), None
-        except ValueError:  # a header row
-            return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2), None
-    if suffix == ".ply":
-        return _read_ascii_ply(path)
-    raise ValueError(f"{path}: points must be .npy, .csv or .ply; got '{suffix}'")
-
-
-def read_points(path):
-    """(N, 3) points from .npy, .csv (x, y, z per row; a header row is skipped) or ASCII .ply (vertex x y z)."""
-    data, names = read_table(path)
-    if names is not None:
-        return data[:, [names.index("x"), names.index("y"), names.index("z")]]
-    if data.ndim != 2 or data.shape[1] < 3:
-        raise ValueError(f"{path}: points must have shape (N, 3); got {data.shape}")
-    return data[:, :3]
-
-
-def read_coloured_points(path):
-    """Points (N, 3) and colours (N, C) from .npy / .csv (columns x, y, z, then the colour channels) or ASCII .ply
-    (x, y, z and red, green, blue; uchar colours / 255)."""
-    data, names = read_table(path)
-    if names is not None:
-        if not all(c in names for c in ("red", "green", "blue")):
-            raise ValueError(f"{path}: the PLY vertices need red, green and blue properties for a render")
-        return (data[:, [names.index("x"), names.index("y"), names.index("z")]],
-                data[:, [names.index("red"), names.index("green"), names.index("blue")]])
-    if data.ndim != 2 or data.shape[1] < 4:
-        raise ValueError(f"{path}: a coloured point cloud must have shape (N, 3 + C) (x, y, z, colours); "
-                         f"got {data.shape}")
-    return data[:, :3], data[:, 3:]
-
-
-def _read_ascii_ply(path):
-    with open(path, "rb") as handle:
-        header = []
-        while True:
-            line = handle.readline()
-            if not line:
-                raise ValueError(f"{path}: PLY header has no end_header")
-            line = line.decode("ascii", errors="replace").strip()
-            header.append(line)
-            if line == "end_header":
-                break
-        if "format ascii 1.0" not in header:
-            raise ValueError(f"{path}: only ASCII PLY files are read (convert binary ones first)")
-        count = next(int(h.split()[2]) for h in header if h.startswith("element vertex"))
-        names, scales = [], []
-        in_vertex = False
-        for h in header:
-            if h.startswith("element"):
-                in_vertex = h.startswith("element vertex")
-            elif h.startswith("property") and in_vertex:
-                names.append(h.split()[-1])
-                scales.append(INTEGER_SCALE.get(h.split()[1], 1.0) if names[-1] in ("red", "green", "blue") else 1.0)
-        try:
-            data = np.loadtxt(handle, max_rows=count, ndmin=2)
-        except ValueError as exc:
-            raise ValueError(f"{path}: the vertex rows are not numbers ({exc})") from None
-    if not all(c in names for c in ("x", "y", "z")):
-        raise ValueError(f"{path}: the PLY vertices need x, y and z properties")
-    return data / np.array(scales), names
 
 
 def read_image(path, what="image"):

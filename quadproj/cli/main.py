@@ -115,7 +115,8 @@ def build_parser():
 
     project = commands.add_parser("project", help="points -> pixels through a camera file",
                                   description="Project world points through a catadioptric camera file (TOML).")
-    project.add_argument("points", help="points: .npy (N, 3), .csv (x, y, z rows) or ASCII .ply")
+    project.add_argument("points",
+                         help="points: .npy (N, 3), .csv (x, y, z rows) or .ply (ASCII or binary; vertex x, y, z)")
     project.add_argument("--camera", required=True, help="camera file (quadproj TOML; see docs/camera.md)")
     project.add_argument("--out", default="pixels.csv", help="pixels .csv or .npy: columns u, v, valid, status")
     project.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N'")
@@ -164,8 +165,8 @@ def build_parser():
     render.add_argument("--radius", type=float, default=None,
                         help="environment: sphere radius, metres (default: at infinity)")
     render.add_argument("--points", default=None, metavar="FILE",
-                        help="coloured point cloud: .npy / .csv with columns x, y, z, colours..., or ASCII .ply with "
-                             "x, y, z, red, green, blue (uchar colours are divided by 255)")
+                        help="coloured point cloud: .npy / .csv with columns x, y, z, colours..., or .ply (ASCII or "
+                             "binary) with vertex x, y, z, red, green, blue (uchar colours are divided by 255)")
     render.add_argument("--background", type=float, default=0.0, help="value of pixels that see nothing (default 0)")
     render.add_argument("--out", default="render.png", help="image file; the format follows the name (default "
                                                             "render.png; use .exr to keep floats)")
