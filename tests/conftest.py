@@ -1,4 +1,5 @@
-"""Shared test configurations and an independent check of reflection points (no solver code involved)."""
+"""Shared test configurations, an independent check of reflection points (no solver code involved) and the CLI's
+camera file."""
 import numpy as np
 import pytest
 
@@ -25,6 +26,17 @@ IDS = [c[0] for c in CONFIGURATIONS]
 GRAZING_COP = {"hyperboloid_convex": (3.0, 0.5, -1.0)}  # from above, the lower sheet shows no silhouette
 AXIAL_Z = {"sphere_shifted": 2.0}  # its off-axis COP is level with the sphere: on the axis it would be inside
 AXIAL_CONCAVE = {"cylinder"}  # the axis runs inside the cylinder: seen from there it is concave
+
+
+@pytest.fixture
+def camera_file(tmp_path):
+    """The shipped default camera saved as tmp_path / camera.toml (for the CLI's --camera)."""
+    from quadproj.camera.files import save_camera
+    from quadproj.cli.demo import default_camera
+
+    path = tmp_path / "camera.toml"
+    save_camera(path, default_camera())
+    return path
 
 
 def check_reflections(mirror_points, points, cop, mirror, tol=1e-8):

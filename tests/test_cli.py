@@ -96,16 +96,6 @@ def test_file_commands_fail_cleanly(argv, message, capsys, tmp_path, monkeypatch
     assert message in err and "Traceback" not in err
 
 
-@pytest.fixture
-def camera_file(tmp_path):
-    from quadproj.camera.files import save_camera
-    from quadproj.cli.demo import default_camera
-
-    path = tmp_path / "camera.toml"
-    save_camera(path, default_camera())
-    return path
-
-
 def test_render_environment_and_point_cloud(tmp_path, camera_file, capsys):
     import numpy as np
     import OpenImageIO as oiio

@@ -130,16 +130,6 @@ def test_bad_point_files_raise_value_errors_naming_the_file(tmp_path):
         assert str(info.value).startswith(f"{tmp_path / name}: "), info.value
 
 
-@pytest.fixture
-def camera_file(tmp_path):
-    from quadproj.camera.files import save_camera
-    from quadproj.cli.demo import default_camera
-
-    path = tmp_path / "camera.toml"
-    save_camera(path, default_camera())
-    return path
-
-
 def test_project_and_render_exit_2_with_one_line_on_bad_point_files(tmp_path, camera_file, capsys):
     for name, reader, message in _bad_files(tmp_path):
         command = (["project", str(tmp_path / name), "--out", str(tmp_path / "p.npy")] if reader is read_points
