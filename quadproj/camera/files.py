@@ -1,6 +1,8 @@
-"""Camera files: a CatadioptricCamera or CatadioptricRig as TOML (read with tomllib, written with tomli-w).
+"""Camera files: a CatadioptricCamera or CatadioptricRig as TOML (read with tomllib, written by toml_text.py: a
+matrix one row a line, floats that read back bit for bit).
 
-The file states its units and conventions; loading validates every field and names the bad one.
+The file states its units and conventions; loading validates every field and names the bad one, and saving
+refuses what loading would refuse.
 """
 import math
 import tomllib
@@ -11,6 +13,7 @@ from .catadioptric import CatadioptricCamera
 from ..geometry.mirror import Mirror
 from ..geometry.pinhole import PinholeCamera
 from .rig import CatadioptricRig
+from .toml_text import dumps
 
 FORMAT = "quadproj-catadioptric-camera"
 VERSION = 1
@@ -30,9 +33,7 @@ def _mirror_table(cat):
 
 
 def save_camera(path, camera):
-    """Write a CatadioptricCamera or CatadioptricRig to ``path`` as TOML."""
-    import tomli_w
-
+    """Write a CatadioptricCamera or CatadioptricRig to ``path`` as TOML (docs/camera.md, "Camera files")."""
     if isinstance(camera, CatadioptricCamera):
         mirrors = [camera]
     elif isinstance(camera, CatadioptricRig):
@@ -46,9 +47,11 @@ def save_camera(path, camera):
                    "R": pin.R.tolist(), "t": pin.t.tolist()},
         "mirrors": [_mirror_table(cat) for cat in mirrors],
     }
+    _camera_from_document(document, f"{path} (not written)")  # e.g. a NaN set into K after the camera was made
+    text = dumps(document)
     try:
-        with open(path, "wb") as handle:
-            tomli_w.dump(document, handle)
+        with open(path, "w", encoding="utf-8", newline="\n") as handle:
+            handle.write(text)
     except OSError as exc:
         raise CameraFileError(f"{path}: cannot be written ({exc.strerror or exc})") from None
 
@@ -72,6 +75,11 @@ def load_camera(path):
         raise CameraFileError(f"{path}: not valid TOML ({exc})") from None
     except OSError as exc:
         raise CameraFileError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    return _camera_from_document(document, path)
+
+
+def _camera_from_document(document, path):
+    """The camera or rig of a parsed file; CameraFileError "{path}: {the field}: {what is wrong}"."""
     if document.get("format") != FORMAT:
         raise CameraFileError(f"{path}: 'format' must be '{FORMAT}'; got {document.get('format')!r}")
     if type(document.get("version")) is not int or document.get("version") != VERSION:
