@@ -3,8 +3,6 @@
 The mirror is moved along its axis to its centre (Mirror.centred) and every length divided by the moved mirror's
 size, in float64, before anything reaches a kernel; ``z_shift`` and ``inv_scale`` take the caller's points there.
 """
-import math
-
 import numpy as np
 
 from ..core.device import warp
@@ -13,11 +11,10 @@ from ..core.tables import COP_ON_SURFACE, TOLERANCES
 
 
 def check_cop(cop, mirror):
-    """cop as a finite (3,) array off the (clipped) mirror surface; ValueError otherwise."""
+    """cop as a finite (3,) array off the (clipped) mirror surface (farther than COP_ON_SURFACE sizes of the
+    centred mirror, to first order); ValueError otherwise."""
     cop = as_finite_vector3(cop, "cop")
-    surface = cop[0] ** 2 + cop[1] ** 2 + mirror.A * cop[2] ** 2 + mirror.B * cop[2] - mirror.C
-    gradient = math.hypot(2 * cop[0], 2 * cop[1], 2 * mirror.A * cop[2] + mirror.B)
-    if abs(surface) <= COP_ON_SURFACE * mirror.size * max(gradient, 1e-300) and mirror.contains_height(cop[2]):
+    if distance_to_surface(cop, mirror) <= COP_ON_SURFACE and mirror.contains_height(cop[2]):
         raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
     return cop
 
@@ -48,7 +45,9 @@ def distance_to_surface(cop, mirror):
     A, B, C = centred.A, centred.B / centred.size, centred.C / centred.size ** 2
     value = x * x + y * y + A * z * z + B * z - C
     gradient = np.hypot(np.hypot(2 * x, 2 * y), 2 * A * z + B)
-    return abs(value) / gradient if gradient > 0 else np.inf
+    if gradient > 0:
+        return abs(value) / gradient
+    return 0.0 if value == 0 else np.inf
 
 
 def _float32(value):

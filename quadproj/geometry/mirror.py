@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 from ..core.errors import as_finite_float
 
+_EPS = 2.220446049250313e-16
+
 
 def _bound(value, name):
     try:
@@ -134,10 +136,12 @@ class Mirror:
 
     @property
     def is_cone(self):
-        """True for a cone (A < 0 and C + B^2/(4A) = 0 to rounding)."""
+        """True for a cone: A < 0 and D = C + B^2/(4A) = 0 up to the rounding of computing D (a few ulps of its
+        terms), so that a hyperboloid far along its axis, whose D is tiny next to C, is still a hyperboloid."""
         if self.A >= 0.0:
             return False
-        return abs(self.C + self.B ** 2 / (4.0 * self.A)) <= 1e-12 * (abs(self.C) + self.B ** 2 / (4.0 * abs(self.A)) + 1e-300)
+        offset = self.B * self.B / (4.0 * abs(self.A))
+        return abs(self.C - offset) <= 8.0 * _EPS * (abs(self.C) + offset)
 
     @property
     def apex_z(self):
@@ -155,12 +159,30 @@ class Mirror:
             return "paraboloid" if self.B != 0.0 else "cylinder"
         return "cone" if self.is_cone else "hyperboloid"
 
+    def extent(self):
+        """(lowest, highest) z of the whole surface, clip range aside (+-inf where it goes on forever)."""
+        if self.A > 0.0:
+            centre = -self.B / (2.0 * self.A)
+            half = math.sqrt(max(self.C + self.B * self.B / (4.0 * self.A), 0.0) / self.A)
+            return centre - half, centre + half
+        if self.A == 0.0 and self.B != 0.0:  # paraboloid: rho^2 = C - B z >= 0
+            return (-math.inf, self.C / self.B) if self.B > 0.0 else (self.C / self.B, math.inf)
+        return -math.inf, math.inf
+
+    def effective_bounds(self):
+        """(z_min, z_max) with a bound that cuts nothing off the surface (z_max above a sphere, say) replaced by
+        +-inf: such a bound must not set the mirror's size, and with it every tolerance."""
+        lowest, highest = self.extent()
+        return (self.z_min if self.z_min > lowest else -math.inf,
+                self.z_max if self.z_max < highest else math.inf)
+
     @property
     def size(self):
         """A characteristic length (same unit as the coefficients): lengths are divided by it in the kernels,
-        and tolerances (e.g. the 1e-9 accuracy target) are relative to it."""
+        and tolerances (e.g. the 1e-9 accuracy target) are relative to it. Clip bounds that cut nothing do not
+        count (effective_bounds); the kernels use the size of the centred mirror (``centred``)."""
         parts = [math.sqrt(abs(self.C)), abs(self.B)]
-        for z in (self.z_min, self.z_max):
+        for z in self.effective_bounds():
             if math.isfinite(z):
                 parts.append(abs(z))
                 parts.append(math.sqrt(max(self.radius_squared(z), 0.0)))
@@ -181,7 +203,9 @@ class Mirror:
         """(z0, mirror): the same surface in a frame moved by z0 along the axis (z = z' + z0). z0 is, of the
         surface's centre, its vertices and the middle of a finite clip range, the one nearest to z = 0 (so a
         mirror near the origin stays put and one far along the axis comes to the origin). The kernels work
-        there, so that a mirror far from the origin keeps its precision."""
+        there, so that a mirror far from the origin keeps its precision. The moved mirror has the
+        effective_bounds (a bound that cuts nothing becomes +-inf)."""
+        z_min, z_max = self.effective_bounds()
         candidates = []  # (z, "centre" | "vertex" | "middle")
         if self.is_cone:
             candidates.append((self.apex_z, "apex"))
@@ -195,16 +219,14 @@ class Mirror:
                         candidates += [(q / self.A, "vertex"), (-self.C / q, "vertex")]
             elif self.B != 0.0:
                 candidates.append((self.C / self.B, "vertex"))
-            if math.isfinite(self.z_min) and math.isfinite(self.z_max):
-                candidates.append((0.5 * (self.z_min + self.z_max), "middle"))
-        if not candidates:
-            return 0.0, self
-        z0, kind = min(candidates, key=lambda c: abs(c[0]))
+            if math.isfinite(z_min) and math.isfinite(z_max):
+                candidates.append((0.5 * (z_min + z_max), "middle"))
+        z0, kind = min(candidates, key=lambda c: abs(c[0])) if candidates else (0.0, "none")
         if z0 == 0.0:
-            return 0.0, self
+            return 0.0, Mirror(self.A, self.B, self.C, z_min, z_max)
         B = 0.0 if kind in ("centre", "apex") else 2.0 * self.A * z0 + self.B
         C = 0.0 if kind in ("vertex", "apex") else self.C - self.A * z0 * z0 - self.B * z0
-        return z0, Mirror(self.A, B, C, self.z_min - z0, self.z_max - z0)
+        return z0, Mirror(self.A, B, C, z_min - z0, z_max - z0)
 
     def convex_solid_side(self):
         """Whether the clipped mirror lies on the boundary of a convex solid K (the certified fast path's

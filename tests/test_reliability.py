@@ -1,0 +1,77 @@
+"""Regression tests for the fuzz findings (issue 12): each reproducer, fixed at its root, checked independently
+(the surface equation, the law of reflection, the backward-traced ground truth), never by its own output."""
+import math
+
+import numpy as np
+import pytest
+
+import quadproj
+from quadproj import Mirror, Status
+from quadproj.geometry.rays import mirror_normals
+
+
+def reflection_error(m, cop, point, mirror):
+    """(distance of M to the surface / size, sine of the angle between the ray bisector and the normal)."""
+    m, cop, point = (np.asarray(v, dtype=np.float64) for v in (m, cop, point))
+    value = m[0] ** 2 + m[1] ** 2 + mirror.A * m[2] ** 2 + mirror.B * m[2] - mirror.C
+    gradient = np.hypot(np.hypot(2 * m[0], 2 * m[1]), 2 * mirror.A * m[2] + mirror.B)
+    normal = mirror_normals(m[None], mirror)[0]
+    bisector = (cop - m) / np.linalg.norm(cop - m) + (point - m) / np.linalg.norm(point - m)
+    sine = np.linalg.norm(np.cross(bisector / np.linalg.norm(bisector), normal))
+    return abs(value) / gradient, sine
+
+
+def test_a_hyperboloid_far_along_its_axis_is_not_taken_for_its_cone():
+    mirror = Mirror.hyperboloid(1.0, 1.0, center_z=1e6, sheet="lower", z_rim=1e6 - 3)
+    assert mirror.kind == "hyperboloid" and not mirror.is_cone
+    assert Mirror.cone(0.5, apex_z=1e6).is_cone and Mirror.cone(0.5, apex_z=-3e4).is_cone
+    cop, point = [0.2, 0.1, 1e6 + 2], [3.0, 0.0, 1e6 - 1]
+    result = quadproj.forward_project([point], cop, mirror)
+    assert result.valid[0]
+    distance, sine = reflection_error(result.mirror_points[0], cop, point, mirror)
+    # C ~ 1e12 holds the surface to ~1e-4 (its ulp): the answer is on it to that, not b^2 = 1 off (the cone)
+    assert distance < 1e-3 and sine < 1e-6
+
+
+@pytest.mark.parametrize("z_max", [1e8, 1e10, 1e154, 1e300])
+def test_a_clip_bound_that_cuts_nothing_sets_no_size(z_max):
+    clipped, whole = Mirror.sphere(1.0, z_max=z_max), Mirror.sphere(1.0)
+    assert clipped.size == whole.size == 1.0
+    assert clipped.effective_bounds() == (-math.inf, math.inf)
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-4, 4, (2000, 3))
+    points = points[np.linalg.norm(points, axis=1) > 1.5]
+    cop = [0.3, 0.2, 3.0]
+    a = quadproj.forward_project(points, cop, clipped)
+    b = quadproj.forward_project(points, cop, whole)
+    np.testing.assert_array_equal(a.valid, b.valid)
+    np.testing.assert_array_equal(a.status, b.status)
+    np.testing.assert_allclose(a.mirror_points[a.valid], b.mirror_points[b.valid], atol=1e-12)
+    assert not np.any(a.status == Status.DEGENERATE)
+    # a COP 1e-3 above the pole is a good COP whatever the bound
+    assert quadproj.forward_project([[3.0, 0.0, 3.0]], [0.0, 0.0, 1.001], clipped).valid[0]
+
+
+def test_a_bound_that_cuts_keeps_its_effect():
+    lower_sheet = Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0)  # z_max at the centre: cuts the upper
+    assert lower_sheet.effective_bounds() == (lower_sheet.z_min, lower_sheet.z_max)
+    band = Mirror.sphere(1.0, z_min=-0.5, z_max=0.5)
+    assert band.effective_bounds() == (-0.5, 0.5)
+    assert Mirror.paraboloid(0.5, z_min=-1e6, z_max=1.0).effective_bounds() == (-math.inf, 1.0)
+
+
+def test_check_cop_uses_the_centred_mirror():
+    # the same mirror and COP, 1e6 along the axis: a COP 1e-3 above the pole is accepted both times
+    for shift in (0.0, 1e6):
+        mirror = Mirror.sphere(1.0, center_z=shift)
+        result = quadproj.forward_project([[3.0, 0.0, shift + 3.0]], [0.0, 0.0, shift + 1.001], mirror)
+        assert result.valid[0]
+    with pytest.raises(ValueError, match="must not lie on the mirror surface"):
+        quadproj.forward_project([[3.0, 0.0, 0.5]], [0.0, 0.0, 1.0], Mirror.sphere(1.0, center_z=0.0))
+
+
+@pytest.mark.parametrize("value", [0.5, "yes", "no", 1, None, np.array([True])])
+@pytest.mark.parametrize("flag", ["all_solutions", "jacobians"])
+def test_flags_must_be_booleans(flag, value):
+    with pytest.raises(ValueError, match=f"{flag} must be True or False"):
+        quadproj.forward_project([[3.0, 0.5, 0.2]], [0.0, 0.0, 4.0], Mirror.sphere(1.0), **{flag: value})
