@@ -40,7 +40,7 @@ def make_fast_path(precision):
     reflection_residual, segment_blocked = geometry.reflection_residual, geometry.segment_blocked
     tol = precision.tolerances
     surface_tol, reflection_tol, clip_tol = tol.surface, tol.reflection, tol.clip
-    converged_step, rim_slack = tol.converged_step, tol.rim_slack
+    converged_step, rim_slack, farthest_point = tol.converged_step, tol.rim_slack, tol.farthest_point
     func = func_decorator(precision)
 
     @func
@@ -166,18 +166,19 @@ def make_fast_path(precision):
         zero = T(0.0)
         if not (wp.length(m) < T(1e6)):  # diverged or non-finite
             return int(NOT_CERTIFIED)
+        # every test is written so that a NaN (an overflow, e.g. a point 1e155 sizes away) fails it
         grad = mirror_gradient(m, A, B)
-        if wp.abs(mirror_value(m, A, B, C)) > T(surface_tol) * wp.length(grad):
+        if not (wp.abs(mirror_value(m, A, B, C)) <= T(surface_tol) * wp.length(grad)):
             return int(NOT_CERTIFIED)
-        if A < zero and sheet_side * (m[2] + B / (T(2.0) * A)) <= zero:  # the other sheet
+        if A < zero and not (sheet_side * (m[2] + B / (T(2.0) * A)) > zero):  # the other sheet
             return int(NOT_CERTIFIED)
         outside = m[2] < z_min - T(clip_tol) or m[2] > z_max + T(clip_tol)
         far_outside = m[2] < z_min - T(rim_slack) or m[2] > z_max + T(rim_slack)
         if outside and not far_outside:  # too close to the rim to decide here
             return int(NOT_CERTIFIED)
-        if wp.dot(grad, cop - m) <= zero or wp.dot(grad, point - m) <= zero:
+        if not (wp.dot(grad, cop - m) > zero and wp.dot(grad, point - m) > zero):
             return int(NOT_CERTIFIED)
-        if reflection_residual(m, cop, point, A, B) > T(reflection_tol):
+        if not (reflection_residual(m, cop, point, A, B) <= T(reflection_tol)):
             return int(NOT_CERTIFIED)
         if far_outside:
             return int(CERTIFIED_BEYOND_RIM)
@@ -216,6 +217,9 @@ def make_fast_path(precision):
         (one normal-matching step). From each, Newton to convergence, then is_certified.
         """
         zero = T(0.0)
+        # beyond farthest_point sizes squared lengths overflow and unit vectors vanish: no certificate there
+        if not (wp.max(wp.max(wp.abs(point[0]), wp.abs(point[1])), wp.abs(point[2])) < T(farthest_point)):
+            return point, int(NOT_CERTIFIED)
         # a segment COP-P through the solid leaves no valid reflection (docs/fast_path.md); P in the solid too
         if segment_meets_solid(cop, point, A, B, C, fast_args[0]) != 0:
             return point, int(CERTIFIED_SEGMENT_CROSSES_SOLID)

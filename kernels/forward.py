@@ -89,14 +89,15 @@ def make_forward(precision):
         # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
         if not (wp.length(m) < T(1e6)):
             return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
+        # each test fails on a NaN (an overflow), so that no NaN passes as a reflection
         grad = mirror_gradient(m, A, B)
-        if wp.abs(mirror_value(m, A, B, C)) > T(SURFACE_TOL) * wp.length(grad):
+        if not (wp.abs(mirror_value(m, A, B, C)) <= T(SURFACE_TOL) * wp.length(grad)):
             return sols, lens, count, wp.max(fail, STATUS_NO_REAL_ROOT)
         if m[2] < z_min - T(CLIP_TOL) or m[2] > z_max + T(CLIP_TOL):
             return sols, lens, count, wp.max(fail, STATUS_OFF_MIRROR)
         side_cop = wp.dot(grad, cop - m)
         side_point = wp.dot(grad, point - m)
-        if side_cop * side_point <= T(0.0) or reflection_residual(m, cop, point, A, B) > T(REFLECTION_TOL):
+        if not (side_cop * side_point > T(0.0) and reflection_residual(m, cop, point, A, B) <= T(REFLECTION_TOL)):
             return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
         if segment_blocked(m, cop, A, B, z_min, z_max) != 0:
             return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)

@@ -23,6 +23,7 @@ def forward_project_float32_kernel(
     params: ProjectionParametersFloat32,
     solver: int,
     skip: wp.array(dtype=wp.uint8),
+    use_skip: int,
     # outputs
     mirror_points: wp.array(dtype=wp.vec3f),
     valid: wp.array(dtype=wp.uint8),
@@ -30,9 +31,9 @@ def forward_project_float32_kernel(
 ):
     """points (N,) and ``params`` normalised and centred by the host (inv_scale 1, z_shift 0); writes the shortest-path reflection
     (same frame, NaN when none), its flag and status. Points with skip[i] != 0 (answered by the float32 fast
-    path) are left as they are; ``skip`` of shape (1,) skips nothing."""
+    path) are left as they are when ``use_skip`` != 0 (else ``skip`` is not read: shape (1,) will do)."""
     i = wp.tid()
-    if skip.shape[0] > 1:
+    if use_skip != 0:
         if skip[i] != wp.uint8(0):
             return
     nan = wp.float32(wp.nan)

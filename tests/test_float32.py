@@ -27,7 +27,7 @@ def test_float32_agrees_with_float64(name, mirror, cop, convex):
     points, _ = trace_backward(mirror, cop, 4000, seed=21, distance=(0.5, 5.0) if convex else (0.02, 0.5))
     r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
     r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
-    assert r32.mirror_points.dtype == np.float32
+    assert r32.mirror_points.dtype == np.float64  # float32 relative to the mirror, float64 in the caller's frame
     assert np.mean(r32.valid == r64.valid) >= 0.999
     both = r32.valid & r64.valid
     error = np.linalg.norm(r32.mirror_points[both] - r64.mirror_points[both], axis=1) / mirror.size
@@ -88,13 +88,13 @@ def test_float32_full_solve_alone_on_convex_views(name):
 
 def test_float32_takes_the_float64_solve_on_concave_views():
     # float32 roots pick the wrong image on concave mirrors (measured: 76-98% the same point), so "auto" does not
-    # use them there: the answers are float64's, rounded to float32
+    # use them there: the answers are float64's
     _, mirror, cop, _ = next(c for c in CONFIGURATIONS if c[0] == "hyperboloid_concave")
     points, _ = trace_backward(mirror, cop, 2000, seed=23, distance=(0.02, 0.5))
     r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
     r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
     np.testing.assert_array_equal(r32.valid, r64.valid)
-    np.testing.assert_array_equal(r32.mirror_points, r64.mirror_points.astype(np.float32))
+    np.testing.assert_array_equal(r32.mirror_points, r64.mirror_points)
 
 
 def test_float32_with_the_camera_next_to_the_surface_takes_float64():

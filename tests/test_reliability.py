@@ -75,3 +75,53 @@ def test_check_cop_uses_the_centred_mirror():
 def test_flags_must_be_booleans(flag, value):
     with pytest.raises(ValueError, match=f"{flag} must be True or False"):
         quadproj.forward_project([[3.0, 0.5, 0.2]], [0.0, 0.0, 4.0], Mirror.sphere(1.0), **{flag: value})
+
+
+@pytest.mark.parametrize("distance", [1e150, 1e155, 1e200, 1e300])
+def test_no_certificate_for_points_whose_squares_overflow(distance):
+    # the fast path used to certify the mirror point facing the COP (unit vectors to P had vanished)
+    for fast_path in (None, False):
+        result = quadproj.forward_project([[distance, 0.0, 0.0]], [0.3, 0.2, 3.0], Mirror.sphere(1.0),
+                                          fast_path=fast_path)
+        assert not result.valid[0] and result.status[0] == Status.SOLVER_FAILED
+        assert np.all(np.isnan(result.mirror_points[0]))
+
+
+def test_far_points_below_the_limit_keep_their_reflection():
+    near = quadproj.forward_project([[1e6, 0.0, 0.0]], [0.3, 0.2, 3.0], Mirror.sphere(1.0))
+    far = quadproj.forward_project([[1e140, 0.0, 0.0]], [0.3, 0.2, 3.0], Mirror.sphere(1.0))
+    assert far.valid[0]
+    distance, sine = reflection_error(far.mirror_points[0], [0.3, 0.2, 3.0], [1e140, 0.0, 0.0], Mirror.sphere(1.0))
+    assert distance < 1e-12 and sine < 1e-8
+    np.testing.assert_allclose(far.mirror_points, near.mirror_points, atol=1e-5)  # the direction to P barely turns
+
+
+@pytest.mark.parametrize("points", [[[3.0, 0.0, 0.0]], [[1e10, 0.0, 0.0]], [[1e19, 0.0, 0.0]], [[np.nan, 0, 0]]])
+def test_float32_single_points_are_consistent(points):
+    # with one point, the float32 full solve used to overwrite what the fast path had certified
+    r32 = quadproj.forward_project(points, [0.3, 0.2, 3.0], Mirror.sphere(1.0), precision="float32")
+    r64 = quadproj.forward_project(points, [0.3, 0.2, 3.0], Mirror.sphere(1.0))
+    assert r32.valid[0] == np.all(np.isfinite(r32.mirror_points[0])) == (r32.status[0] == Status.VALID)
+    if r64.valid[0] and abs(points[0][0]) < 1e18:
+        assert r32.valid[0]
+        np.testing.assert_allclose(r32.mirror_points[0], r64.mirror_points[0], atol=1e-5)
+
+
+def _float32_errors(offset):
+    mirror = Mirror.sphere(1.0, center_z=offset)
+    cop = [0.3, 0.2, offset + 3.0]
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-4, 4, (3000, 3)) + [0.0, 0.0, offset]
+    r32 = quadproj.forward_project(points, cop, mirror, precision="float32")
+    r64 = quadproj.forward_project(points, cop, mirror)
+    both = r32.valid & r64.valid
+    assert both.sum() > 1000 and r32.mirror_points.dtype == np.float64
+    return np.linalg.norm(r32.mirror_points[both] - r64.mirror_points[both], axis=1)
+
+
+@pytest.mark.parametrize("offset", [1e3, 1e5, 1e7])
+def test_float32_error_does_not_grow_with_the_mirror_offset(offset):
+    # measured before: 2.8e-5 radii at 1e3, 5.2e-4 at 1e5, 0.29 at 1e7 (float32 in the caller's frame)
+    at_origin, moved = _float32_errors(0.0), _float32_errors(offset)
+    assert np.percentile(moved, 99) <= 2 * np.percentile(at_origin, 99) + 1e-15 * offset
+    assert moved.max() <= 2 * at_origin.max() + 1e-15 * offset and moved.max() < 5e-4

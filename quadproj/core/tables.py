@@ -74,6 +74,7 @@ class Tolerances:
     polish_step: float     # the full solve's polish stops below this step (x (1 + |M|)); also "zero" leading terms
     tiny: float            # a degenerate plane of reflection (|c1, c2| below this x (|c3| + 1))
     rim_slack: float       # rho^2 = x^2 + y^2 this far below 0 still counts as on the circle
+    farthest_point: float  # the fast path certifies nothing for a point this far (squares overflow beyond)
     # the full solve's candidate handling (kernels/forward.py): seeds this close are one solution; roots with
     # |imaginary part| below imag x (1 + |z|) count as real; a root within pair_window of c1's root also gets E3
     # seeds; roots within clip_margin outside the rim are still polished; three roots within cluster_window form
@@ -95,7 +96,7 @@ class Tolerances:
 
 FLOAT64 = Tolerances(
     eps=2.220446049250313e-16, surface=1e-10, reflection=1e-8, clip=1e-12, blocking=1e-10, converged_step=1e-13,
-    polish_step=1e-14, tiny=1e-12, rim_slack=1e-9,
+    polish_step=1e-14, tiny=1e-12, rim_slack=1e-9, farthest_point=1e150,
     duplicate=1e-8, imag=1e-3, pair_window=1e-2, clip_margin=1e-2, cluster_window=1e-2, side=1e-6, seed=1e-2,
     near_distance=1e-3, degree=1e-12,
     axial=1e-7, plane=1e-7)
@@ -103,7 +104,7 @@ FLOAT64 = Tolerances(
 # float32 roots are ~1e-4 accurate where float64's are ~1e-8: wider windows, looser pre-checks
 FLOAT32 = Tolerances(
     eps=1.1920929e-07, surface=1e-5, reflection=1e-4, clip=1e-6, blocking=1e-5, converged_step=2e-6,
-    polish_step=1e-7, tiny=1e-6, rim_slack=1e-5,
+    polish_step=1e-7, tiny=1e-6, rim_slack=1e-5, farthest_point=1e18,
     duplicate=1e-5, imag=1e-2, pair_window=3e-2, clip_margin=1e-2, cluster_window=3e-2, side=1e-4, seed=3e-2,
     near_distance=1e-3, degree=1e-6,
     axial=1e-6, plane=1e-5)

@@ -49,7 +49,7 @@ def project_float32(points, cop, mirror, sheet_side, device, solver="aberth", th
         if use_fast:
             skip = wp.empty(n, dtype=wp.uint8, device=dev)
             wp.launch(fast_path_kernel_float32, dim=n, inputs=[pts, fast_params], outputs=[m, skip], device=dev)
-        wp.launch(forward_project_float32_kernel, dim=n, inputs=[pts, full_params, SOLVER_NAMES[solver], skip],
+        wp.launch(forward_project_float32_kernel, dim=n, inputs=[pts, full_params, SOLVER_NAMES[solver], skip, int(use_fast)],
                   outputs=[m, flag, code], device=dev)
         # back to the caller's frame and unit in float64
         out_points[start:stop] = to_caller(m.numpy())

@@ -35,10 +35,12 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
         (``Mirror.convex_solid_side``; elsewhere the full solve runs alone): Newton from an approximate start,
         accepted only where every validity rule holds, which proves it the only valid reflection
         (docs/fast_path.md); other points go through the full solve. Same answers, several times faster.
-    precision: "float64" (default) or "float32" (mirror_points then float32): where the fast path applies, the
-        fast path and the full solve in float32 (within ~1e-5 mirror sizes and 1e-3 px at 2000 px of float64's;
-        docs/perf.md has the figures per mirror family), the float64 solve elsewhere (float32 roots pick wrong
-        images on concave mirrors). Not with all_solutions, jacobians or fast_path=False.
+    precision: "float64" (default) or "float32": where the fast path applies, the fast path and the full solve
+        in float32, relative to the centred mirror (within ~1e-5 mirror sizes and 1e-3 px at 2000 px of
+        float64's; docs/perf.md has the figures per mirror family), the float64 solve elsewhere (float32 roots
+        pick wrong images on concave mirrors). mirror_points are float64 either way, in the caller's frame, so
+        the error does not grow with the mirror's distance from the origin. Not with all_solutions, jacobians or
+        fast_path=False.
     Returns a ``ForwardProjection``.
     """
     if not isinstance(mirror, Mirror):
@@ -59,17 +61,14 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
         raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
     device = resolve_device(device)
     # float32 only where its answers agree with float64's (docs/perf.md): a convex solid seen from outside, the
-    # COP not next to the surface; elsewhere the float64 solve, returned as float32
+    # COP not next to the surface; elsewhere the float64 solve. Either way float64 coordinates in the caller's
+    # frame: float32 works relative to the centred mirror, so its error does not grow with the mirror's offset
     if precision == "float32" and sheet_side is not None and \
             distance_to_surface(cop, mirror) >= COP_CLEARANCE_FLOAT32:
         from .float32 import project_float32
 
-        m, valid, status = project_float32(points, cop, mirror, sheet_side, device, solver, threads)
-        return ForwardProjection(m.astype(np.float32), valid, status)
-    result = _project_float64(points, cop, mirror, sheet_side, device, solver, threads, all_solutions, jacobians)
-    if precision == "float32":
-        result.mirror_points = result.mirror_points.astype(np.float32)
-    return result
+        return ForwardProjection(*project_float32(points, cop, mirror, sheet_side, device, solver, threads))
+    return _project_float64(points, cop, mirror, sheet_side, device, solver, threads, all_solutions, jacobians)
 
 
 def check_solver(solver):
