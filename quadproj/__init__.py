@@ -8,13 +8,13 @@
 """
 from .camera.files import CameraFileError, load_camera, save_camera
 from .camera.catadioptric import PARAMETER_NAMES, CatadioptricCamera, CatadioptricProjection, Rays
-from .engine.forward import MAX_SOLUTIONS, ForwardProjection, forward_project
+from .engine.forward import MAX_SOLUTIONS, ForwardProjection, forward_project, forward_project_chunks
 from .geometry.mirror import Mirror
 from .geometry.pinhole import PinholeCamera
 from .camera.rig import CatadioptricRig, RigProjection, RigRays
 from .core.tables import Status
 
 from .core.version import __version__
-__all__ = ["Mirror", "forward_project", "ForwardProjection", "Status", "MAX_SOLUTIONS", "PinholeCamera",
+__all__ = ["Mirror", "forward_project", "forward_project_chunks", "ForwardProjection", "Status", "MAX_SOLUTIONS", "PinholeCamera",
            "CatadioptricCamera", "CatadioptricProjection", "Rays", "PARAMETER_NAMES", "CatadioptricRig",
            "RigProjection", "RigRays", "load_camera", "save_camera", "CameraFileError", "__version__"]

@@ -125,3 +125,44 @@ def test_float32_error_does_not_grow_with_the_mirror_offset(offset):
     at_origin, moved = _float32_errors(0.0), _float32_errors(offset)
     assert np.percentile(moved, 99) <= 2 * np.percentile(at_origin, 99) + 1e-15 * offset
     assert moved.max() <= 2 * at_origin.max() + 1e-15 * offset and moved.max() < 5e-4
+
+
+def test_chunked_projection_equals_the_whole(tmp_path):
+    mirror = Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0)
+    cop = [0.05, 0.02, 2.0]
+    points = np.random.default_rng(5).uniform(-5, 5, (5003, 3)).astype(np.float32)
+    points[7] = np.nan
+    np.save(tmp_path / "points.npy", points)
+    on_disk = np.load(tmp_path / "points.npy", mmap_mode="r")
+    whole = quadproj.forward_project(points, cop, mirror, jacobians=True)
+    seen = 0
+    for start, stop, part in quadproj.forward_project_chunks(on_disk, cop, mirror, chunk_points=1000,
+                                                             jacobians=True):
+        assert start == seen and stop - start == len(part.valid) <= 1000
+        np.testing.assert_array_equal(part.valid, whole.valid[start:stop])
+        np.testing.assert_array_equal(part.status, whole.status[start:stop])
+        np.testing.assert_array_equal(part.mirror_points, whole.mirror_points[start:stop])
+        np.testing.assert_array_equal(part.d_m_d_points, whole.d_m_d_points[start:stop])
+        seen = stop
+    assert seen == len(points)
+
+
+def test_chunked_camera_projection_equals_the_whole():
+    from quadproj.cli.demo import default_camera
+
+    camera = default_camera()
+    points = np.random.default_rng(6).uniform(-5, 5, (3001, 3))
+    whole = camera.project(points, jacobians=True)
+    parts = list(camera.project_chunks(points, chunk_points=700, jacobians=True))
+    assert [p[0] for p in parts] == list(range(0, 3001, 700))
+    np.testing.assert_array_equal(np.concatenate([p[2].pixels for p in parts]), whole.pixels)
+    np.testing.assert_array_equal(np.concatenate([p[2].d_pixels_d_params for p in parts]), whole.d_pixels_d_params)
+
+
+@pytest.mark.parametrize("bad, match", [(np.ones((4, 2)), "shape"), (np.ones((4, 3)), "chunk_points")])
+def test_chunked_projection_checks_before_the_first_chunk(bad, match):
+    chunk = 0 if match == "chunk_points" else 10
+    with pytest.raises(ValueError, match=match):
+        next(quadproj.forward_project_chunks(bad, [0.3, 0.2, 3.0], Mirror.sphere(1.0), chunk_points=chunk))
+    with pytest.raises(ValueError, match="solver"):
+        next(quadproj.forward_project_chunks(np.ones((4, 3)), [0.3, 0.2, 3.0], Mirror.sphere(1.0), solver="x"))

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import ShapeError, as_finite_vector3, as_points, as_rotation
+from ..core.rows import DEFAULT_CHUNK_POINTS, row_chunks
 from ..engine.camera import backproject, pixel_jacobians
 from ..engine.forward import forward_project
 from ..geometry.mirror import Mirror
@@ -104,6 +105,13 @@ class CatadioptricCamera:
         if not jacobians:
             return projection
         return projection.with_jacobians(*pixel_jacobians(self, points_world, result, projection.mirror_points))
+
+    def project_chunks(self, points_world, *, chunk_points=DEFAULT_CHUNK_POINTS, **options):
+        """``project`` in bounded memory: yields (start, stop, CatadioptricProjection of points_world[start:stop])
+        over chunks of ``chunk_points`` rows for any N (1e8 points with Jacobians in a few GB). ``points_world``
+        (N, 3): any array that slices cheaply (a ``numpy.memmap``, a Zarr array); ``options`` as for project."""
+        for start, stop, rows in row_chunks(points_world, chunk_points, "points_world"):
+            yield start, stop, self.project(rows, **options)
 
     def center_in_mirror_frame(self):
         """The pinhole's centre of projection in the mirror frame, (3,)."""

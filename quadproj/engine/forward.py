@@ -5,6 +5,7 @@ import numpy as np
 from ..core.device import resolve_device, warp
 from ..core.errors import as_finite_vector3, as_points, as_positive_int
 from ..core.results import MAX_SOLUTIONS, ForwardProjection
+from ..core.rows import DEFAULT_CHUNK_POINTS, row_chunks
 from ..core.tables import COP_CLEARANCE_FLOAT32, SOLVER_NAMES
 from ..geometry.mirror import Mirror
 from .chunks import run_in_chunks
@@ -69,6 +70,17 @@ def forward_project(points, cop, mirror, *, device=None, all_solutions=False, so
 
         return ForwardProjection(*project_float32(points, cop, mirror, sheet_side, device, solver, threads))
     return _project_float64(points, cop, mirror, sheet_side, device, solver, threads, all_solutions, jacobians)
+
+
+def forward_project_chunks(points, cop, mirror, *, chunk_points=DEFAULT_CHUNK_POINTS, **options):
+    """forward_project in bounded memory: yields (start, stop, ForwardProjection of points[start:stop]) over
+    chunks of ``chunk_points`` rows, for any N. ``points`` (N, 3) is any array that slices cheaply (a
+    ``numpy.memmap`` of a .npy file, a Zarr array; quadproj.core.rows); ``options`` as for forward_project, with
+    the same answers. Memory: the chunk's points and results only (about 100 bytes a point, 400 with
+    all_solutions, 320 with jacobians)."""
+    forward_project(np.empty((0, 3)), cop, mirror, **options)  # every argument checked before the first chunk
+    for start, stop, rows in row_chunks(points, chunk_points):
+        yield start, stop, forward_project(rows, cop, mirror, **options)
 
 
 def check_solver(solver):
