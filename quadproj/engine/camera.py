@@ -2,6 +2,7 @@
 import numpy as np
 
 from ..core.device import resolve_device, warp
+from .chunks import run_in_chunks
 
 PARAMETER_COUNT = 24
 """Columns of d pixels / d parameters (quadproj.camera.catadioptric.PARAMETER_NAMES names them)."""
@@ -23,24 +24,32 @@ def catadioptric_parameters(camera):
     return params
 
 
-def pixel_jacobians(camera, points_world, result, mirror_world):
+def pixel_jacobians(camera, points_world, result, mirror_world, threads=None):
     """d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24) by the chain rule from the
     forward kernel's dM/d(P, COP, A, B, C) in ``result`` (a ForwardProjection with Jacobians, mirror frame); on
-    the CPU (the few flops per point do not pay a GPU round trip)."""
+    the CPU threads (the few flops per point do not pay a GPU round trip)."""
     wp = warp()
     from ..kernels.camera import mat23d, pixel_jacobians_kernel
 
     n = len(points_world)
-    arrays = [wp.array(np.ascontiguousarray(a), dtype=dtype, device="cpu") for a, dtype in (
-        (mirror_world, wp.vec3d), (points_world, wp.vec3d), (result.d_m_d_points, wp.mat33d),
-        (result.d_m_d_cop, wp.mat33d), (result.d_m_d_mirror, wp.mat33d))]
-    d_points = wp.empty(n, dtype=mat23d, device="cpu")
-    d_params = wp.empty((n, PARAMETER_COUNT), dtype=wp.vec2d, device="cpu")
+    inputs = [(mirror_world, wp.vec3d), (points_world, wp.vec3d), (result.d_m_d_points, wp.mat33d),
+              (result.d_m_d_cop, wp.mat33d), (result.d_m_d_mirror, wp.mat33d)]
+    params = catadioptric_parameters(camera)
+    d_points = np.empty((n, 2, 3))
+    d_params = np.empty((n, PARAMETER_COUNT, 2))
+
+    def run(start, stop, dev):
+        arrays = [wp.array(np.ascontiguousarray(a[start:stop]), dtype=dtype, device=dev) for a, dtype in inputs]
+        out_points = wp.empty(stop - start, dtype=mat23d, device=dev)
+        out_params = wp.empty((stop - start, PARAMETER_COUNT), dtype=wp.vec2d, device=dev)
+        wp.launch(pixel_jacobians_kernel, dim=stop - start, inputs=arrays + [params],
+                  outputs=[out_points, out_params], device=dev)
+        d_points[start:stop] = out_points.numpy().reshape(-1, 2, 3)
+        d_params[start:stop] = out_params.numpy().reshape(-1, PARAMETER_COUNT, 2)
+
     if n:
-        wp.launch(pixel_jacobians_kernel, dim=n, inputs=arrays + [catadioptric_parameters(camera)],
-                  outputs=[d_points, d_params], device="cpu")
-    return (d_points.numpy().reshape(n, 2, 3),
-            np.transpose(d_params.numpy().reshape(n, PARAMETER_COUNT, 2), (0, 2, 1)))
+        run_in_chunks(run, n, "cpu", threads)
+    return d_points, np.transpose(d_params, (0, 2, 1))
 
 
 def backproject(camera, pixels, device=None):
