@@ -63,6 +63,7 @@ def make_forward(precision):
     poly_eval = polynomial.poly_eval
     effective_degree, forward_polynomial = polynomial.effective_degree, polynomial.forward_polynomial
     normalise, plane_coefficients = polynomial.normalise, polynomial.plane_coefficients
+    poly1, poly2, poly_mul = polynomial.poly1, polynomial.poly2, polynomial.poly_mul
     aberth_roots, companion_qr_roots = roots.aberth_roots, roots.companion_qr_roots
     mirror_gradient, mirror_value = reflection.mirror_gradient, reflection.mirror_value
     polish_reflection, reflection_residual = reflection.polish_reflection, reflection.reflection_residual
@@ -160,6 +161,77 @@ def make_forward(precision):
         return sols, lens, count, fail
 
     @func
+    def seeds_at_normal_incidence(cop: vec3, point: vec3, A: T, B: T, C: T,
+                                  z_min: T, z_max: T, sols: mat83, lens: vec8, count: int, fail: int):
+        """Reflections where the camera ray meets the mirror along its normal, so that COP, M and P lie on one
+        normal line (P = COP, a retro-reflection; P on a line through a sphere's centre; COP and P on the axis).
+        There the plane of reflection is undetermined and FP vanishes. Such an M is a foot point of the COP
+        (rotated frame, COP = (0, d, d_z)): COP - M = t n(M) with n = (x, y, A z + B/2) gives M = (0, d / s,
+        (d_z - t B/2) / q), s = 1 + t, q = 1 + A t, on the mirror where the quartic
+        d^2 q^2 + s^2 (A g^2 + B g q - C q^2) = 0, g = d_z - t B/2. Each real t seeds check_and_insert."""
+        half = T(0.5)
+        s = poly1(T(1.0), T(1.0))
+        q = poly1(T(1.0), A)
+        g = poly1(cop[2], -half * B)
+        q2 = poly_mul(q, 1, q, 1)
+        inner = A * poly_mul(g, 1, g, 1) + B * poly_mul(g, 1, q, 1) - C * q2
+        quartic = cop[1] * cop[1] * q2 + poly_mul(poly_mul(s, 1, s, 1), 2, inner, 2)
+        poly = normalise(quartic, 4)
+        degree = effective_degree(poly, 4, T(DEGREE_TOL))
+        if degree < 1:
+            return sols, lens, count, fail
+        roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
+        if solver_ok == 0:
+            return sols, lens, count, fail
+        for k in range(degree):
+            t = roots_re[k]
+            if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(t)):
+                s_k = T(1.0) + t
+                q_k = T(1.0) + A * t
+                if wp.abs(s_k) > T(POLISH_STEP) and wp.abs(q_k) > T(POLISH_STEP):  # s = 0: the ring, below
+                    seed = vec3(T(0.0), cop[1] / s_k, (cop[2] - half * B * t) / q_k)
+                    sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols,
+                                                               lens, count, fail, 0)
+        return sols, lens, count, fail
+
+    @func
+    def ring_reflects(cop: vec3, point: vec3, A: T, B: T, C: T, z_min: T, z_max: T):
+        """1 when, with COP = (0, 0, a) and P = (0, 0, b) on the axis, a whole ring of the mirror reflects P (each
+        point of a circle about the axis; a concave mirror), else 0. On the meridian x = 0 a ring point
+        M = (0, y, z) has its normal meet the axis at q = (1 - A) z - B/2; the normal bisects the angle COP-M-P
+        when q lies between a and b and (a - q)^2 |M - P|^2 = (q - b)^2 |M - COP|^2, a quartic in z with
+        y^2 = rho2(z) = C - A z^2 - B z."""
+        a = cop[2]
+        b = point[2]
+        q = poly1(-T(0.5) * B, T(1.0) - A)
+        rho2 = poly2(C, -B, -A)
+        a_q = poly1(a, T(0.0)) - q
+        q_b = q - poly1(b, T(0.0))
+        to_p = rho2 + poly_mul(poly1(-b, T(1.0)), 1, poly1(-b, T(1.0)), 1)
+        to_cop = rho2 + poly_mul(poly1(-a, T(1.0)), 1, poly1(-a, T(1.0)), 1)
+        quartic = poly_mul(poly_mul(a_q, 1, a_q, 1), 2, to_p, 2) - poly_mul(poly_mul(q_b, 1, q_b, 1), 2, to_cop, 2)
+        poly = normalise(quartic, 4)
+        degree = effective_degree(poly, 4, T(DEGREE_TOL))
+        if degree < 1:
+            return int(0)
+        roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
+        if solver_ok == 0:
+            return int(0)
+        for k in range(degree):
+            z = roots_re[k]
+            r2 = C - A * z * z - B * z
+            qz = (T(1.0) - A) * z - T(0.5) * B
+            between = (a - qz) * (qz - b) > T(0.0)
+            if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)) and r2 > T(RIM_SLACK) and between:
+                sols = mat83()
+                lens = vec8()
+                sols, lens, count, fail = check_and_insert(vec3(T(0.0), wp.sqrt(r2), z), cop, point, A, B, C, z_min,
+                                                           z_max, sols, lens, int(0), int(0), 0)
+                if count > 0 and wp.abs(sols[0, 0]) + wp.abs(sols[0, 1]) > T(RIM_SLACK):
+                    return int(1)
+        return int(0)
+
+    @func
     def rotate_z(p: vec3, cos_a: T, sin_a: T):
         """Rotation about z taking (sin_a, cos_a, .) * r to (0, r, .)."""
         return vec3(p[0] * cos_a - p[1] * sin_a, p[0] * sin_a + p[1] * cos_a, p[2])
@@ -195,8 +267,18 @@ def make_forward(precision):
         else:
             r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
             if r_point <= axial_tol:
-                # camera and point on the axis: a whole ring reflects
-                return mat83(), int(0), STATUS_DEGENERATE, T(1.0), T(0.0), vec3(), vec3()
+                # camera and point on the axis: the vertices reflect along the axis, unless a whole ring of the
+                # mirror reflects the point (concave mirrors): then there is no single answer
+                if ring_reflects(cop, p, A, B, C, z_min, z_max) != 0:
+                    return mat83(), int(0), STATUS_DEGENERATE, T(1.0), T(0.0), cop, p
+                sols0 = mat83()
+                lens0 = vec8()
+                sols0, lens0, count0, fail0 = seeds_at_normal_incidence(cop, p, A, B, C, z_min, z_max, sols0,
+                                                                        lens0, int(0), int(STATUS_NO_REAL_ROOT))
+                code0 = int(STATUS_VALID)
+                if count0 == 0:
+                    code0 = fail0
+                return sols0, count0, code0, T(1.0), T(0.0), cop, p
             cos_a = p[1] / r_point
             sin_a = p[0] / r_point
         cop_r = rotate_z(cop, cos_a, sin_a)
@@ -295,6 +377,10 @@ def make_forward(precision):
             sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                     z_min, z_max, sols, lens, count, fail)
 
+        if count == 0 and (in_plane or axial):
+            # COP and P in one meridian plane: they may lie on one normal line (normal incidence), where FP vanishes
+            sols, lens, count, fail = seeds_at_normal_incidence(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count,
+                                                                fail)
         code = int(STATUS_VALID)
         if count == 0:
             code = fail
@@ -304,6 +390,8 @@ def make_forward(precision):
 
     return SimpleNamespace(check_and_insert=check_and_insert,
                            seeds_from_e3=seeds_from_e3,
+                           seeds_at_normal_incidence=seeds_at_normal_incidence,
+                           ring_reflects=ring_reflects,
                            seeds_around_circle=seeds_around_circle,
                            rotate_z=rotate_z,
                            unrotate_z=unrotate_z,
@@ -313,6 +401,8 @@ def make_forward(precision):
 _float64 = make_forward(FLOAT64)
 check_and_insert = _float64.check_and_insert
 seeds_from_e3 = _float64.seeds_from_e3
+seeds_at_normal_incidence = _float64.seeds_at_normal_incidence
+ring_reflects = _float64.ring_reflects
 seeds_around_circle = _float64.seeds_around_circle
 rotate_z = _float64.rotate_z
 unrotate_z = _float64.unrotate_z

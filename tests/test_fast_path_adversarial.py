@@ -1,7 +1,7 @@
 """Adversarial differential checks of the certified fast path against the full solve (review of docs/fast_path.md):
 clipped mirrors with the camera on a rim plane, mirrors far along the axis, two-sheet hyperboloids clipped near the
 centre, near-degenerate A, cameras near the surface and on the axis, far and non-finite points. Known differences
-(the full solve's, see the xfail tests) are kept out of the random part."""
+(the full solve's) are kept out of the random part."""
 
 import numpy as np
 import pytest
@@ -74,14 +74,15 @@ def test_certificates_are_used_on_the_clipped_cases():
     assert not CASES[2][0].sees_only_the_outside(CASES[2][1])  # the band seen from above: concave inside visible
 
 
-@pytest.mark.xfail(reason="full solve: a point exactly at the COP gives NO_REAL_ROOT; the fast path (and the "
-                          "limit P -> COP) gives the retro-reflection point", strict=False)
 def test_point_at_the_cop():
+    # a retro-reflection: the full solve's polynomial vanishes there, its normal-incidence seeds find the foot point
     mirror, cop = M.sphere(1.0), np.array([0.3, 0.2, 3.0])
     pts = np.array([cop, cop + [1e-12, 0, 0]])
     full = quadproj.forward_project(pts, cop, mirror, device="cpu", fast_path=False)
     fast = quadproj.forward_project(pts, cop, mirror, device="cpu")
     np.testing.assert_array_equal(fast.valid, full.valid)
+    assert full.valid.all()
+    np.testing.assert_allclose(full.mirror_points, np.tile(cop / np.linalg.norm(cop), (2, 1)), atol=1e-9)
 
 
 @pytest.mark.parametrize("mirror, cop, point", [

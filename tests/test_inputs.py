@@ -108,16 +108,32 @@ def test_points_seen_only_beyond_the_rim_are_invalid():
     assert result.valid[~beyond].mean() > 0.999
 
 
-def test_camera_and_point_on_the_axis_are_degenerate():
-    # the polynomial cannot tell a ring of reflections from one: the full solve says DEGENERATE
-    on_axis = [[0.0, 0.0, 5.0], [0.0, 0.0, 2.0]]
-    result = forward_project(on_axis, (0.0, 0.0, 3.0), SPHERE, device="cpu", fast_path=False)
-    np.testing.assert_array_equal(result.status, [Status.DEGENERATE, Status.DEGENERATE])
-    assert not result.valid.any()
-    # seen from inside a concave mirror a ring can reflect: DEGENERATE with the fast path too
+def test_camera_and_point_on_the_axis_reflect_at_the_vertex():
+    # normal incidence along the axis: the vertex (0, 0, 1) reflects P back up (it used to be DEGENERATE)
+    on_axis = [[0.0, 0.0, 5.0], [0.0, 0.0, 2.0], [0.0, 0.0, 3.0]]
+    for fast_path in (None, False):
+        result = forward_project(on_axis, (0.0, 0.0, 3.0), SPHERE, device="cpu", fast_path=fast_path)
+        assert result.valid.all()
+        np.testing.assert_allclose(result.mirror_points, [[0.0, 0.0, 1.0]] * 3, atol=1e-12)
+    # the focus of a concave paraboloid: its vertex reflects a point above it; no ring does (its normals meet
+    # the axis at z + 2f, above the camera)
     concave = Mirror.paraboloid(0.5, z_max=2.0)
     result = forward_project([[0.0, 0.0, 1.0]], (0.0, 0.0, 0.5), concave, device="cpu")
-    assert result.status[0] == Status.DEGENERATE
+    assert result.valid[0]
+    np.testing.assert_allclose(result.mirror_points[0], [0.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_a_ring_that_reflects_is_degenerate():
+    # inside a sphere, a camera ray to M reflects across the axis at P: by symmetry the whole ring through M does
+    cop = np.array([0.0, 0.0, 0.3])
+    m = np.array([np.sin(2.0), 0.0, np.cos(2.0)])
+    d = (m - cop) / np.linalg.norm(m - cop)
+    reflected = d - 2 * np.dot(d, m) * m
+    point = m - m[0] / reflected[0] * reflected
+    assert abs(point[0]) < 1e-12 and abs(point[1]) < 1e-12
+    for fast_path in (None, False):
+        result = forward_project([point], cop, SPHERE, device="cpu", fast_path=fast_path)
+        assert result.status[0] == Status.DEGENERATE and not result.valid[0]
 
 
 def test_fast_path_resolves_the_axial_case_of_a_convex_mirror():
