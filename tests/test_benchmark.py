@@ -1,4 +1,4 @@
-"""The benchmark suite (quadproj.benchmark.suite, `quadproj bench`, `python -m bench`) runs and reports consistently.
+"""The benchmark suite (quadproj.benchmark, `quadproj bench`, `python -m bench`) runs and reports consistently.
 No timing is asserted: only that the records are complete, consistent and correct."""
 import json
 import math
@@ -9,8 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quadproj.benchmark import suite as benchmark
+from quadproj.benchmark.accuracy import IMAGE_SIZE_PX, RECOVERED_TOLERANCE, BenchPinhole, ErrorPercentile
+from quadproj.benchmark.cases import Configuration, GroundTruth
+from quadproj.benchmark.methods import METHODS, Method, register
+from quadproj.benchmark.options import Options
 from quadproj.benchmark.report import COLUMNS
+from quadproj.benchmark.suite import run_suite
 from quadproj.cli import main as cli_main
 
 REPO = Path(__file__).resolve().parents[1]
@@ -49,7 +53,7 @@ def test_every_method_ran_or_is_skipped_with_a_reason(quick_run):
     _, _, report = quick_run
     ran = {r["method"] for r in report["records"]}
     skipped = {s["method"]: s["reason"] for s in report["skipped"]}
-    assert ran | set(skipped) == set(benchmark.METHODS)
+    assert ran | set(skipped) == set(METHODS)
     assert all(reason for reason in skipped.values())
     assert not any("error" in r for r in report["records"])
     for record in report["records"]:
@@ -65,7 +69,7 @@ def test_quadproj_recovers_every_ground_truth_point_on_the_quick_set(quick_run):
     assert exact
     for record in exact:
         assert record["recovered"] == 1.0, (record["configuration"], record["method"])
-        assert record["p999_mirror_error"] <= benchmark.RECOVERED_TOLERANCE
+        assert record["p999_mirror_error"] <= RECOVERED_TOLERANCE
         assert record["p999_pixel_error"] < 1e-6
     single = [r for r in report["records"] if r["method"].endswith("-f32")]
     assert single
@@ -128,13 +132,13 @@ def test_python_m_bench_and_the_installed_cli_run_the_same_suite(tmp_path):
 
 
 def test_large_n_runs_in_chunks_with_the_same_answers():
-    options = benchmark.Options(sizes=["2500"], mirrors=["paraboloid"], cameras=["off-axis"],
+    options = Options(sizes=["2500"], mirrors=["paraboloid"], cameras=["off-axis"],
                                 methods=["warp-cpu", "numpy"], repeats=1, chunk=1000, cold_compile=False)
-    report = benchmark.run_suite(options, log=lambda line: None)
+    report = run_suite(options, log=lambda line: None)
     assert [r["chunks"] for r in report["records"]] == [3, 3]
     assert all(r["recovered"] == 1.0 and r["n"] == 2500 for r in report["records"])
-    config = benchmark.Configuration.build("paraboloid", "off-axis")
-    truth = benchmark.GroundTruth(config, 2500, 1000, seed=(4,))
+    config = Configuration.build("paraboloid", "off-axis")
+    truth = GroundTruth(config, 2500, 1000, seed=(4,))
     sizes = [len(points) for points, _ in truth.chunks()]
     again = np.concatenate([points for points, _ in truth.chunks()])
     assert sizes == [1000, 1000, 500] and np.array_equal(again, np.concatenate([p for p, _ in truth.chunks()]))
@@ -143,8 +147,8 @@ def test_large_n_runs_in_chunks_with_the_same_answers():
 def test_error_percentile_histogram_stays_close_above_the_exact_value():
     rng = np.random.default_rng(0)
     errors = np.concatenate([10 ** rng.uniform(-16, -12, 50_000), [np.inf] * 10, [0.0] * 10])
-    exact = benchmark.ErrorPercentile()
-    streamed = benchmark.ErrorPercentile(exact_limit=1000)
+    exact = ErrorPercentile()
+    streamed = ErrorPercentile(exact_limit=1000)
     for part in np.array_split(errors, 7):
         exact.add(part)
         streamed.add(part)
@@ -152,18 +156,18 @@ def test_error_percentile_histogram_stays_close_above_the_exact_value():
     for q in (50, 99, 99.9):
         truth = exact.percentile(q)
         assert truth <= streamed.percentile(q) <= truth * 10 ** (1 / 50) * (1 + 1e-12)
-    all_missing = benchmark.ErrorPercentile(exact_limit=10)
+    all_missing = ErrorPercentile(exact_limit=10)
     all_missing.add(np.full(100, np.inf))
     assert all_missing.percentile(99.9) == math.inf
 
 
 def test_bench_pinhole_pixel_error_is_focal_length_times_angle():
-    config = benchmark.Configuration.build("sphere", "off-axis")
-    truth = benchmark.GroundTruth(config, 2000, 2000)
+    config = Configuration.build("sphere", "off-axis")
+    truth = GroundTruth(config, 2000, 2000)
     points, mirror_points = next(truth.chunks())
-    pinhole = benchmark.BenchPinhole(config.cop, mirror_points)
+    pinhole = BenchPinhole(config.cop, mirror_points)
     pixels = pinhole.pixels(mirror_points)
-    assert np.abs(pixels).max() <= benchmark.IMAGE_SIZE_PX / 2 * (1 + 1e-9)  # the image spans the mirror
+    assert np.abs(pixels).max() <= IMAGE_SIZE_PX / 2 * (1 + 1e-9)  # the image spans the mirror
     assert np.all(pinhole.pixel_errors(mirror_points, mirror_points) == 0)
     m = mirror_points[:1]
     depth = (m - config.cop) @ pinhole.axis
@@ -178,17 +182,17 @@ def test_a_new_method_is_one_registered_function():
 
         return lambda: forward_project_numpy(points, cop, mirror, all_solutions=True).mirror_points
 
-    benchmark.register(benchmark.Method("numpy-again", "numpy, all solutions", numpy_again))
+    register(Method("numpy-again", "numpy, all solutions", numpy_again))
     try:
         with pytest.raises(ValueError, match="already registered"):
-            benchmark.register(benchmark.Method("numpy-again", "again", numpy_again))
-        options = benchmark.Options(sizes=[300], mirrors=["sphere"], cameras=["axial"],
+            register(Method("numpy-again", "again", numpy_again))
+        options = Options(sizes=[300], mirrors=["sphere"], cameras=["axial"],
                                     methods=["numpy", "numpy-again"], repeats=1, cold_compile=False)
-        report = benchmark.run_suite(options, log=lambda line: None)
+        report = run_suite(options, log=lambda line: None)
         mine = [r for r in report["records"] if r["method"] == "numpy-again"]
         assert len(mine) == 1 and mine[0]["recovered"] == 1.0 and mine[0]["ratio_to_numpy"] > 0
     finally:
-        del benchmark.METHODS["numpy-again"]
+        del METHODS["numpy-again"]
 
 
 def test_recovered_fraction_is_rounded_down_but_not_below_its_value():

@@ -1,85 +1,18 @@
-"""Reports of the benchmark suite (quadproj.benchmark.suite): the machine, bench.json, bench.md and PNG plots.
+"""Reports of the benchmark suite (quadproj.benchmark.suite): bench.json, bench.md and PNG plots.
 
 The JSON record holds everything measured (one record per configuration, N and method); the Markdown is the
 same as tables ready to paste into docs/perf.md; plots need matplotlib (``pip install 'quadproj[plots]'``).
 """
 import json
 import math
-import os
-import platform
-import sys
-import time
 from pathlib import Path
 
-from .suite import IMAGE_SIZE_PX as IMAGE_PX
-from .suite import RECOVERED_TOLERANCE as RECOVERED
+from .accuracy import IMAGE_SIZE_PX as IMAGE_PX
+from .accuracy import RECOVERED_TOLERANCE as RECOVERED
 
 COLUMNS = ("mirror, camera", "N", "method", "points/s", "vs numpy", "recovered", "p99.9 error (x size)",
            "p99.9 error (px)", "peak extra RSS (MiB)")
 """The columns of the main Markdown table, in order (docs/perf.md explains each)."""
-
-
-def machine_info():
-    """What the numbers depend on: CPU model, cores, memory, GPUs, library versions, date and load."""
-    import numpy as np
-
-    from ..core.version import __version__
-    from ..core.device import cpu_threads, warp
-
-    wp = warp()
-    try:
-        import scipy
-
-        scipy_version = scipy.__version__
-    except ImportError:
-        scipy_version = None
-    return dict(
-        date_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-        cpu=_cpu_model(), cores=os.cpu_count(), threads=cpu_threads(), memory_gib=_memory_gib(),
-        gpus=[wp.get_device(str(d)).name for d in wp.get_cuda_devices()],
-        platform=platform.platform(), python=sys.version.split()[0], quadproj=__version__, git_commit=_git_commit(),
-        warp=wp.__version__, numpy=np.__version__, scipy=scipy_version, load_average=load_average())
-
-
-def _cpu_model():
-    try:
-        with open("/proc/cpuinfo") as handle:
-            for line in handle:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def _memory_gib():
-    try:
-        with open("/proc/meminfo") as handle:
-            for line in handle:
-                if line.startswith("MemTotal:"):
-                    return round(int(line.split()[1]) / 2 ** 20, 1)
-    except OSError:
-        pass
-    return None
-
-
-def _git_commit():
-    """The commit of the quadproj checkout this runs from (None for an installed copy)."""
-    import subprocess
-
-    try:
-        done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__).resolve().parent,
-                              capture_output=True, text=True, timeout=10)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip() or None if done.returncode == 0 else None
-
-
-def load_average():
-    try:
-        return [round(x, 2) for x in os.getloadavg()]
-    except (AttributeError, OSError):
-        return None
 
 
 # formatting ----------------------------------------------------------------------------------------------------

@@ -180,7 +180,7 @@ def build_parser():
     unwarp.add_argument("--method", default="oiio", choices=["oiio", "warp"])
     unwarp.add_argument("--device", default=None)
     unwarp.set_defaults(run=unwarp_command)
-    from ..benchmark.suite import add_arguments as add_bench_arguments
+    from ..benchmark.options import add_arguments as add_bench_arguments
     from ..benchmark.suite import run_from_args as bench_command
 
     bench = commands.add_parser("bench", help="benchmark suite -> bench.json, bench.md, plots",
