@@ -3,17 +3,25 @@ import numpy as np
 import pytest
 
 import quadproj
+from quadproj.benchmark.cases import CASES
 from quadproj.geometry.rays import first_hit, mirror_normals
+
+
+def _shared(name):
+    """A configuration of the benchmark cases (quadproj.benchmark.cases.CASES: the benchmarks' mirrors)."""
+    case = CASES[name]
+    return name, case.mirror, case.cop, case.convex
+
 
 # (name, mirror, off-axis COP, convex as seen from that COP); axial tests move the COP to (0, 0, AXIAL_Z[name])
 CONFIGURATIONS = [
-    ("sphere", quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0), True),
+    _shared("sphere"),
     ("sphere_shifted", quadproj.Mirror.sphere(0.7, center_z=0.4), (1.9, -0.5, 1.0), True),
-    ("ellipsoid", quadproj.Mirror.ellipsoid(1.0, 0.6), (0.4, -0.3, 2.5), True),
-    ("paraboloid_convex", quadproj.Mirror.paraboloid(-0.5, z_min=-2.0), (0.3, 0.1, 3.0), True),
-    ("paraboloid_concave", quadproj.Mirror.paraboloid(0.5, z_max=2.0), (0.3, 0.1, 4.0), False),
-    ("hyperboloid_convex", quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0), True),
-    ("hyperboloid_concave", quadproj.Mirror.hyperboloid(1.0, 0.8, z_rim=3.0), (0.2, 0.3, 5.0), False),
+    _shared("ellipsoid"),
+    _shared("paraboloid_convex"),
+    _shared("paraboloid_concave"),
+    _shared("hyperboloid_convex"),
+    _shared("hyperboloid_concave"),
     ("cone_convex", quadproj.Mirror.cone(0.5, nappe="lower", z_rim=-2.0), (0.3, 0.2, 1.5), True),
     ("cone_concave", quadproj.Mirror.cone(0.5, z_rim=2.0), (0.2, 0.1, 4.0), False),
     ("cylinder", quadproj.Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0), (2.5, 0.4, 0.3), True),
