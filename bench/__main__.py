@@ -1,17 +1,14 @@
-"""The whole benchmark suite in one command (the same as ``quadproj bench``):
+"""The whole benchmark suite in one command (the same as ``quadproj bench``), from the repository root:
 
     python -m bench                      # N = 1e3, 1e4, 1e5; sphere, paraboloid, hyperboloid; off-axis and axial
     python -m bench --quick --out /tmp/b # seconds-long smoke run
     python -m bench --help
 
-The suite itself lives in the package (quadproj/benchmark/suite.py) so that the installed CLI can run it.
+The suite itself lives in the package (quadproj/benchmark/) so that the installed CLI can run it.
 """
-import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from quadproj.benchmark.suite import main  # noqa: E402
+from quadproj.benchmark.suite import main
 
 if __name__ == "__main__":
     sys.exit(main(prog="python -m bench"))

@@ -1,30 +1,33 @@
 """World -> pixel throughput of the catadioptric camera, with and without Jacobians, Warp CPU against numpy.
 
-    python bench/bench_camera.py [--sizes 1e4 1e5 1e6] [--json out.json]
+    python -m bench.bench_camera [--sizes 1e4 1e5 1e6] [--json out.json]
 
 Points: a camera (with distortion, posed mirror) looking at a lower-sheet hyperboloid; world points on the
 reflected rays of random pixels (all visible). Warp: the kernel (all cores) + host chain rule; numpy: the
-baseline's forward projection and numpy IFT Jacobians + the same chain rule. Median of warm runs.
+baseline's forward projection and numpy IFT Jacobians + the same chain rule
+(quadproj.reference.baseline_camera.project_numpy). Median of warm runs.
 """
 import argparse
 import json
 import os
 import platform
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from bench.timing import timed
 
 
 def camera():
+    """The benchmark's lower-sheet hyperboloid (quadproj.benchmark.cases), posed, seen from its off-axis COP
+    through a pinhole with distortion."""
     import numpy as np
 
     import quadproj
+    from quadproj.benchmark.cases import CASES
     from quadproj.geometry.pinhole import rodrigues
 
-    mirror = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0)
+    mirror, cop = CASES["hyperboloid_convex"].mirror_and_cop
     mirror_R, mirror_t = rodrigues([0.1, -0.05, 0.2]), np.array([0.3, -0.2, 1.0])
-    center = mirror_R @ np.array([0.2, 0.3, 2.0]) + mirror_t
+    center = mirror_R @ cop + mirror_t
     target = mirror_R @ np.array([0.0, 0.0, -1.5]) + mirror_t
     z = (target - center) / np.linalg.norm(target - center)
     x = np.cross(z, mirror_R[:, 0])
@@ -33,8 +36,6 @@ def camera():
     pin = quadproj.PinholeCamera([[600.0, 0, 399.5], [0, 600.0, 299.5], [0, 0, 1]], 800, 600,
                                  dist=[-0.1, 0.02, 0.001, -0.001, 0.0], R=R, t=-R @ center)
     return quadproj.CatadioptricCamera(mirror, pin, mirror_R, mirror_t)
-
-from bench.timing import timed  # noqa: E402
 
 
 def main(argv=None):
@@ -45,7 +46,11 @@ def main(argv=None):
     args = parser.parse_args(argv)
     import numpy as np
 
+    from quadproj.reference.baseline_camera import project_numpy
+
     cat = camera()
+    engines = dict(warp=lambda points, jac: cat.project(points, jacobians=jac),
+                   numpy=lambda points, jac: project_numpy(cat, points, jacobians=jac))
     rng = np.random.default_rng(0)
     n_max = int(max(args.sizes))
     pixels = np.column_stack([rng.uniform(-0.5, 799.5, 3 * n_max), rng.uniform(-0.5, 599.5, 3 * n_max)])
@@ -60,11 +65,11 @@ def main(argv=None):
         n = min(int(size), len(points))
         pts = points[:n]
         speeds = {}
-        for engine in ("warp", "numpy"):
+        for engine, project in engines.items():
             for jac in (False, True):
-                cat.project(pts[:1000], jacobians=jac, engine=engine)
+                project(pts[:1000], jac)
                 repeats = 1 if (engine == "numpy" and n >= 1e6) else args.repeats
-                speeds[engine, jac] = n / timed(lambda: cat.project(pts, jacobians=jac, engine=engine), repeats)
+                speeds[engine, jac] = n / timed(lambda: project(pts, jac), repeats)
         record = dict(n=n, warp=speeds["warp", False], warp_jac=speeds["warp", True], numpy=speeds["numpy", False],
                       numpy_jac=speeds["numpy", True])
         records.append(record)

@@ -1,6 +1,6 @@
 """float32 against float64: accuracy per mirror family and points/s, on the same traced points.
 
-    python bench/bench_float32.py [--count 200000] [--device cpu|cuda] [--json out.json]
+    python -m bench.bench_float32 [--count 200000] [--device cpu|cuda] [--json out.json]
 
 Pixel error: a pinhole at the COP looking down the mirror axis at the mirror, 2000 px wide, focal length from
 the demo camera's (330 px at 800 px wide) scaled to that width; the error is |pixel(M32) - pixel(M64)| for
@@ -8,19 +8,17 @@ points valid in both. Mirror error: |M32 - M64| / mirror size. Speed: median of 
 """
 import argparse
 import json
-import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from quadproj.benchmark.cases import CASES
 
-FAMILIES = {
-    "hyperboloid (demo)": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (-0.05, 0.02, 1.0)),
-    "hyperboloid off-axis": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
-    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
-    "ellipsoid": ("Mirror.ellipsoid(1.0, 0.6)", (0.4, -0.3, 2.5)),
-    "paraboloid (convex)": ("Mirror.paraboloid(-0.5, z_min=-2.0)", (0.3, 0.1, 3.0)),
-    "paraboloid (concave: float64 solve)": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0)),
+FAMILIES = {  # name: (mirror, COP); the benchmark cases, the hyperboloid also from the demo camera's COP
+    "hyperboloid (demo)": (CASES["hyperboloid_convex"].mirror, (-0.05, 0.02, 1.0)),
+    "hyperboloid off-axis": CASES["hyperboloid_convex"].mirror_and_cop,
+    "sphere": CASES["sphere"].mirror_and_cop,
+    "ellipsoid": CASES["ellipsoid"].mirror_and_cop,
+    "paraboloid (convex)": CASES["paraboloid_convex"].mirror_and_cop,
+    "paraboloid (concave: float64 solve)": CASES["paraboloid_concave"].mirror_and_cop,
 }
 WIDTH = 2000
 FOCAL = 330.0 * WIDTH / 800
@@ -53,8 +51,7 @@ def main(argv=None):
     print(f"{'mirror':36s} {'f64 pts/s':>10s} {'f32 pts/s':>10s} {'valid =':>8s} {'M err p99.9':>11s} "
           f"{'px p50':>8s} {'px p99.9':>8s} {'px max':>8s}")
     records = []
-    for name, (expression, cop) in FAMILIES.items():
-        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+    for name, (mirror, cop) in FAMILIES.items():
         points, _ = trace_backward(mirror, cop, int(args.count), seed=0)
         project = lambda precision: quadproj.forward_project(points, cop, mirror, device=args.device,
                                                              precision=precision)
@@ -87,9 +84,6 @@ def full_solve_alone(args, quadproj, np, trace_backward):
     """The float32 polynomial solve without the fast path, against float64's full solve: how often the valid
     flags agree and the same reflection comes out (within 1e-4 mirror sizes). Why precision="float32" uses it
     only on convex views (quadproj/engine/float32.py)."""
-    import sys
-
-    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     from quadproj.engine.float32 import project_float32
     from tests.conftest import CONFIGURATIONS
 

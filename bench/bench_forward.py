@@ -1,45 +1,25 @@
 """Points/s of the Warp forward projection on the CPU against the numpy baseline, on the same points.
 
-    python bench/bench_forward.py                  # N = 1e4, 1e5, 1e6 on the default mirrors
-    python bench/bench_forward.py --sizes 1e4 1e5 --mirrors hyperboloid --json out.json
+    python -m bench.bench_forward                  # N = 1e4, 1e5, 1e6 on the default mirrors
+    python -m bench.bench_forward --sizes 1e4 1e5 --mirrors hyperboloid --json out.json
 
 For each mirror and N: ground-truth points traced backwards (every point has a reflection), then Warp's full
 solve (fast_path=False) with the Aberth solver on 1 thread and on all cores, with companion QR on all cores, the
 certified fast path (the default, docs/fast_path.md) on 1 thread and all cores (median of warm runs), and numpy
 (quadproj.reference.baseline) on the same points. "recovered": fraction of ground-truth mirror points found within
 1e-9 mirror sizes (all solutions considered, since a concave mirror can show a point several times).
-Kernel compile time is measured apart, in a fresh process with an empty kernel cache. Timing is wall time.
+Kernel compile time is measured apart, in a fresh process with an empty kernel cache
+(quadproj.benchmark.cold_compile). The mirrors and COPs are the suite's (quadproj.benchmark.cases.MIRRORS).
+Timing is wall time.
 """
 import argparse
 import json
 import os
 import platform
-import subprocess
-import sys
-import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from quadproj.benchmark.suite import MIRRORS  # noqa: E402  (name: (constructor call, COP); shared with quadproj bench)
-
-COMPILE_SNIPPET = """
-import time, quadproj
-t0 = time.perf_counter()
-quadproj.forward_project([[3.0, 0.5, 0.2]], (0.0, 0.5, 4.0), quadproj.Mirror.sphere(1.0), device="cpu")
-print(time.perf_counter() - t0)
-"""
-
-
-def compile_seconds():
-    """First call in a fresh process with an empty kernel cache: import, codegen, C++ compile, load."""
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, WARP_CACHE_PATH=cache)
-        out = subprocess.run([sys.executable, "-c", COMPILE_SNIPPET], env=env, capture_output=True, text=True,
-                             check=True)
-    return float(out.stdout.strip().splitlines()[-1])
-
-from bench.timing import timed  # noqa: E402
+from bench.timing import timed
+from quadproj.benchmark.cases import MIRRORS
 
 
 def main(argv=None):
@@ -54,15 +34,16 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.reference.baseline import forward_project_numpy
+    from quadproj.benchmark.cold_compile import cold_compile_seconds
     from quadproj.core.device import cpu_threads
+    from quadproj.reference.baseline import forward_project_numpy
     from quadproj.reference.groundtruth import trace_backward
 
-    cold = compile_seconds()
+    cold = cold_compile_seconds(["cpu"], log=lambda line: None)["cpu"]
     threads = cpu_threads()
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; numpy {np.__version__}; "
           f"warp {quadproj.core.device.warp().__version__}; {time.strftime('%Y-%m-%d')}")
-    print(f"kernel compile (fresh process, empty cache): {cold:.1f} s")
+    print("kernel compile (fresh process, empty cache): " + ("failed" if cold is None else f"{cold:.1f} s"))
     records = []
     header = (f"{'mirror':12s} {'N':>9s} {'aberth 1 thr':>12s} {f'aberth {threads} thr':>12s} "
               f"{f'qr {threads} thr':>10s} {'fast 1 thr':>10s} {f'fast {threads} thr':>10s} {'numpy':>9s} "
@@ -70,8 +51,7 @@ def main(argv=None):
     print(header)
     fmt = lambda v: f"{v:.3g}" if v is not None else "-"
     for name in args.mirrors:
-        expression, cop = MIRRORS[name]
-        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        mirror, cop = MIRRORS[name].mirror_and_cop
         for size in args.sizes:
             n = int(size)
             points, true_m = trace_backward(mirror, cop, int(n * 3), seed=0)  # some rays are blocked

@@ -1,32 +1,26 @@
 """GPU run of the forward projection: kernel-only and end-to-end points/s, and agreement with the CPU.
 
-    python bench/bench_gpu.py [--sizes 1e6 4e6] [--out DIR]
+    python -m bench.bench_gpu [--sizes 1e6 4e6] [--out DIR]
 
 Needs a CUDA device. Kernel-only: points already on the device, wp.synchronize() around each launch, median
 of 5 warm launches (the first launch, which compiles, is timed apart). End-to-end: forward_project from numpy
 and back. Agreement: the GPU's answers on the first 20,000 points against the numpy baseline's (the GPU
-machine's Warp may lack the CPU compiler).
+machine's Warp may lack the CPU compiler). The mirrors and COPs are the suite's (quadproj.benchmark.cases.MIRRORS).
 """
 import json
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from bench.timing import gpu_bench_parser, start_device, timed_device
+from quadproj.benchmark.cases import MIRRORS
 
-from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
-
-MIRRORS = {
-    "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
-    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
-    "paraboloid": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0)),
-}
+DEFAULT_MIRRORS = ["hyperboloid", "paraboloid", "sphere"]
 
 
 def main(argv=None):
     parser = gpu_bench_parser(__doc__)
     parser.add_argument("--sizes", nargs="+", type=float, default=[1e6, 4e6])
-    parser.add_argument("--mirrors", nargs="+", default=sorted(MIRRORS), choices=sorted(MIRRORS))
+    parser.add_argument("--mirrors", nargs="+", default=DEFAULT_MIRRORS, choices=sorted(MIRRORS))
     parser.add_argument("--block-dims", nargs="+", type=int, default=[64, 128, 256],
                         help="threads per block to compare (aberth, largest size, first mirror)")
     args = parser.parse_args(argv)
@@ -41,8 +35,7 @@ def main(argv=None):
     wp, device = start_device(args.device)
     records = []
     for name in args.mirrors:
-        expression, cop = MIRRORS[name]
-        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        mirror, cop = MIRRORS[name].mirror_and_cop
         pool, pool_m = trace_backward(mirror, cop, int(3 * max(args.sizes)), seed=0)
         for size in args.sizes:
             n = min(int(size), len(pool))
@@ -92,13 +85,11 @@ def main(argv=None):
 
 def tune_block_dim(args, records, wp, device):
     """Kernel-only points/s for each block size on the first mirror at the largest size (median of 5)."""
-    import quadproj
     from quadproj.engine.forward import forward_project_warp
     from quadproj.reference.groundtruth import trace_backward
 
     name = args.mirrors[0]
-    expression, cop = MIRRORS[name]
-    mirror = eval(expression, {"Mirror": quadproj.Mirror})
+    mirror, cop = MIRRORS[name].mirror_and_cop
     points, _ = trace_backward(mirror, cop, int(max(args.sizes)), seed=1)
     on_device = wp.array(points, dtype=wp.vec3d, device=device)
     for block_dim in args.block_dims:

@@ -1,27 +1,25 @@
 """GPU run of the fast paths: float64 and float32 fast-path kernels alone, float32 end to end, 1e8 points in
 chunks, and zero-copy PyTorch / CuPy inputs.
 
-    python bench/bench_gpu_fast.py [--sizes 4e6 1.6e7] [--large 1e8] [--out DIR]
+    python -m bench.bench_gpu_fast [--sizes 4e6 1.6e7] [--large 1e8] [--out DIR]
 
 Kernel-only: points already on the device (normalised float32 for the float32 kernel), median of 5 warm
 launches with wp.synchronize() around each. Certified: fraction answered by the fast path (the rest would take
-the full solve). Large: forward_project from host numpy arrays, chunked (quadproj.engine.forward.GPU_CHUNK points per
-launch), with the device memory high-water mark.
+the full solve). Large: forward_project from host numpy arrays, chunked (quadproj.engine.chunks.GPU_CHUNK
+points per launch), with the device memory high-water mark. The kernels take their mirror and COP as one
+ProjectionParameters struct (quadproj.engine.parameters.projection_parameters); the mirrors are the benchmark
+cases (quadproj.benchmark.cases).
 """
 import json
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from bench.timing import gpu_bench_parser, start_device, timed_device
+from quadproj.benchmark.cases import CASES
 
-from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
-
-MIRRORS = {
-    "hyperboloid": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0)),
-    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0)),
-    "paraboloid_convex": ("Mirror.paraboloid(-0.5, z_min=-2.0)", (0.3, 0.1, 3.0)),
-}
+MIRRORS = {"hyperboloid": CASES["hyperboloid_convex"], "sphere": CASES["sphere"],
+           "paraboloid_convex": CASES["paraboloid_convex"]}
+"""The record's name: the case (convex solids seen from outside: the fast path runs)."""
 
 
 def main(argv=None):
@@ -33,8 +31,9 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from quadproj.engine.forward import fast_path_arguments, forward_project_warp, kernel_arguments
-    from quadproj.engine.float32 import fast_path_float32_arguments
+    from quadproj.engine.chunks import GPU_CHUNK
+    from quadproj.engine.forward import forward_project_warp
+    from quadproj.engine.parameters import fast_path_side, normalise_points, projection_parameters
     from quadproj.reference.groundtruth import trace_backward
     from quadproj.kernels.fast_path import fast_path_kernel_float32, fast_path_kernel_float64
 
@@ -47,22 +46,20 @@ def main(argv=None):
         with open(os.path.join(args.out, "gpu_fast_records.json"), "w") as handle:
             json.dump(records, handle, indent=1)
 
-    for name, (expression, cop) in MIRRORS.items():
-        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+    for name, case in MIRRORS.items():
+        mirror, cop = case.mirror_and_cop
         pool, _ = trace_backward(mirror, cop, int(1.5 * max(args.sizes)), seed=0)
-        side = mirror.convex_solid_side()
-        z0, centred = mirror.centred()
+        side = fast_path_side(mirror, cop, None)
+        params64 = projection_parameters(cop, mirror, side)
+        params32 = projection_parameters(cop, mirror, side, "float32")
         for size in args.sizes:
             n = min(int(size), len(pool))
             points = pool[:n]
             p64 = wp.array(points, dtype=wp.vec3d, device=device)
-            p32 = wp.array(((points - [0.0, 0.0, z0]) / centred.size).astype(np.float32), dtype=wp.vec3f,
-                           device=device)
+            p32 = wp.array(normalise_points(points, mirror, np.float32)[0], dtype=wp.vec3f, device=device)
+            inputs64, inputs32 = [p64, params64], [p32, params32]
             m64, m32 = wp.empty(n, dtype=wp.vec3d, device=device), wp.empty(n, dtype=wp.vec3f, device=device)
             c64, c32 = wp.empty(n, dtype=wp.uint8, device=device), wp.empty(n, dtype=wp.uint8, device=device)
-            scalars64 = kernel_arguments(cop, mirror)
-            inputs64 = [p64] + scalars64[:6] + [scalars64[6], scalars64[11], fast_path_arguments(mirror, side)]
-            inputs32 = [p32] + fast_path_float32_arguments(cop, mirror, side)
             t0 = time.perf_counter()
             wp.launch(fast_path_kernel_float64, dim=n, inputs=inputs64, outputs=[m64, c64], device=device)
             wp.synchronize()
@@ -100,9 +97,8 @@ def main(argv=None):
 
     # 1e8 points from the host, chunked (--large 0 skips it)
     name = "hyperboloid"
-    expression, cop = MIRRORS[name]
-    mirror = eval(expression, {"Mirror": quadproj.Mirror})
-    pool, _ = trace_backward(mirror, cop, int(1e7 if args.large > 0 else 1e5), seed=2)
+    mirror, cop = MIRRORS[name].mirror_and_cop
+    pool, _ = trace_backward(mirror, cop, int(min(1e7, max(1e5, args.large))), seed=2)  # 1e5 for the interop part
     if args.large > 0:
         large = np.tile(pool, (int(np.ceil(args.large / len(pool))), 1))[:int(args.large)]
         quadproj.forward_project(large[:1000], cop, mirror, device=device)
@@ -111,7 +107,7 @@ def main(argv=None):
         seconds = time.perf_counter() - t0
         high = getattr(wp, "get_mempool_used_mem_high", None)
         save(dict(kind="large", mirror=name, n=len(large), end_to_end_pts_s=len(large) / seconds,
-                  valid=float(result.valid.mean()), chunk=quadproj.engine.forward.GPU_CHUNK,
+                  valid=float(result.valid.mean()), chunk=GPU_CHUNK,
                   device_mempool_high_bytes=int(high(device)) if high and device != "cpu" else None,
                   host_input_bytes=int(large.nbytes)))
 

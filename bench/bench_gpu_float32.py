@@ -1,23 +1,22 @@
 """The full solve in float32 against float64 on a GPU, kernel only (points on the device, median of 5 warm
 launches), and their agreement.
 
-    python bench/bench_gpu_float32.py [--size 4e6] [--device cuda] [--out DIR]
+    python -m bench.bench_gpu_float32 [--size 4e6] [--device cuda] [--out DIR]
+
+The cases are the benchmark's (quadproj.benchmark.cases), convex and concave views; the float32 kernel takes the
+ProjectionParameters struct in float32 (quadproj.engine.parameters.projection_parameters) and points normalised
+by the host (normalise_points).
 """
 import json
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from bench.timing import gpu_bench_parser, start_device, timed_device
+from quadproj.benchmark.cases import CASES as BENCHMARK_CASES
 
-from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
-
-CASES = {
-    "hyperboloid (convex view)": ("Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)", (0.2, 0.3, 2.0), True),
-    "sphere": ("Mirror.sphere(1.0)", (0.3, 0.2, 3.0), True),
-    "paraboloid (concave view)": ("Mirror.paraboloid(0.5, z_max=2.0)", (0.3, 0.1, 4.0), False),
-    "hyperboloid (concave view)": ("Mirror.hyperboloid(1.0, 0.8, z_rim=3.0)", (0.2, 0.3, 5.0), False),
-}
+CASES = {"hyperboloid (convex view)": BENCHMARK_CASES["hyperboloid_convex"], "sphere": BENCHMARK_CASES["sphere"],
+         "paraboloid (concave view)": BENCHMARK_CASES["paraboloid_concave"],
+         "hyperboloid (concave view)": BENCHMARK_CASES["hyperboloid_concave"]}
 
 
 def main(argv=None):
@@ -27,28 +26,27 @@ def main(argv=None):
 
     import numpy as np
 
-    import quadproj
+    from quadproj.core.tables import SOLVER_NAMES
     from quadproj.engine.forward import forward_project_warp
-    from quadproj.engine.float32 import full_solve_float32_arguments
+    from quadproj.engine.parameters import normalise_points, projection_parameters
     from quadproj.reference.groundtruth import trace_backward
     from quadproj.kernels.forward_float32 import forward_project_float32_kernel
 
     wp, device = start_device(args.device)
     records = []
-    for name, (expression, cop, convex) in CASES.items():
-        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+    for name, case in CASES.items():
+        mirror, cop = case.mirror_and_cop
         points, _ = trace_backward(mirror, cop, int(args.size), seed=0,
-                                   distance=(0.5, 5.0) if convex else (0.02, 0.5))
+                                   distance=(0.5, 5.0) if case.convex else (0.02, 0.5))
         n = len(points)
-        z0, centred = mirror.centred()
+        normalised, to_caller = normalise_points(points, mirror, np.float32)
         p64 = wp.array(points, dtype=wp.vec3d, device=device)
-        p32 = wp.array(((points - [0.0, 0.0, z0]) / centred.size).astype(np.float32), dtype=wp.vec3f,
-                       device=device)
+        p32 = wp.array(normalised, dtype=wp.vec3f, device=device)
         m32 = wp.empty(n, dtype=wp.vec3f, device=device)
         v32 = wp.zeros(n, dtype=wp.uint8, device=device)
         s32 = wp.zeros(n, dtype=wp.int32, device=device)
-        inputs = [p32] + full_solve_float32_arguments(cop, mirror, "aberth") + [wp.zeros(1, dtype=wp.uint8,
-                                                                                         device=device)]
+        inputs = [p32, projection_parameters(cop, mirror, None, "float32"), SOLVER_NAMES["aberth"],
+                  wp.zeros(1, dtype=wp.uint8, device=device)]  # skip of shape (1,): every point solved
         t0 = time.perf_counter()
         wp.launch(forward_project_float32_kernel, dim=n, inputs=inputs, outputs=[m32, v32, s32], device=device)
         wp.synchronize()
@@ -58,7 +56,7 @@ def main(argv=None):
         full64 = timed_device(wp, lambda: forward_project_warp(p64, cop, mirror, fast_path=False))
         out = forward_project_warp(p64, cop, mirror, fast_path=False)
         m64, v64 = out["mirror_points"].numpy(), out["valid"].numpy().astype(bool)
-        mine = m32.numpy().astype(np.float64) * centred.size + [0.0, 0.0, z0]
+        mine = to_caller(m32.numpy())
         valid32 = v32.numpy().astype(bool)
         both = valid32 & v64
         err = np.linalg.norm(mine[both] - m64[both], axis=1) / mirror.size

@@ -2,22 +2,21 @@
 in lean kernels (best reflection and status only) compiled with different launch bounds, against the
 production forward kernel, kernel only (points on the device, median of 5 warm launches).
 
-    python bench/bench_gpu_registers.py [--size 4e6] [--device cuda] [--out DIR]
-    python bench/bench_gpu_registers.py --compile-only 90   # fill Warp's kernel cache for sm_90, no GPU needed
+    python -m bench.bench_gpu_registers [--size 4e6] [--device cuda] [--out DIR]
+    python -m bench.bench_gpu_registers --compile-only 90   # fill Warp's kernel cache for sm_90, no GPU needed
 
 launch_bounds (threads per block, minimum blocks per SM) makes the compiler cap registers per thread so that
 that many blocks fit on an SM: more warps in flight, but spills if the cap is too low. Each variant compiles
 its own module (about 20-30 s on an H100). The last variant reads the points as three float64 arrays
-(structure of arrays) instead of one vec3d array, to see whether the memory layout matters.
+(structure of arrays) instead of one vec3d array, to see whether the memory layout matters. Like the production
+kernel, the lean ones take the mirror and COP as one ProjectionParameters struct (kernels/parameters.py).
 """
 import json
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from bench.timing import gpu_bench_parser, start_device, timed_device  # noqa: E402
+from bench.timing import gpu_bench_parser, start_device, timed_device
+from quadproj.benchmark.cases import CASES
 
 VARIANTS = [None, (256, 1), (256, 2), (128, 4), "soa"]
 
@@ -30,36 +29,32 @@ def lean_kernel(variant):
     import warp as wp
 
     from quadproj.kernels.forward import reflections_of_point, unrotate_z
+    from quadproj.kernels.parameters import ProjectionParameters
 
     options = dict(enable_backward=False, module="unique")
     if isinstance(variant, tuple):
         options["launch_bounds"] = variant
 
     @wp.func
-    def best_reflection(point: wp.vec3d, cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
-                        z_min: wp.float64, z_max: wp.float64, inv_scale: wp.float64, is_cone: int,
-                        apex_z: wp.float64, axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64,
-                        solver: int):
+    def best_reflection(point: wp.vec3d, params: ProjectionParameters, solver: int):
         sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_of_point(
-            point, cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol, plane_tol, z_shift, solver)
+            point, params.cop, params.A, params.B, params.C, params.z_min, params.z_max, params.inv_scale,
+            params.is_cone, params.apex_z, params.axial_tol, params.plane_tol, params.z_shift, solver)
         nan = wp.float64(wp.nan)
         best = wp.vec3d(nan, nan, nan)
         if count > 0:
-            best = unrotate_z(wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2]), cos_a, sin_a) / inv_scale + wp.vec3d(
-                wp.float64(0.0), wp.float64(0.0), z_shift)
+            best = unrotate_z(wp.vec3d(sols[0, 0], sols[0, 1], sols[0, 2]), cos_a, sin_a) / params.inv_scale + \
+                wp.vec3d(wp.float64(0.0), wp.float64(0.0), params.z_shift)
         return best, code
 
     if variant == "soa":
         @wp.kernel(**options)
         def lean_soa(x: wp.array(dtype=wp.float64), y: wp.array(dtype=wp.float64), z: wp.array(dtype=wp.float64),
-                     cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64, z_min: wp.float64,
-                     z_max: wp.float64, inv_scale: wp.float64, is_cone: int, apex_z: wp.float64,
-                     axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64, solver: int,
+                     params: ProjectionParameters, solver: int,
                      mx: wp.array(dtype=wp.float64), my: wp.array(dtype=wp.float64), mz: wp.array(dtype=wp.float64),
                      status: wp.array(dtype=wp.int32)):
             i = wp.tid()
-            best, code = best_reflection(wp.vec3d(x[i], y[i], z[i]), cop, A, B, C, z_min, z_max, inv_scale, is_cone,
-                                         apex_z, axial_tol, plane_tol, z_shift, solver)
+            best, code = best_reflection(wp.vec3d(x[i], y[i], z[i]), params, solver)
             status[i] = code
             mx[i] = best[0]
             my[i] = best[1]
@@ -68,13 +63,10 @@ def lean_kernel(variant):
         return lean_soa
 
     @wp.kernel(**options)
-    def lean(points: wp.array(dtype=wp.vec3d), cop: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
-             z_min: wp.float64, z_max: wp.float64, inv_scale: wp.float64, is_cone: int, apex_z: wp.float64,
-             axial_tol: wp.float64, plane_tol: wp.float64, z_shift: wp.float64, solver: int,
+    def lean(points: wp.array(dtype=wp.vec3d), params: ProjectionParameters, solver: int,
              mirror_points: wp.array(dtype=wp.vec3d), status: wp.array(dtype=wp.int32)):
         i = wp.tid()
-        best, code = best_reflection(points[i], cop, A, B, C, z_min, z_max, inv_scale, is_cone, apex_z, axial_tol,
-                                     plane_tol, z_shift, solver)
+        best, code = best_reflection(points[i], params, solver)
         status[i] = code
         mirror_points[i] = best
 
@@ -102,12 +94,13 @@ def main(argv=None):
 
     import numpy as np
 
-    import quadproj
-    from quadproj.engine.forward import SOLVERS, forward_project_warp, kernel_arguments
+    from quadproj.core.tables import SOLVER_NAMES
+    from quadproj.engine.forward import forward_project_warp
+    from quadproj.engine.parameters import projection_parameters
     from quadproj.reference.groundtruth import trace_backward
 
     wp, device = start_device(args.device)
-    mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
+    mirror, cop = CASES["hyperboloid_convex"].mirror_and_cop
     points, _ = trace_backward(mirror, cop, int(args.size), seed=0)
     n = len(points)
     on_device = wp.array(points, dtype=wp.vec3d, device=device)
@@ -115,7 +108,7 @@ def main(argv=None):
     reference = forward_project_warp(on_device, cop, mirror, fast_path=False)["mirror_points"].numpy()
     records = [dict(variant="production forward kernel", n=n, kernel_pts_s=n / production)]
     print(json.dumps(records[-1]), flush=True)
-    scalars = kernel_arguments(cop, mirror) + [SOLVERS["aberth"]]
+    scalars = [projection_parameters(cop, mirror), SOLVER_NAMES["aberth"]]  # no fast path: the full solve
     columns = [wp.array(np.ascontiguousarray(points[:, k]), dtype=wp.float64, device=device) for k in range(3)]
     for variant in VARIANTS:
         kernel = lean_kernel(variant)

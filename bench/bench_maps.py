@@ -1,8 +1,8 @@
 """Megapixels/s of remap_maps (Warp on the CPU, and on CUDA when present) against the numpy baseline, same pixels.
 
-    python bench/bench_maps.py                                  # full size, CPU (+ cuda:0 when present)
-    python bench/bench_maps.py --scale 0.1 --json /tmp/maps.json  # a quick check that it runs
-    python bench/bench_maps.py --device cpu cuda:0 --repeats 5
+    python -m bench.bench_maps                                  # full size, CPU (+ cuda:0 when present)
+    python -m bench.bench_maps --scale 0.1 --json /tmp/maps.json  # a quick check that it runs
+    python -m bench.bench_maps --device cpu cuda:0 --repeats 5
 
 The shipped default camera (800 x 600, hyperbolic mirror); scene: a sphere of 1e4 m about the camera centre. Views
 (as the demo's): equirectangular 2048 x 1024, longitude -180..180 deg, latitude -45..90 deg; perspective
@@ -17,12 +17,9 @@ import argparse
 import json
 import os
 import platform
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from bench.timing import timed  # noqa: E402
+from bench.timing import timed
 
 
 def views(scale, center):
@@ -52,6 +49,7 @@ def main(argv=None):
     import quadproj
     from quadproj.cli.demo import default_camera
     from quadproj.maps import SceneSphere, remap_maps
+    from quadproj.reference.baseline_camera import project_numpy
     from quadproj.views import EquirectangularView
 
     wp = quadproj.core.device.warp()

@@ -1,9 +1,10 @@
 """quadproj against the ways a user would otherwise project, on the same ground-truth points.
 
-    python bench/bench_peers.py [--n 2000] [--mirrors hyperboloid sphere]
+    python -m bench.bench_peers [--n 2000] [--mirrors hyperboloid sphere]
 
 Methods: quadproj (Warp, all cores), the numpy baseline, the MATLAB toolbox's one-point-at-a-time method
-(bench/peers.py: toolbox_project) and iterative least squares from a central guess (iterative_project).
+(quadproj/reference/peers.py: toolbox_project) and iterative least squares from a central guess
+(iterative_project). The mirrors and COPs are the suite's (quadproj.benchmark.cases.MIRRORS).
 Columns: points/s (every method on the same --n points; one warm run), ratio to numpy, the fraction of
 ground-truth mirror points recovered within 1e-9 mirror sizes (for quadproj and numpy among all the reflections
 they return with all_solutions=True: a concave mirror shows some points several times, and the ground truth is
@@ -11,12 +12,9 @@ one of them), and the p99.9 mirror-point error (x mirror size).
 """
 import argparse
 import os
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from bench.bench_forward import MIRRORS  # noqa: E402
+from quadproj.benchmark.cases import MIRRORS
 
 
 def main(argv=None):
@@ -27,15 +25,14 @@ def main(argv=None):
     import numpy as np
 
     import quadproj
-    from bench.peers import iterative_project, toolbox_project
     from quadproj.reference.baseline import forward_project_numpy
     from quadproj.reference.groundtruth import trace_backward
+    from quadproj.reference.peers import iterative_project, toolbox_project
 
     print(f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} cores; N = {args.n} (ground truth, every point visible)")
     print(f"{'mirror':12s} {'method':22s} {'points/s':>10s} {'vs numpy':>9s} {'recovered':>10s} {'p99.9 err':>10s}")
     for name in args.mirrors:
-        expression, cop = MIRRORS[name]
-        mirror = eval(expression, {"Mirror": quadproj.Mirror})
+        mirror, cop = MIRRORS[name].mirror_and_cop
         points, true_m = trace_backward(mirror, cop, 3 * args.n, seed=1)
         points, true_m = points[:args.n], true_m[:args.n]
         methods = {
@@ -65,6 +62,7 @@ def main(argv=None):
         for method, recovered, p999 in rows:
             print(f"{name:12s} {method:22s} {speeds[method]:10.3g} {speeds[method] / speeds['numpy baseline']:8.2f}x "
                   f"{recovered:10.4%} {p999:10.1e}", flush=True)
+
 
 if __name__ == "__main__":
     main()

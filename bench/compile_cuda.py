@@ -1,6 +1,6 @@
 """Compile every kernel module for a CUDA architecture ahead of time (NVRTC; no GPU needed) and time it.
 
-    python bench/compile_cuda.py [--arch 90] [--into-cache]
+    python -m bench.compile_cuda [--arch 90] [--into-cache]
 
 Checks that the device code builds for the GPU where no GPU is at hand, and shows what a GPU's first use costs.
 By default the cubins go to a temporary folder; ``--into-cache`` writes them into Warp's kernel cache instead
@@ -9,23 +9,23 @@ here and copied to a GPU machine with the same Warp version saves the first-use 
 the default; other block sizes still compile on first use).
 """
 import argparse
+import importlib
 import os
-import sys
+import pkgutil
 import tempfile
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
 
 def kernel_modules():
-    """The Warp modules of quadproj's kernels (float32 kernels live in a module of their own)."""
+    """The Warp modules of the kernels in every file of quadproj.kernels (float32 kernels live in a module of
+    their own; files without kernels, such as parameters.py with its structs, add none)."""
     import warp as wp
 
-    from quadproj.kernels import camera, compaction, fast_path, forward, forward_float32, polynomial, roots, sampling
+    import quadproj.kernels
 
-    files = [camera, compaction, fast_path, forward, forward_float32, polynomial, roots, sampling]
     modules = {}
-    for file in files:
+    for info in pkgutil.iter_modules(quadproj.kernels.__path__):
+        file = importlib.import_module(f"quadproj.kernels.{info.name}")
         for value in vars(file).values():
             if isinstance(value, wp.Kernel):
                 modules[value.module.name] = value.module

@@ -5,9 +5,10 @@
 #     bash bench/gpu_session.sh kernels OUTDIR   # register budget, SoA, fast paths, split schedule (77 s on an H200)
 #     bash bench/gpu_session.sh suite OUTDIR     # the whole suite on CUDA, and the maps (~3 min on an H200)
 #
-# The package is copied to /tmp/qp (kernels/ as quadproj/kernels, as an installed wheel lays it out). A Warp kernel
-# cache built here beforehand (`WARP_CACHE_PATH=.gpu/cudacache python bench/compile_cuda.py --into-cache` and
-# `... bench/bench_gpu_registers.py --compile-only 90`) is used when present, so the device does not compile.
+# The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
+# installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel
+# cache built here beforehand (`WARP_CACHE_PATH=.gpu/cudacache python -m bench.compile_cuda --into-cache` and
+# `... -m bench.bench_gpu_registers --compile-only 90`) is used when present, so the device does not compile.
 set -u
 part=${1:?part: kernels or suite}
 out=${2:?output folder}
@@ -15,7 +16,8 @@ mkdir -p "$out"
 export PYTHONUNBUFFERED=1
 if [ -d .gpu/cudacache ] && [ ! -d /tmp/cudacache ]; then cp -r .gpu/cudacache /tmp/cudacache; fi
 [ -d /tmp/cudacache ] && export WARP_CACHE_PATH=/tmp/cudacache
-rm -rf /tmp/qp && mkdir -p /tmp/qp && cp -r quadproj bench /tmp/qp/ && cp -r kernels /tmp/qp/quadproj/kernels
+rm -rf /tmp/qp && mkdir -p /tmp/qp && cp -r quadproj bench /tmp/qp/ && rm -rf /tmp/qp/quadproj/kernels \
+    && cp -r kernels /tmp/qp/quadproj/kernels
 export PYTHONPATH=/tmp/qp:${PYTHONPATH:-}
 cd /tmp/qp
 nvidia-smi --query-gpu=name,clocks.max.sm,memory.total --format=csv > "$out/gpu.txt" 2>&1
@@ -27,13 +29,13 @@ step() {  # name, time limit (s), command...
 }
 case $part in
 kernels)
-    step registers 200 python3 bench/bench_gpu_registers.py --size 4e6 --out "$out"
-    step fast 240 python3 bench/bench_gpu_fast.py --sizes 4e6 --large 0 --out "$out"
+    step registers 200 python3 -m bench.bench_gpu_registers --size 4e6 --out "$out"
+    step fast 240 python3 -m bench.bench_gpu_fast --sizes 4e6 --large 0 --out "$out"
     ;;
 suite)
     step suite 330 python3 -m bench --device cuda --sizes 1e4 1e5 1e6 --numpy-max 1e5 --no-cold-compile \
         --methods warp-cuda-kernel warp-cuda-fast-kernel warp-cuda warp-cuda-f32 numpy --out "$out/suite"
-    step maps 240 python3 bench/bench_maps.py --device cuda:0 --json "$out/maps.json"
+    step maps 240 python3 -m bench.bench_maps --device cuda:0 --json "$out/maps.json"
     ;;
 *) echo "unknown part $part"; exit 2 ;;
 esac
