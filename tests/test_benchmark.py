@@ -202,3 +202,35 @@ def test_recovered_fraction_is_rounded_down_but_not_below_its_value():
     assert format_fraction(0.999996) == "99.999%"
     assert format_fraction(0.145) == "14.500%"
     assert format_fraction(None) == "-"
+
+
+def test_shared_cases_are_mirror_objects_whose_convex_flag_is_the_fast_path_condition():
+    from quadproj.benchmark.cases import CASES, MIRRORS
+    from quadproj.geometry.mirror import Mirror
+
+    assert set(MIRRORS.values()) <= set(CASES.values())
+    for name, case in CASES.items():
+        mirror, cop = case.mirror_and_cop
+        assert isinstance(mirror, Mirror) and case.expression.startswith("Mirror.")
+        assert case.convex == (mirror.convex_solid_side() is not None and mirror.sees_only_the_outside(cop)), name
+    assert MIRRORS["hyperboloid"].expression == "Mirror.hyperboloid(1.0, 0.8, sheet='lower', z_rim=-3.0)"
+
+
+def test_cold_compile_runs_as_a_module_in_its_own_process(tmp_path):
+    from quadproj.benchmark.cold_compile import MODULE
+
+    done = subprocess.run([sys.executable, "-m", MODULE, "cpu"], cwd=tmp_path, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert float(done.stdout.strip().splitlines()[-1]) > 0
+
+
+def test_every_bench_script_imports_as_a_module_from_the_repository_root():
+    code = ("import importlib, pkgutil, bench\n"
+            "names = [m.name for m in pkgutil.iter_modules(bench.__path__) if m.name != '__main__']\n"
+            "[importlib.import_module('bench.' + name) for name in names]\n"
+            "print(len(names))")
+    done = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert int(done.stdout.split()[-1]) >= 10
+    edit = "sys.path" + ".insert"  # no script or test edits the import path (spelt in two parts: not this line)
+    assert not [path.name for path in [*REPO.glob("bench/*.py"), *REPO.glob("tests/*.py")] if edit in path.read_text()]
