@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import quadproj
+from quadproj.benchmark.cases import CASES
 from quadproj.engine.forward import forward_project_warp
 from quadproj.reference.groundtruth import trace_backward
 
@@ -63,7 +64,7 @@ def test_same_answers_near_grazing(name, mirror, cop, convex):
 
 
 def test_same_all_solutions_and_jacobians():
-    mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
+    mirror, cop = CASES["hyperboloid_convex"].mirror_and_cop
     points = scene_points(mirror, cop, seed=15)
     assert_same_as_full_solve(points, cop, mirror, all_solutions=True)
     fast, full = assert_same_as_full_solve(points, cop, mirror, jacobians=True)
@@ -86,7 +87,7 @@ def test_fast_path_certifies_convex_mirrors(name, mirror, cop, convex):
 
 
 def test_concave_views_skip_the_fast_path():
-    mirror, cop = quadproj.Mirror.paraboloid(0.5, z_max=2.0), (0.3, 0.1, 4.0)  # camera inside the solid
+    mirror, cop = CASES["paraboloid_concave"].mirror_and_cop  # camera inside the solid
     assert mirror.convex_solid_side() == 0.0 and mirror.solid_contains(cop)
     wp = quadproj.core.device.warp()
     out = forward_project_warp(wp.array(np.ones((10, 3)), dtype=wp.vec3d, device="cpu"), cop, mirror,
@@ -168,7 +169,7 @@ def test_split_schedule_gives_the_fused_answers(name):
 
 
 def test_split_schedule_refuses_what_it_cannot_give():
-    mirror, cop = quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0)
+    mirror, cop = CASES["sphere"].mirror_and_cop
     for options in (dict(schedule="split", jacobians=True), dict(schedule="split", all_solutions=True),
                     dict(schedule="parallel")):
         with pytest.raises(ValueError, match="schedule"):
@@ -177,7 +178,7 @@ def test_split_schedule_refuses_what_it_cannot_give():
 
 def test_points_whose_reflection_lies_beyond_the_rim_are_certified_invalid():
     # the hyperboloid's lower sheet clipped at z = -3: points low enough reflect only below the rim
-    mirror, cop = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
+    mirror, cop = CASES["hyperboloid_convex"].mirror_and_cop
     whole, _ = trace_backward(quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-30.0), cop, 4000, seed=19,
                               z_range=(-8.0, -3.5))
     wp = quadproj.core.device.warp()
@@ -192,7 +193,7 @@ def test_points_whose_reflection_lies_beyond_the_rim_are_certified_invalid():
 
 def test_points_hidden_behind_the_solid_are_certified_invalid():
     # the segment from the COP to these points passes through the sphere: no valid reflection can exist
-    mirror, cop = quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0)
+    mirror, cop = CASES["sphere"].mirror_and_cop
     rng = np.random.default_rng(20)
     behind = np.asarray(cop) + rng.uniform(1.5, 3.0, (2000, 1)) * (
         -np.asarray(cop) + rng.normal(scale=0.05, size=(2000, 3)))  # through the centre, past it

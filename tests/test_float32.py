@@ -4,6 +4,7 @@ import pytest
 
 import quadproj
 import quadproj.cli.demo
+from quadproj.benchmark.cases import CASES
 from quadproj.reference.groundtruth import trace_backward
 
 from .conftest import CONFIGURATIONS, IDS
@@ -53,7 +54,7 @@ def test_float32_on_the_demo_camera_within_a_thousandth_of_a_pixel():
 
 
 def test_float32_handles_non_finite_points_and_misses():
-    mirror, cop = quadproj.Mirror.sphere(1.0), (0.3, 0.2, 3.0)
+    mirror, cop = CASES["sphere"].mirror_and_cop
     points = np.array([[np.nan, 0.0, 0.0], [0.0, 0.0, 0.0], [0.1, 0.1, 0.1], [2.0, 0.5, 1.0]])
     r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
     r64 = quadproj.forward_project(points, cop, mirror, device="cpu")

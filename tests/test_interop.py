@@ -3,10 +3,11 @@ import numpy as np
 import pytest
 
 import quadproj
+from quadproj.benchmark.cases import CASES
 from quadproj.engine.forward import forward_project_warp
 from quadproj.core.interop import as_warp_points
 
-MIRROR, COP = quadproj.Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0), (0.2, 0.3, 2.0)
+MIRROR, COP = CASES["hyperboloid_convex"].mirror_and_cop
 
 
 def some_points(count=500, seed=0):
