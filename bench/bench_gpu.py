@@ -11,7 +11,7 @@ import json
 import os
 import time
 
-from bench.timing import gpu_bench_parser, start_device, timed_device
+from bench.timing import first_and_warm, gpu_bench_parser, start_device
 from quadproj.benchmark.cases import MIRRORS
 
 DEFAULT_MIRRORS = ["hyperboloid", "paraboloid", "sphere"]
@@ -44,12 +44,9 @@ def main(argv=None):
             for method in ("aberth", "qr", "fast"):
                 solver = "aberth" if method == "fast" else method
                 fast_path = None if method == "fast" else False
-                t0 = time.perf_counter()
-                forward_project_warp(on_device[:1000], cop, mirror, solver=solver, fast_path=fast_path)
-                wp.synchronize()
-                first = time.perf_counter() - t0
-                kernel_s = timed_device(wp, lambda: forward_project_warp(on_device, cop, mirror, solver=solver,
-                                                                         fast_path=fast_path))
+                first, kernel_s = first_and_warm(
+                    wp, lambda: forward_project_warp(on_device[:1000], cop, mirror, solver=solver, fast_path=fast_path),
+                    lambda: forward_project_warp(on_device, cop, mirror, solver=solver, fast_path=fast_path))
                 out = forward_project_warp(on_device, cop, mirror, solver=solver, fast_path=fast_path)
                 t0 = time.perf_counter()
                 certified = float(out["certified"].numpy().mean()) if out["certified"].shape[0] == n else 0.0
@@ -93,12 +90,9 @@ def tune_block_dim(args, records, wp, device):
     points, _ = trace_backward(mirror, cop, int(max(args.sizes)), seed=1)
     on_device = wp.array(points, dtype=wp.vec3d, device=device)
     for block_dim in args.block_dims:
-        t0 = time.perf_counter()
-        forward_project_warp(on_device[:1000], cop, mirror, block_dim=block_dim, fast_path=False)
-        wp.synchronize()
-        first = time.perf_counter() - t0
-        seconds = timed_device(wp, lambda: forward_project_warp(on_device, cop, mirror, block_dim=block_dim,
-                                                                fast_path=False))
+        first, seconds = first_and_warm(
+            wp, lambda: forward_project_warp(on_device[:1000], cop, mirror, block_dim=block_dim, fast_path=False),
+            lambda: forward_project_warp(on_device, cop, mirror, block_dim=block_dim, fast_path=False))
         record = dict(kind="block_dim", mirror=name, n=len(points), block_dim=block_dim,
                       kernel_pts_s=len(points) / seconds, first_launch_s=first)
         print(json.dumps(record), flush=True)

@@ -28,6 +28,15 @@ def timed_device(wp, fn, repeats=5):
     return statistics.median(times)
 
 
+def first_and_warm(wp, first_call, warm_call):
+    """(seconds of ``first_call`` synchronised: the first launch, with any load or compile; median warm seconds
+    of ``warm_call`` by timed_device)."""
+    t0 = time.perf_counter()
+    first_call()
+    wp.synchronize()
+    return time.perf_counter() - t0, timed_device(wp, warm_call)
+
+
 def gpu_bench_parser(doc):
     """The argparse parser shared by the GPU scripts: --device (default cuda; 'cpu' for a dry run) and --out."""
     import argparse
