@@ -19,7 +19,7 @@ class Status(IntEnum):
     NOT_A_REFLECTION = 4       # on the mirror, but the rays are on opposite sides (refraction-like root)
     CAMERA_RAY_BLOCKED = 5     # the camera ray meets the mirror before M (M is not the first hit)
     POINT_RAY_BLOCKED = 6      # the mirror blocks the segment from M to the point
-    DEGENERATE = 7             # camera and point both on the axis: a whole ring reflects, no single answer
+    DEGENERATE = 7             # camera and point on the axis and a whole ring reflects: no single answer
     SOLVER_FAILED = 8          # the root iteration did not converge
     BEHIND_CAMERA = 9          # CatadioptricCamera: the reflection point is behind the pinhole (z_cam <= 0)
     OUTSIDE_IMAGE = 10         # CatadioptricCamera: the reflection point projects outside the image
