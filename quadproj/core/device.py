@@ -1,6 +1,8 @@
 """Warp start-up and device names. Warp is imported on first use, so ``import quadproj`` stays fast."""
 import os
 
+from .errors import InputError
+
 _VALID_HINT = "None, 'cpu', 'cuda' or 'cuda:N'"
 
 
@@ -16,10 +18,10 @@ def warp():
 def resolve_device(device=None):
     """A Warp device name: None -> 'cuda:0' when a CUDA device is present, else 'cpu'.
 
-    Raises ValueError for anything else than None, 'cpu', 'cuda' or 'cuda:N' with N a present device.
+    Raises InputError (a ValueError) for anything else than None, 'cpu', 'cuda' or 'cuda:N' with N a present device.
     """
     if device is not None and not isinstance(device, str):
-        raise ValueError(f"device must be {_VALID_HINT}; got {device!r}")
+        raise InputError(f"device must be {_VALID_HINT}; got {device!r}")
     wp = warp()
     cuda_names = [str(d) for d in wp.get_cuda_devices()]
     if device is None:
@@ -33,15 +35,16 @@ def resolve_device(device=None):
         if name in cuda_names:
             return name
         present = ", ".join(cuda_names) or "none"
-        raise ValueError(f"device {device!r} is not present (CUDA devices: {present})")
-    raise ValueError(f"device must be {_VALID_HINT}; got {device!r}")
+        raise InputError(f"device {device!r} is not present (CUDA devices: {present})")
+    raise InputError(f"device must be {_VALID_HINT}; got {device!r}")
 
 
 def cpu_threads():
-    """Number of host threads used for CPU launches (QUADPROJ_THREADS overrides the core count)."""
+    """Number of host threads used for CPU launches (QUADPROJ_THREADS overrides the core count; InputError when it
+    is not a positive integer)."""
     value = os.environ.get("QUADPROJ_THREADS")
     if value:
         if not value.strip().isdigit() or int(value) < 1:
-            raise ValueError(f"QUADPROJ_THREADS must be a positive integer; got {value!r}")
+            raise InputError(f"QUADPROJ_THREADS must be a positive integer; got {value!r}")
         return int(value)
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))

@@ -2,6 +2,13 @@
 import numpy as np
 
 
+class InputError(ValueError):
+    """Input from outside the program that quadproj cannot use (a file, a command-line option, a device name);
+    the message names it and says why, on one line. The quadproj command prints it and exits with code 2; any
+    other exception there is a bug and keeps its traceback. The file errors (CameraFileError, MapFileError and the
+    CLI's PointFileError) are InputErrors."""
+
+
 class ShapeError(ValueError):
     """An array argument has the wrong shape; carries ``expected`` and ``actual``."""
 
