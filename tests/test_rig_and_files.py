@@ -72,6 +72,11 @@ def test_camera_file_round_trip(tmp_path):
     (lambda t: t.replace('kind = "sphere"', 'kind = "cone"', 1), "kind is 'cone' but A, B, C describe a sphere"),
     (lambda t: 'format = "quadproj-catadioptric-camera"\nversion = 1\ncamera = 5\n' + t[t.index("[[mirrors]]"):],
      "'camera' must be a table"),
+    (lambda t: t.replace("A = 1.0", "A = {x = 1}", 1), r"\[\[mirrors\]\] #0 'A' must be a number; got a table$"),
+    (lambda t: t.replace("width = 640", "width = 1979-05-27"),
+     r"\[camera\] 'width' must be an integer; got a date \(1979-05-27\)$"),
+    (lambda t: t.replace("width = 640", "width = 99999999999999999999"), "got an integer beyond 64 bits$"),
+    (lambda t: t.replace("z_max = ", "z_max = true\nold_z_max = ", 1), "'z_max' must be a number; got a boolean"),
 ])
 def test_camera_file_errors_name_the_field(tmp_path, edit, message):
     path = tmp_path / "rig.toml"

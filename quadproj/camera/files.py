@@ -1,8 +1,8 @@
 """Camera files: a CatadioptricCamera or CatadioptricRig as TOML (read with tomllib, written by toml_text.py: a
 matrix one row a line, floats that read back bit for bit).
 
-The file states its units and conventions; loading validates every field and names the bad one, and saving
-refuses what loading would refuse.
+The file states its units and conventions; loading validates every field and names the bad one (first its TOML
+type and shape, file_values.py, then its value), and saving refuses what loading would refuse.
 """
 import math
 import tomllib
@@ -10,8 +10,10 @@ import tomllib
 import numpy as np
 
 from .catadioptric import CatadioptricCamera
+from ..core.errors import InputError
 from ..geometry.mirror import Mirror
 from ..geometry.pinhole import PinholeCamera
+from . import file_values
 from .rig import CatadioptricRig
 from .toml_text import dumps
 
@@ -22,8 +24,9 @@ CONVENTIONS = ("x_cam = R X_world + t (OpenCV); pixel = K distort(x_cam / z_cam)
                "X_world = mirror_R X_mirror + mirror_t; mirror: x^2 + y^2 + A z^2 + B z - C = 0 for z_min <= z <= z_max")
 
 
-class CameraFileError(ValueError):
-    """A camera file that cannot be used; the message names the file and the field."""
+class CameraFileError(InputError):
+    """A camera file that cannot be used; the message names the file and the field (an InputError, so a
+    ValueError)."""
 
 
 def _mirror_table(cat):
@@ -62,6 +65,15 @@ def _field(table, key, where, path):
     return table[key]
 
 
+def _check_types(table, expected, where, path):
+    """CameraFileError naming the first key of ``table`` whose value has not the TOML type and shape that
+    ``expected`` (a dict of file_values.Expected) gives it; keys not in ``expected`` are not read."""
+    for key, value in table.items():
+        wrong = expected[key].mismatch(value) if key in expected else None
+        if wrong is not None:
+            raise CameraFileError(f"{path}: {where}'{key}' must be {expected[key].text}; got {wrong}")
+
+
 def load_camera(path):
     """Read a camera file: a CatadioptricCamera (one mirror) or a CatadioptricRig (several)."""
     if not isinstance(path, (str, bytes)) and not hasattr(path, "__fspath__"):
@@ -84,9 +96,11 @@ def _camera_from_document(document, path):
         raise CameraFileError(f"{path}: 'format' must be '{FORMAT}'; got {document.get('format')!r}")
     if type(document.get("version")) is not int or document.get("version") != VERSION:
         raise CameraFileError(f"{path}: 'version' must be {VERSION}; got {document.get('version')!r}")
+    _check_types(document, file_values.TOP, "", path)
     table = _field(document, "camera", "the file", path)
     if not isinstance(table, dict):
-        raise CameraFileError(f"{path}: 'camera' must be a table ([camera]); got {table!r}")
+        raise CameraFileError(f"{path}: 'camera' must be a table ([camera]); got {file_values.describe(table)}")
+    _check_types(table, file_values.CAMERA, "[camera] ", path)
     try:
         pin = PinholeCamera(_field(table, "K", "[camera]", path), _field(table, "width", "[camera]", path),
                             _field(table, "height", "[camera]", path), table.get("dist"), table.get("R"),
@@ -100,7 +114,8 @@ def _camera_from_document(document, path):
     for index, entry in enumerate(mirrors):
         where = f"[[mirrors]] #{index}"
         if not isinstance(entry, dict):
-            raise CameraFileError(f"{path}: {where} must be a table; got {entry!r}")
+            raise CameraFileError(f"{path}: {where} must be a table; got {file_values.describe(entry)}")
+        _check_types(entry, file_values.MIRROR, f"{where} ", path)
         try:
             mirror = Mirror(_field(entry, "A", where, path), _field(entry, "B", where, path),
                             _field(entry, "C", where, path), entry.get("z_min", -math.inf),
