@@ -115,6 +115,13 @@ def test_exr_round_trip_with_metadata(tmp_path):
     oiio.ImageBuf(np.zeros((4, 4, 3), np.float32)).write(str(tmp_path / "plain.exr"))
     with pytest.raises(MapFileError, match="channels must be"):
         read_maps_exr(tmp_path / "plain.exr")
+    raw = (tmp_path / "maps.exr").read_bytes()
+    (tmp_path / "truncated.exr").write_bytes(raw[:len(raw) // 2])
+    with pytest.raises(MapFileError, match=r"truncated.exr: cannot be read to the end \(truncated or corrupt"):
+        read_maps_exr(tmp_path / "truncated.exr")
+    write_maps_exr(tmp_path / "half.exr", RemapMaps(maps.map_x, maps.map_y, maps.valid * 0.5))
+    with pytest.raises(MapFileError, match="pixels break the convention"):
+        read_maps_exr(tmp_path / "half.exr")
 
 
 def test_unwarp_openimageio_and_warp_samplers_agree():

@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 
+from ..core.errors import InputError
 from .remap import RemapMaps
 
 CONVENTION = ("cv2.remap: map_x, map_y are source pixel coordinates with (0, 0) the centre of the top-left source "
@@ -15,8 +16,32 @@ CONVENTION = ("cv2.remap: map_x, map_y are source pixel coordinates with (0, 0) 
 CHANNELS = ("map_x", "map_y", "valid")
 
 
-class MapFileError(ValueError):
-    """A map file that cannot be used; the message names the file and the problem."""
+class MapFileError(InputError):
+    """A map file that cannot be used; the message names the file and the problem (an InputError, so a
+    ValueError)."""
+
+
+def oiio_error(source=None):
+    """The pending OpenImageIO errors of ``source`` (an ImageInput, ImageOutput or ImageBuf) and of the library,
+    on one line; both are cleared (OpenImageIO prints the ones never retrieved when the program ends)."""
+    import OpenImageIO as oiio
+
+    texts = []
+    for get in ((source.geterror,) if source is not None else ()) + (oiio.geterror,):
+        try:
+            texts.append(get())
+        except UnicodeDecodeError:  # a message that quotes the file's bytes
+            texts.append("(a message that is not UTF-8 text)")
+    return " ".join(" ".join(texts).split()) or "no reason given"
+
+
+def _text_attribute(spec, name):
+    """The string attribute ``name`` of an ImageSpec, or None when it is missing or not a string."""
+    try:
+        value = spec.getattribute(name)
+    except UnicodeDecodeError:
+        return None
+    return value if isinstance(value, str) else None
 
 
 def write_exr(path, pixels, channels, attributes):
@@ -35,34 +60,42 @@ def write_exr(path, pixels, channels, attributes):
         spec.attribute(name, str(value))
     out = oiio.ImageOutput.create(str(path))
     if out is None or not out.open(str(path), spec):
-        raise MapFileError(f"{path}: cannot be written ({oiio.geterror()})")
+        raise MapFileError(f"{path}: cannot be written ({oiio_error(out)})")
     ok = out.write_image(pixels)
     out.close()
     if not ok:
-        raise MapFileError(f"{path}: writing failed ({oiio.geterror()})")
+        raise MapFileError(f"{path}: writing failed ({oiio_error(out)})")
 
 
 def read_exr(path, channels, convention, json_attribute):
     """Read a file written by write_exr: (pixels (H, W, C) float32, the JSON attribute as a dict). Checks the
-    channel names and the 'quadproj:convention' attribute, naming the file in every error."""
+    channel names, the 'quadproj:convention' attribute and the JSON (a dict) before it reads the pixels; a file
+    that cannot be opened or read to the end (missing, not an image, truncated, corrupt) is a MapFileError too,
+    naming the file."""
     import OpenImageIO as oiio
 
     image = oiio.ImageInput.open(str(path))
     if image is None:
-        raise MapFileError(f"{path}: cannot be read ({oiio.geterror()})")
-    spec = image.spec()
-    pixels = image.read_image(oiio.FLOAT)
-    image.close()
-    names = tuple(spec.channelnames)
-    if names != tuple(channels):
-        raise MapFileError(f"{path}: channels must be {tuple(channels)}; got {names}")
-    if spec.getattribute("quadproj:convention") != convention:
-        raise MapFileError(f"{path}: not a quadproj file of this kind (no or another 'quadproj:convention')")
+        raise MapFileError(f"{path}: cannot be read ({oiio_error()})")
     try:
-        meta = json.loads(spec.getattribute(json_attribute) or "{}")
-    except json.JSONDecodeError as exc:
-        raise MapFileError(f"{path}: '{json_attribute}' is not JSON ({exc})") from None
-    return pixels.reshape(spec.height, spec.width, len(names)), meta
+        spec = image.spec()
+        names = tuple(spec.channelnames)
+        if names != tuple(channels):
+            raise MapFileError(f"{path}: channels must be {tuple(channels)}; got {names}")
+        if _text_attribute(spec, "quadproj:convention") != convention:
+            raise MapFileError(f"{path}: not a quadproj file of this kind (no or another 'quadproj:convention')")
+        try:
+            meta = json.loads(_text_attribute(spec, json_attribute) or "{}")
+        except json.JSONDecodeError as exc:
+            raise MapFileError(f"{path}: '{json_attribute}' is not JSON ({exc})") from None
+        if not isinstance(meta, dict):
+            raise MapFileError(f"{path}: '{json_attribute}' must be a JSON object; got {type(meta).__name__}")
+        pixels = image.read_image(oiio.FLOAT)
+        if pixels is None or image.has_error:
+            raise MapFileError(f"{path}: cannot be read to the end (truncated or corrupt: {oiio_error(image)})")
+    finally:
+        image.close()
+    return np.asarray(pixels, dtype=np.float32).reshape(spec.height, spec.width, len(names)), meta
 
 
 def write_maps_exr(path, maps, description=None):
@@ -75,7 +108,14 @@ def write_maps_exr(path, maps, description=None):
 
 
 def read_maps_exr(path):
-    """Read maps written by write_maps_exr: (RemapMaps, description dict). Checks channels and convention."""
+    """Read maps written by write_maps_exr: (RemapMaps, description dict). Checks channels and convention, and that
+    the pixels keep it: valid 1 or 0, map_x and map_y finite where valid."""
     pixels, description = read_exr(path, CHANNELS, CONVENTION, "quadproj:description")
-    valid = pixels[..., 2] > 0.5
-    return RemapMaps(pixels[..., 0].copy(), pixels[..., 1].copy(), valid), description
+    map_x, map_y, flag = np.moveaxis(pixels, -1, 0)
+    valid = flag == 1
+    wrong = ((flag != 0) & ~valid) | (valid & ~(np.isfinite(map_x) & np.isfinite(map_y)))
+    if wrong.any():
+        row, column = np.argwhere(wrong)[0]
+        raise MapFileError(f"{path}: {wrong.sum():,} pixels break the convention (valid 1 with finite map_x and "
+                           f"map_y, or 0), the first at row {row}, column {column}: {pixels[row, column].tolist()}")
+    return RemapMaps(map_x.copy(), map_y.copy(), valid), description
