@@ -317,3 +317,12 @@ def test_default_tiles_per_device():
         with pytest.raises(ValueError, match="tile_rows must be a positive integer"):
             _tile_rows(bad, 2048, "cpu")
     assert GPU_TILE_PIXELS // 2048 >= CPU_TILE_ROWS  # a GPU tile is at least as tall as a CPU one
+
+
+def test_scene_sphere_of_any_finite_radius():
+    """distance() works in units of the radius: radius ** 2 would overflow beyond 1e154 (an OverflowError from
+    `quadproj maps --radius 1e200`)."""
+    directions = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    for radius in (1e-300, 1.0, 1e200, 1.7976931348623157e308):
+        np.testing.assert_allclose(SceneSphere(radius).distance(np.zeros(3), directions), radius, rtol=1e-15)
+    np.testing.assert_allclose(SceneSphere(1.0).distance(np.array([0.5, 0.0, 0.0]), directions), [0.5, 0.75 ** 0.5])

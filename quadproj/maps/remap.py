@@ -32,12 +32,13 @@ class SceneSphere:
     def distance(self, origin, directions, rows=None):
         """Ray parameter t >= 0 of the far intersection (the sphere seen from inside); NaN where none.
 
-        origin: (3,) or one per ray (N, 3); directions: (N, 3) unit vectors; returns t (N,) in metres."""
-        oc = origin - self.center
-        b = np.sum(directions * oc, axis=-1)
-        disc = b * b - (np.sum(oc * oc, axis=-1) - self.radius ** 2)
-        with np.errstate(invalid="ignore"):
-            t = -b + np.sqrt(disc)
+        origin: (3,) or one per ray (N, 3); directions: (N, 3) unit vectors; returns t (N,) in metres. Solved in
+        units of the radius, so that any finite radius works (radius ** 2 overflows beyond 1e154)."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            oc = (origin - self.center) / self.radius
+            b = np.sum(directions * oc, axis=-1)
+            disc = b * b - (np.sum(oc * oc, axis=-1) - 1.0)
+            t = (-b + np.sqrt(disc)) * self.radius
         return np.where((disc >= 0) & (t >= 0), t, np.nan)
 
 
