@@ -108,10 +108,15 @@ def _bad_files(tmp_path):
     (tmp_path / "junk.ply").write_text("solid cube\nendsolid\n")
     (tmp_path / "folder.ply").mkdir()
     (tmp_path / "bad.npy").write_bytes(b"not numpy")
+    np.save(tmp_path / "empty.npy", np.zeros((0, 3)))
+    np.save(tmp_path / "complex.npy", np.ones((4, 3)) * 1j)
+    (tmp_path / "no_rows.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n")
+    (tmp_path / "huge.ply").write_text("ply\nformat ascii 1.0\nelement vertex 99999999999999\nproperty float x\n"
+                                       "property float y\nproperty float z\nend_header\n1 2 3\n")
     return [("no_z.ply", read_points, "need x, y, z properties; missing z"),
             ("no_colour.ply", read_coloured_points, "need x, y, z, red, green, blue properties for a render"),
             ("list_x.ply", read_points, "'x' must be a number, not a list"),
-            ("short.ply", read_points, "not a readable PLY file .*early end-of-file"),
+            ("short.ply", read_points, "the PLY header declares 50 'vertex' rows, more than the 1,390 bytes"),
             ("no_vertex.ply", read_points, "no vertex element"),
             ("text.ply", read_points, "not a readable PLY file .*malformed input"),
             ("bad_type.ply", read_points, "not a readable PLY file .*field type 'quad'"),
@@ -120,7 +125,11 @@ def _bad_files(tmp_path):
             ("folder.ply", read_points, "cannot be read"),
             ("missing.ply", read_points, "no such file"),
             ("bad.npy", read_points, "not a table of numbers"),
-            ("points.txt", read_points, "must be .npy, .csv or .ply")]
+            ("points.txt", read_points, "must be .npy, .csv or .ply"),
+            ("empty.npy", read_points, "holds no points"),
+            ("complex.npy", read_coloured_points, "must be real numbers .integers or floats.; got dtype complex128"),
+            ("no_rows.ply", read_points, "holds no points"),
+            ("huge.ply", read_points, "declares 99,999,999,999,999 'vertex' rows, more than the 6 bytes after it")]
 
 
 def test_bad_point_files_raise_value_errors_naming_the_file(tmp_path):
