@@ -1,4 +1,4 @@
-"""The command line, end to end in-process."""
+"""The command line, end to end in-process (bad input: tests/test_cli_bad_inputs.py)."""
 import pytest
 
 from quadproj.cli import main
@@ -21,16 +21,6 @@ def test_demo_prints_a_summary_and_writes_pictures(capsys, tmp_path):
 def test_demo_without_pictures(capsys, tmp_path):
     assert main(["demo", "--points", "1000", "--device", "cpu", "--out", ""]) == 0
     assert "wrote" not in capsys.readouterr().out
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["demo", "--device", "gpu", "--out", ""], "device must be"),
-    (["demo", "--points", "0", "--out", ""], "--points must be at least 1"),
-])
-def test_bad_input_exits_2_with_one_line(argv, message, capsys):
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err
 
 
 def test_help_and_no_command(capsys):
@@ -82,18 +72,6 @@ def test_project_maps_unwarp_end_to_end(tmp_path, capsys):
     assert pano.shape == (64, 128, 3) and pano.max() > 0.1
     out = capsys.readouterr().out
     assert "wrote" in out and "projected 500 points" in out
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["project", "missing.npy", "--camera", "missing.toml"], "no such file"),
-    (["unwarp", "missing.png", "--maps", "missing.exr"], "missing.png: no such file"),
-    (["maps", "--camera", "missing.toml"], "missing.toml: no such file"),
-])
-def test_file_commands_fail_cleanly(argv, message, capsys, tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err
 
 
 def test_render_environment_and_point_cloud(tmp_path, camera_file, capsys):
@@ -176,29 +154,3 @@ def test_maps_scenes_and_fields_of_view(tmp_path, camera_file, capsys):
     np.testing.assert_array_equal(depth_maps.valid, expected.valid)
     assert np.abs(depth_maps.map_x - expected.map_x)[expected.valid].max() < 1e-2  # float32 ranges
     assert "plane scene" in capsys.readouterr().out
-
-
-@pytest.mark.parametrize("argv, message", [
-    (["render", "--camera", "missing.toml"], "missing.toml: no such file"),
-    (["render", "--camera", "{bad}", "--points", "missing.ply"], "missing.ply: no such file"),
-    (["render", "--camera", "{bad}", "--environment", "missing.exr"], "missing.exr: no such file"),
-    (["render", "--camera", "{garbage}"], "not valid TOML"),
-    (["render", "--camera", "{bad}", "--environment", "procedural", "--points", "x.npy"], "not both"),
-    (["maps", "--camera", "{bad}", "--view", "fisheye"], "maps: argument --view: invalid choice: 'fisheye'"),
-    (["maps", "--camera", "{bad}", "--scene", "depth"], "--scene depth needs --depth"),
-    (["maps", "--camera", "{bad}", "--scene", "depth", "--depth", "nope.exr"], "nope.exr: no such file"),
-    (["maps", "--camera", "{bad}", "--scene", "plane"], "--scene plane needs --plane-point"),
-    (["maps", "--camera", "{bad}", "--fov", "360", "200"], "must stay within -90..90"),
-    (["maps", "--camera", "{bad}", "--view", "perspective", "--fov", "190"], "below 180 degrees"),
-    (["maps", "--camera", "{bad}", "--radius", "-1"], "radius must be positive"),
-    (["maps", "--camera", "{bad}", "--radius", "far"], "argument --radius: invalid float value"),
-    (["render"], "the following arguments are required: --camera"),
-])
-def test_render_and_maps_fail_cleanly(argv, message, capsys, tmp_path, monkeypatch, camera_file):
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "garbage.toml").write_text("this is [not toml\n")
-    argv = [a.replace("{bad}", str(camera_file)).replace("{garbage}", "garbage.toml") for a in argv]
-    assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err
-    assert err.startswith("quadproj: error: ") and err.count("\n") == 1, err

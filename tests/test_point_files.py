@@ -145,7 +145,7 @@ def test_project_and_render_exit_2_with_one_line_on_bad_point_files(tmp_path, ca
                    else ["render", "--points", str(tmp_path / name), "--out", str(tmp_path / "r.png")])
         assert main(command + ["--camera", str(camera_file), "--device", "cpu"]) == 2
         err = capsys.readouterr().err
-        assert err.startswith(f"quadproj: error: {tmp_path / name}: ") and err.count("\n") == 1, err
+        assert err.startswith(f"quadproj {command[0]}: error: {tmp_path / name}: ") and err.count("\n") == 1, err
         assert "Traceback" not in err
 
 

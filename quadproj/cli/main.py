@@ -9,19 +9,27 @@ Commands:
   quadproj bench    the benchmark suite: every method on the same ground-truth points -> JSON, Markdown, plots
   quadproj info     versions and the devices Warp sees
 
-Run `quadproj COMMAND --help` for the options of each command. Exit code 2 means bad input.
+Run `quadproj COMMAND --help` for the options of each command. Exit code 2 means bad input, told in one line
+("quadproj COMMAND: error: ...") before anything is computed or written.
 """
 import argparse
 import sys
 import time
+
+from ..core.errors import InputError
+from .options import count, number, positive
 
 
 def _demo(args):
     import numpy as np
 
     import quadproj
+    from quadproj.cli.checks import fits_in_memory, output_folder
     from quadproj.cli.demo import DEMO_COP, DEMO_MIRROR, demo_scene, reflection_angle_error
 
+    if args.out:
+        output_folder(args.out)
+    fits_in_memory(f"--points {args.points:,}", {"demo point": args.points})
     device = quadproj.core.device.resolve_device(args.device)
     points = demo_scene(args.points)
     mirror = quadproj.Mirror(**DEMO_MIRROR)
@@ -78,14 +86,30 @@ RENDER_EXAMPLES = """examples:
 """
 
 
-class _UsageError(Exception):
-    """A command line that argparse rejects; main() prints it as one line and returns 2."""
+class _UsageError(InputError):
+    """A command line that argparse rejects; ``prog`` is the (sub)command's name ("quadproj maps")."""
+
+    def __init__(self, message, prog):
+        super().__init__(f"{message} (see '{prog} --help')")
+        self.prog = prog
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
-        command = self.prog.removeprefix("quadproj").strip()
-        raise _UsageError(f"{command + ': ' if command else ''}{message} (see '{self.prog} --help')")
+        raise _UsageError(message, self.prog)
+
+
+def _bench(args):
+    """`quadproj bench`: the output folder and the suite's options checked, then the suite."""
+    from ..benchmark.suite import options_from_args, run_from_args
+    from .checks import output_folder
+
+    output_folder(args.out)
+    try:
+        options_from_args(args)
+    except ValueError as exc:  # the suite's option checks raise plain ValueErrors (python -m bench catches them)
+        raise InputError(str(exc)) from None
+    return run_from_args(args)
 
 
 def _camera_command(commands, name, examples, **kwargs):
@@ -106,7 +130,7 @@ def build_parser():
     demo = commands.add_parser("demo", help="project a built-in scene and print a summary",
                                description="Project a procedurally generated room through the built-in hyperbolic "
                                            "mirror camera and print what came out.")
-    demo.add_argument("--points", type=int, default=1_000_000, help="number of scene points (default 1,000,000)")
+    demo.add_argument("--points", type=count, default=1_000_000, help="number of scene points (default 1,000,000)")
     demo.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
     demo.add_argument("--out", default="quadproj-demo",
                       help="folder for the pictures and maps (default ./quadproj-demo; '' writes none)")
@@ -129,23 +153,23 @@ def build_parser():
                     "maps hold for one scene surface: a sphere, a plane, or a range image of the view.")
     maps.add_argument("--view", default="equirectangular",
                       choices=["equirectangular", "cylindrical", "stereographic", "perspective"])
-    maps.add_argument("--width", type=int, default=1024, help="view width, pixels (default 1024)")
-    maps.add_argument("--height", type=int, default=512, help="view height, pixels (default 512)")
-    maps.add_argument("--look", type=float, nargs=2, default=(0.0, 0.0), metavar=("AZIMUTH", "ELEVATION"),
+    maps.add_argument("--width", type=count, default=1024, help="view width, pixels (default 1024)")
+    maps.add_argument("--height", type=count, default=512, help="view height, pixels (default 512)")
+    maps.add_argument("--look", type=number, nargs=2, default=(0.0, 0.0), metavar=("AZIMUTH", "ELEVATION"),
                       help="degrees: where the perspective view looks, or the centre of an equirectangular / "
                            "cylindrical view's field of view (azimuth from world +x towards +y; default 0 0)")
-    maps.add_argument("--fov", type=float, nargs="+", default=None, metavar="DEG",
+    maps.add_argument("--fov", type=positive, nargs="+", default=None, metavar="DEG",
                       help="field of view, degrees: equirectangular / cylindrical 'H V' (default 360 180; "
                            "cylindrical V default 90), perspective 'H' (horizontal; overrides --focal)")
-    maps.add_argument("--focal", type=float, default=300.0, help="pixels (perspective, stereographic; default 300)")
+    maps.add_argument("--focal", type=positive, default=300.0, help="pixels (perspective, stereographic; default 300)")
     maps.add_argument("--scene", default="sphere", choices=["sphere", "plane", "depth"],
                       help="the scene surface (default sphere)")
-    maps.add_argument("--radius", type=float, default=1e4, help="sphere: radius, metres (default 1e4: far away)")
-    maps.add_argument("--centre", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+    maps.add_argument("--radius", type=positive, default=1e4, help="sphere: radius, metres (default 1e4: far away)")
+    maps.add_argument("--centre", type=number, nargs=3, default=None, metavar=("X", "Y", "Z"),
                       help="sphere: centre, world metres (default the camera's centre)")
-    maps.add_argument("--plane-point", type=float, nargs=3, default=None, metavar=("X", "Y", "Z"),
+    maps.add_argument("--plane-point", type=number, nargs=3, default=None, metavar=("X", "Y", "Z"),
                       help="plane: a point on it, world metres")
-    maps.add_argument("--plane-normal", type=float, nargs=3, default=(0.0, 0.0, 1.0), metavar=("X", "Y", "Z"),
+    maps.add_argument("--plane-normal", type=number, nargs=3, default=(0.0, 0.0, 1.0), metavar=("X", "Y", "Z"),
                       help="plane: its normal, world (default 0 0 1)")
     maps.add_argument("--depth", default=None, metavar="FILE",
                       help="depth: an image of the view's size (EXR, ...) whose first channel is the distance in "
@@ -162,12 +186,12 @@ def build_parser():
     render.add_argument("--environment", default=None, metavar="FILE",
                         help="equirectangular image (any format OpenImageIO reads), or 'procedural' for the built-in "
                              "test environment (the default when --points is not given)")
-    render.add_argument("--radius", type=float, default=None,
+    render.add_argument("--radius", type=positive, default=None,
                         help="environment: sphere radius, metres (default: at infinity)")
     render.add_argument("--points", default=None, metavar="FILE",
                         help="coloured point cloud: .npy / .csv with columns x, y, z, colours..., or .ply (ASCII or "
                              "binary) with vertex x, y, z, red, green, blue (uchar colours are divided by 255)")
-    render.add_argument("--background", type=float, default=0.0, help="value of pixels that see nothing (default 0)")
+    render.add_argument("--background", type=number, default=0.0, help="value of pixels that see nothing (default 0)")
     render.add_argument("--out", default="render.png", help="image file; the format follows the name (default "
                                                             "render.png; use .exr to keep floats)")
     render.add_argument("--device", default=None, help="'cpu', 'cuda', 'cuda:N' (default: CUDA if present, else cpu)")
@@ -182,37 +206,42 @@ def build_parser():
     unwarp.add_argument("--device", default=None)
     unwarp.set_defaults(run=unwarp_command)
     from ..benchmark.suite import add_arguments as add_bench_arguments
-    from ..benchmark.suite import run_from_args as bench_command
 
     bench = commands.add_parser("bench", help="benchmark suite -> bench.json, bench.md, plots",
                                 description="Run every projection method on the same ground-truth points of each "
                                             "mirror and camera and write bench.json, bench.md and PNG plots "
                                             "(docs/perf.md explains the columns).")
     add_bench_arguments(bench)
-    bench.set_defaults(run=bench_command)
+    bench.set_defaults(run=_bench)
     info = commands.add_parser("info", help="versions and devices")
     info.set_defaults(run=_info)
     return parser
 
 
 def main(argv=None):
+    """Run the quadproj command on ``argv`` (default sys.argv[1:]); returns the exit code. Bad input of any kind
+    (an InputError: a rejected command line, an unusable file or option) is one line on stderr and exit code 2;
+    other exceptions are bugs and propagate with their traceback."""
     parser = build_parser()
+    prog = parser.prog
     try:
-        args = parser.parse_args(argv)
-    except _UsageError as exc:
-        print(f"quadproj: error: {exc}", file=sys.stderr)
-        return 2
-    if args.command is None:
-        parser.print_help()
-        return 2
-    if args.command == "demo" and args.points < 1:
-        print("quadproj: error: --points must be at least 1", file=sys.stderr)
-        return 2
-    try:
+        args, extra = parser.parse_known_args(argv)
+        prog = parser.prog if args.command is None else f"{parser.prog} {args.command}"
+        if extra:  # parse_args would report them as the top-level parser's
+            raise _UsageError(f"unrecognized arguments: {' '.join(extra)}", prog)
+        if args.command is None:
+            parser.print_help()
+            return 2
         return args.run(args)
-    except ValueError as exc:  # user errors: one line, exit code 2
-        print(f"quadproj: error: {exc}", file=sys.stderr)
-        return 2
+    except _UsageError as exc:
+        return _refuse(exc.prog, exc)
+    except InputError as exc:
+        return _refuse(prog, exc)
+
+
+def _refuse(prog, exc):
+    print(f"{prog}: error: {' '.join(str(exc).split())}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":
