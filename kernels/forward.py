@@ -58,6 +58,7 @@ def make_forward(precision):
     CLIP_MARGIN, CLUSTER_WINDOW, SIDE_TOL = tol.clip_margin, tol.cluster_window, tol.side
     SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
     SURFACE_TOL, REFLECTION_TOL, CLIP_TOL = tol.surface, tol.reflection, tol.clip
+    TINY = tol.tiny
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
     poly_eval = polynomial.poly_eval
@@ -168,30 +169,53 @@ def make_forward(precision):
         There the plane of reflection is undetermined and FP vanishes. Such an M is a foot point of the COP
         (rotated frame, COP = (0, d, d_z)): COP - M = t n(M) with n = (x, y, A z + B/2) gives M = (0, d / s,
         (d_z - t B/2) / q), s = 1 + t, q = 1 + A t, on the mirror where the quartic
-        d^2 q^2 + s^2 (A g^2 + B g q - C q^2) = 0, g = d_z - t B/2. Each real t seeds check_and_insert."""
+        d^2 q^2 + s^2 (A g^2 + B g q - C q^2) = 0, g = d_z - t B/2. Each real t seeds check_and_insert. With the
+        COP on the axis (d = 0) the foot points are the vertices, A z^2 + B z - C = 0, in closed form. Stack space
+        is every thread's cost here, so the quartic goes to Aberth-Ehrlich alone (no second inlined QR) and there
+        is one check_and_insert call site: the forward kernel's frame on sm_90 is 3240 bytes a thread, against
+        3008 without these seeds and 3832-4272 with a QR or more call sites (NVRTC, 2026-12-16)."""
         half = T(0.5)
-        s = poly1(T(1.0), T(1.0))
-        q = poly1(T(1.0), A)
-        g = poly1(cop[2], -half * B)
-        q2 = poly_mul(q, 1, q, 1)
-        inner = A * poly_mul(g, 1, g, 1) + B * poly_mul(g, 1, q, 1) - C * q2
-        quartic = cop[1] * cop[1] * q2 + poly_mul(poly_mul(s, 1, s, 1), 2, inner, 2)
-        poly = normalise(quartic, 4)
-        degree = effective_degree(poly, 4, T(DEGREE_TOL))
-        if degree < 1:
-            return sols, lens, count, fail
-        roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
-        if solver_ok == 0:
-            return sols, lens, count, fail
-        for k in range(degree):
+        on_axis = wp.abs(cop[1]) <= T(TINY)
+        roots_re = vec8()
+        roots_im = vec8()
+        candidates = int(0)
+        if on_axis:  # z of the vertices, rho2(z) = 0
+            if A == T(0.0):
+                if B != T(0.0):
+                    roots_re[0] = C / B
+                    candidates = 1
+            else:
+                disc = B * B + T(4.0) * A * C
+                if disc >= T(0.0):
+                    roots_re[0] = (-B - wp.sqrt(disc)) / (T(2.0) * A)
+                    roots_re[1] = (-B + wp.sqrt(disc)) / (T(2.0) * A)
+                    candidates = 2
+        else:  # t of the foot points
+            s = poly1(T(1.0), T(1.0))
+            q = poly1(T(1.0), A)
+            g = poly1(cop[2], -half * B)
+            q2 = poly_mul(q, 1, q, 1)
+            inner = A * poly_mul(g, 1, g, 1) + B * poly_mul(g, 1, q, 1) - C * q2
+            poly = normalise(cop[1] * cop[1] * q2 + poly_mul(poly_mul(s, 1, s, 1), 2, inner, 2), 4)
+            degree = effective_degree(poly, 4, T(DEGREE_TOL))
+            if degree >= 1:
+                solver_ok = int(0)
+                roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
+                if solver_ok != 0:
+                    candidates = degree
+        for k in range(candidates):  # one check_and_insert call site: each inlined copy costs stack space
             t = roots_re[k]
-            if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(t)):
+            seed = vec3(T(0.0), T(0.0), t)
+            usable = on_axis
+            if not on_axis and wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(t)):
                 s_k = T(1.0) + t
                 q_k = T(1.0) + A * t
-                if wp.abs(s_k) > T(POLISH_STEP) and wp.abs(q_k) > T(POLISH_STEP):  # s = 0: the ring, below
+                if wp.abs(s_k) > T(POLISH_STEP) and wp.abs(q_k) > T(POLISH_STEP):  # s = 0: the ring
                     seed = vec3(T(0.0), cop[1] / s_k, (cop[2] - half * B * t) / q_k)
-                    sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols,
-                                                               lens, count, fail, 0)
+                    usable = True
+            if usable:
+                sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols, lens,
+                                                           count, fail, 0)
         return sols, lens, count, fail
 
     @func
@@ -200,7 +224,7 @@ def make_forward(precision):
         point of a circle about the axis; a concave mirror), else 0. On the meridian x = 0 a ring point
         M = (0, y, z) has its normal meet the axis at q = (1 - A) z - B/2; the normal bisects the angle COP-M-P
         when q lies between a and b and (a - q)^2 |M - P|^2 = (q - b)^2 |M - COP|^2, a quartic in z with
-        y^2 = rho2(z) = C - A z^2 - B z."""
+        y^2 = rho2(z) = C - A z^2 - B z. Aberth-Ehrlich alone, as in seeds_at_normal_incidence."""
         a = cop[2]
         b = point[2]
         q = poly1(-T(0.5) * B, T(1.0) - A)
@@ -214,7 +238,7 @@ def make_forward(precision):
         degree = effective_degree(poly, 4, T(DEGREE_TOL))
         if degree < 1:
             return int(0)
-        roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
+        roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
         if solver_ok == 0:
             return int(0)
         for k in range(degree):

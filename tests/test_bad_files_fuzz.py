@@ -18,7 +18,7 @@ from quadproj.cli.point_files import PointFileError, read_coloured_points, read_
 from quadproj.maps.exr_files import MapFileError, read_maps_exr
 from quadproj.maps.remap import RemapMaps
 
-EXAMPLES = settings(max_examples=150, deadline=None)
+EXAMPLES = settings(max_examples=150, deadline=None, derandomize=True)  # the same examples on every run
 
 
 @pytest.fixture(scope="module")
@@ -122,7 +122,9 @@ def test_camera_files_with_random_values(folder, data):
                 table = table[key]
         except (KeyError, IndexError, TypeError):  # an earlier change replaced a table on the way
             continue
-        if not isinstance(table, (dict, list)) or (isinstance(table, list) and path[-1] >= len(table)):
+        key = path[-1]
+        fits = isinstance(table, dict) or (isinstance(table, list) and isinstance(key, int) and key < len(table))
+        if not fits:  # an earlier change turned the table into another kind on the way
             continue
         if data.draw(st.booleans()) and isinstance(table, dict):
             table.pop(path[-1], None)
