@@ -4,6 +4,7 @@
 #
 #     bash bench/gpu_session.sh kernels OUTDIR   # register budget, SoA, fast paths, split schedule (77 s on an H200)
 #     bash bench/gpu_session.sh suite OUTDIR     # the whole suite on CUDA, and the maps (~3 min on an H200)
+#     bash bench/gpu_session.sh fast OUTDIR      # the fast paths and split schedule alone (no register variants)
 #
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
 # installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel
@@ -30,6 +31,9 @@ step() {  # name, time limit (s), command...
 case $part in
 kernels)
     step registers 200 python3 -m bench.bench_gpu_registers --size 4e6 --out "$out"
+    step fast 240 python3 -m bench.bench_gpu_fast --sizes 4e6 --large 0 --out "$out"
+    ;;
+fast)
     step fast 240 python3 -m bench.bench_gpu_fast --sizes 4e6 --large 0 --out "$out"
     ;;
 suite)
