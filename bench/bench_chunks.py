@@ -1,6 +1,6 @@
 """Bounded memory at any N: CatadioptricCamera.project_chunks (with Jacobians) over a memory-mapped .npy of points.
 
-    python -m bench.bench_chunks [--points 1e8] [--chunk 1048576] [--no-jacobians] [--file points.npy]
+    python -m bench.bench_chunks [--points 1e8] [--chunk 262144] [--no-jacobians] [--file points.npy]
 
 Writes the points to a .npy file chunk by chunk (never whole in memory), then projects them through the demo
 camera in chunks, reading the file with ``np.load(mmap_mode="r")`` and dropping each chunk's page cache once
@@ -30,7 +30,7 @@ def write_points(path, count, chunk, seed=0):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--points", type=float, default=1e8, help="how many points (default 1e8)")
-    parser.add_argument("--chunk", type=int, default=1 << 20, help="rows per chunk (default 2^20)")
+    parser.add_argument("--chunk", type=int, default=1 << 18, help="rows per chunk (default 2^18)")
     parser.add_argument("--no-jacobians", action="store_true", help="project without Jacobians")
     parser.add_argument("--file", default=None, help="the .npy to write and read (default: a temporary file)")
     args = parser.parse_args(argv)

@@ -8,8 +8,9 @@ import numpy as np
 
 from .errors import ShapeError, as_positive_int
 
-DEFAULT_CHUNK_POINTS = 1 << 20
-"""Rows per chunk of the *_chunks functions (about 100-300 MB of results per chunk with Jacobians)."""
+DEFAULT_CHUNK_POINTS = 1 << 18
+"""Rows per chunk of the *_chunks functions: with Jacobians a CatadioptricCamera chunk peaks at about 3.5 kB a
+point (1e8 points, 2^20-point chunks: 3.97 GiB peak RSS, 2026-12-16), so 2^18 points keep it near 1 GB."""
 
 
 def row_chunks(points, chunk_points=DEFAULT_CHUNK_POINTS, name="points"):
