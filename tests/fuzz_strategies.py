@@ -1,0 +1,756 @@
+"""Hypothesis strategies and an independent checker for the fuzz suite (tests/test_fuzz.py, issue 12).
+
+A *scene* is a mirror of one family built from canonical parameters (unit size, centred at z = 0), clipped,
+scaled by ``scale`` and moved ``offset`` along the axis, plus a centre of projection (COP) of one kind. Points
+are drawn by kinds (boxes, near the mirror, far, on the axis, in the plane of COP and axis, traced, non-finite)
+from a numpy generator seeded by hypothesis, so examples are reproducible from their printed arguments.
+
+The checker re-derives every validity rule of docs/conventions.md from the definitions, in the mirror's
+normalised, centred frame with the centring done in exact rational arithmetic (``Frame``): no solver code, and
+not the library's own centring. Tolerances are in sizes of the centred mirror (``Mirror.centred()[1].size``,
+the convention of docs/conventions.md) and each is justified where it is defined.
+"""
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from fractions import Fraction
+from types import SimpleNamespace
+
+import numpy as np
+from hypothesis import assume, strategies as st
+
+import quadproj
+from quadproj import Mirror
+from quadproj.geometry.rays import first_hit
+from quadproj.reference.groundtruth import trace_backward
+
+EPS = 2.220446049250313e-16
+ACCURACY = 1e-9        # the documented accuracy target: 1e-9 mirror sizes
+FLOAT32_ACCURACY = 1e-4
+FLOAT32_GRAZING = 5e-4  # F15: within 3 degrees of grazing (tests/test_float32.py asserts the same bound)
+REFLECTION_TOL = 1e-7  # the kernels accept a bisector residual of 1e-8; 10x for the check's own arithmetic
+RAY_TOL = 1e-7         # crossings this close to M or to the segment's end are not resolved (see check_rows)
+# a rule's margin below this (sizes, or the sine of the angle to the tangent plane): a decision that rounding the
+# inputs may flip. Generic scalings, rotations and shifts perturb every input by a few ulps (~1e-16 relative);
+# the rules decide at tolerances of 1e-10..1e-8 on quantities whose sensitivity near a boundary (grazing rays,
+# rims, tangent crossings, the axial and in-plane switches) reaches 1e6..1e8, so 1e-6 covers what can flip
+BORDERLINE = 1e-6
+
+FAMILIES = ("sphere", "ellipsoid", "paraboloid", "hyperboloid", "cone", "cylinder", "raw")
+COP_KINDS = ("off_axis", "axial", "near_axial", "near_surface", "inside", "far")
+POINT_KINDS = ("box", "traced", "near_mirror", "far", "axis", "cop_plane", "nonfinite")
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# scenes
+@dataclass(frozen=True)
+class Scene:
+    """A mirror and a COP. ``canonical`` mirror: parameters at unit scale centred at 0; ``scale`` and ``offset``
+    map canonical (x, y, z) to the caller's (s x, s y, s z + offset)."""
+
+    family: str
+    params: tuple
+    clip: tuple            # (lo, hi) canonical, +-inf for none
+    scale: float
+    offset: float
+    cop_kind: str
+    cop_canonical: tuple
+
+    def mirror(self, scale=None, offset=None):
+        return build_mirror(self.family, self.params, self.clip, self.scale if scale is None else scale,
+                            self.offset if offset is None else offset)
+
+    def cop(self, scale=None, offset=None):
+        s = self.scale if scale is None else scale
+        o = self.offset if offset is None else offset
+        x, y, z = self.cop_canonical
+        return np.array([s * x, s * y, s * z + o])
+
+    def to_caller(self, canonical, scale=None, offset=None):
+        s = self.scale if scale is None else scale
+        o = self.offset if offset is None else offset
+        return np.asarray(canonical, float) * s + [0.0, 0.0, o]
+
+    def replace(self, **changes):
+        values = dict(self.__dict__)
+        values.update(changes)
+        return Scene(**values)
+
+    def describe(self):
+        m = self.mirror()
+        return (f"Mirror({m.A!r}, {m.B!r}, {m.C!r}, z_min={m.z_min!r}, z_max={m.z_max!r}), "
+                f"cop={self.cop().tolist()!r}  [{self.family}{self.params}, clip={self.clip}, scale={self.scale!r}, "
+                f"offset={self.offset!r}, cop {self.cop_kind} {self.cop_canonical}]")
+
+
+def build_mirror(family, params, clip, scale, offset):
+    """The caller's Mirror (named constructors where there is one, raw A, B, C otherwise), clipped to ``clip``
+    (canonical, intersected with a constructor's own range). ValueError where it has no point in the range."""
+    s, o = scale, offset
+    if family == "sphere":
+        (r,) = params
+        base = Mirror.sphere(r * s, center_z=o)
+    elif family == "ellipsoid":
+        a, h = params
+        base = Mirror.ellipsoid(a * s, h * s, center_z=o)
+    elif family == "paraboloid":
+        (f,) = params
+        base = Mirror.paraboloid(f * s, vertex_z=o)
+    elif family == "hyperboloid":
+        a, b, sheet, rim = params
+        base = Mirror.hyperboloid(a * s, b * s, center_z=o, sheet=sheet,
+                                  z_rim=None if rim is None else rim * s + o)
+    elif family == "cone":
+        angle, nappe, rim = params
+        base = Mirror.cone(angle, apex_z=o, nappe=nappe, z_rim=None if rim is None else rim * s + o)
+    elif family == "cylinder":
+        (r,) = params
+        base = Mirror(0.0, 0.0, (r * s) ** 2)
+    elif family == "raw":
+        # canonical x^2 + y^2 + A z^2 + b z - c = 0 at unit size, moved: z -> (z - o) / s
+        A, b, c = params
+        base = Mirror(A, b * s - 2.0 * A * o, c * s * s - A * o * o + b * s * o)
+    else:
+        raise ValueError(family)
+    lo, hi = clip
+    z_min = max(base.z_min, lo * s + o) if math.isfinite(lo) else base.z_min
+    z_max = min(base.z_max, hi * s + o) if math.isfinite(hi) else base.z_max
+    return Mirror(base.A, base.B, base.C, z_min, z_max)
+
+
+def canonical_mirror(scene):
+    return build_mirror(scene.family, scene.params, scene.clip, 1.0, 0.0)
+
+
+def _range_of(family, params):
+    """A canonical z range where the family has its surface (for clip bounds, surface points)."""
+    if family == "sphere":
+        return -params[0], params[0]
+    if family == "ellipsoid":
+        return -params[1], params[1]
+    if family == "paraboloid":
+        return (0.0, 4.0) if params[0] > 0 else (-4.0, 0.0)
+    if family == "hyperboloid":
+        a, _, sheet, rim = params
+        if sheet == "upper":
+            return a, rim if rim is not None else a + 4.0
+        return rim if rim is not None else -a - 4.0, -a
+    if family == "cone":
+        _, nappe, rim = params
+        if nappe == "upper":
+            return 0.0, rim if rim is not None else 3.0
+        return rim if rim is not None else -3.0, 0.0
+    return -3.0, 3.0
+
+
+def log_uniform(lo_exp, hi_exp):
+    return st.floats(lo_exp, hi_exp).map(lambda e: 10.0 ** e)
+
+
+@st.composite
+def family_params(draw, family):
+    size = log_uniform(-0.7, 0.7)  # 0.2 .. 5 canonical
+    if family == "sphere":
+        return (draw(size),)
+    if family == "ellipsoid":
+        a = draw(size)
+        return (a, a / draw(log_uniform(-1.3, 1.3)))  # 0.05 .. 20 flattening either way
+    if family == "paraboloid":
+        return (draw(size) * draw(st.sampled_from([1.0, -1.0])),)
+    if family == "hyperboloid":
+        a = draw(size)
+        b = a * draw(log_uniform(-1.5, 1.5))  # from needle-like to very flat
+        sheet = draw(st.sampled_from(["upper", "lower"]))
+        rim = draw(st.one_of(st.none(), st.floats(0.1, 5.0)))
+        if rim is not None:
+            rim = a + rim if sheet == "upper" else -a - rim
+        return (a, b, sheet, rim)
+    if family == "cone":
+        angle = draw(st.floats(0.05, 1.5))
+        nappe = draw(st.sampled_from(["upper", "lower"]))
+        rim = draw(st.one_of(st.none(), st.floats(0.2, 4.0)))
+        if rim is not None and nappe == "lower":
+            rim = -rim
+        return (angle, nappe, rim)
+    if family == "cylinder":
+        return (draw(size),)
+    # raw A, B, C: any sign of A, the special values and their near neighbours, one-sheet hyperboloids
+    # canonical coefficients are 0 or at least 1e-6 (tiny mirrors are the scale's job; see F10 in scenes)
+    normal = lambda v: v == 0.0 or abs(v) >= 1e-6
+    A = draw(st.one_of(st.floats(-5.0, 5.0), st.sampled_from([0.0, 1.0, -1.0, 1.0 + 1e-9, 1e-9, -1e-9])))
+    b = draw(st.floats(-3.0, 3.0).filter(normal))
+    c = draw(st.floats(-3.0, 3.0).filter(normal))
+    return (A if A == 0.0 or abs(A) >= 1e-12 else 0.0, b, c)
+
+
+@st.composite
+def clips(draw, family, params):
+    lo, hi = _range_of(family, params)
+    kind = draw(st.sampled_from(["none", "below", "above", "band"]))
+    if kind == "none":
+        return (-math.inf, math.inf)
+    u = sorted(draw(st.lists(st.floats(0.0, 1.0), min_size=2, max_size=2)))
+    z_lo, z_hi = lo + u[0] * (hi - lo), lo + u[1] * (hi - lo)
+    if kind == "below":
+        return (z_lo, math.inf)
+    if kind == "above":
+        return (-math.inf, z_hi)
+    assume(z_hi - z_lo > 1e-3)
+    return (z_lo, z_hi)
+
+
+def _surface_point(mirror, z, phi):
+    rho2 = mirror.radius_squared(z)
+    if not rho2 > 0:
+        return None
+    rho = math.sqrt(rho2)
+    return np.array([rho * math.cos(phi), rho * math.sin(phi), z])
+
+
+def _clipped_range(mirror, family, params):
+    lo, hi = _range_of(family, params)
+    return max(lo, mirror.z_min), min(hi, mirror.z_max)
+
+
+@st.composite
+def cops(draw, kind, mirror, family, params):
+    """A canonical COP of ``kind`` for the canonical ``mirror``."""
+    if kind == "off_axis":
+        return tuple(draw(st.floats(-4.0, 4.0)) for _ in range(3))
+    if kind == "axial":
+        return (0.0, 0.0, draw(st.floats(-5.0, 5.0)))
+    if kind == "near_axial":
+        return (draw(log_uniform(-10, -5)), 0.0, draw(st.floats(-5.0, 5.0)))
+    if kind == "far":
+        d = np.array([draw(st.floats(-1.0, 1.0)) for _ in range(3)])
+        assume(np.linalg.norm(d) > 0.1)
+        return tuple(d / np.linalg.norm(d) * draw(log_uniform(2, 6)))
+    lo, hi = _clipped_range(mirror, family, params)
+    assume(lo < hi)
+    z = lo + draw(st.floats(0.0, 1.0)) * (hi - lo)
+    phi = draw(st.floats(0.0, 2 * math.pi))
+    point = _surface_point(mirror, z, phi)
+    assume(point is not None)
+    if kind == "near_surface":
+        n = np.array([point[0], point[1], mirror.A * z + mirror.B / 2])
+        n /= np.linalg.norm(n)
+        return tuple(point + n * draw(log_uniform(-5.9, -3)) * draw(st.sampled_from([1.0, -1.0])))
+    # inside: towards the axis at the same height, where F < 0 (inside a sphere, an ellipsoid, a paraboloid,
+    # a hyperboloid's sheet or the waist of a one-sheet hyperboloid, a cone's nappe, a cylinder)
+    lam = draw(st.floats(0.0, 0.98))
+    return (lam * point[0], lam * point[1], z)
+
+
+@st.composite
+def scenes(draw, families=FAMILIES, cop_kinds=COP_KINDS):
+    family = draw(st.sampled_from(families))
+    params = draw(family_params(family))
+    clip = draw(clips(family, params))
+    try:
+        canonical = build_mirror(family, params, clip, 1.0, 0.0)
+    except ValueError:
+        assume(False)
+    cop_kind = draw(st.sampled_from(cop_kinds))
+    cop = draw(cops(cop_kind, canonical, family, params))
+    scale = draw(st.one_of(st.just(1.0), log_uniform(-6, 6), st.integers(-20, 20).map(lambda k: 2.0 ** k)))
+    # offsets: none, a few sizes, up to 1e6 sizes; near-surface COPs only where the caller's coefficients
+    # represent the surface to well below the COP's distance (far offsets round C by eps x offset^2)
+    offset_kind = draw(st.sampled_from(["zero", "near", "far"] if cop_kind != "near_surface" else ["zero", "near"]))
+    offset = 0.0
+    if offset_kind == "near":
+        offset = draw(st.floats(-3.0, 3.0)) * scale
+    elif offset_kind == "far":
+        offset = draw(st.sampled_from([1.0, -1.0])) * draw(log_uniform(2, 6)) * scale
+    scene = Scene(family, params, clip, scale, offset, cop_kind, tuple(float(v) for v in cop))
+    assume(abs(offset) <= 1e6 * build_mirror(family, params, clip, scale, 0.0).centred()[1].size)
+    try:
+        mirror = scene.mirror()
+    except ValueError:
+        assume(False)
+    # F10 (test_fuzz_findings.py): a size below ~1e-154 (its square underflows: tiny coefficients, a clip bound
+    # at a subnormal height) makes forward_project divide by zero
+    assume(mirror.centred()[1].size >= 1e-150)
+    try:
+        quadproj.engine.parameters.check_cop(scene.cop(), mirror)
+    except ValueError:
+        assume(False)
+    frame = Frame(mirror)
+    assume(frame.working is not None)  # a mirror whose kept part is a point up to rounding
+    # finding 8 (test_fuzz_findings.py): a mirror with no centre, vertex or two-sided clip to centre it on (a
+    # cylinder or near-cylinder clipped on one side) far along the axis takes its size from the far clip bound,
+    # and every tolerance with it. Excluded: library size > 4x the size about the nearest clip bound
+    assume(frame.size <= 4 * frame.intrinsic_size)
+    assume(known_scene(scene, frame) is None)
+    if cop_kind == "near_surface":
+        assume(frame.allow_C + frame.allow_B * 5 < 1e-3 * 1e-6)
+    assume(np.all(np.isfinite(scene.cop())))
+    return scene
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the exact, normalised, centred frame and the independent checker
+def _frac(x):
+    return Fraction(float(x))
+
+
+class Frame:
+    """The mirror in the kernels' convention (moved by z0 = Mirror.centred()[0], divided by the centred size),
+    with the moved coefficients computed exactly (Fractions) from the caller's float A, B, C, then rounded once.
+
+    allow_B, allow_C: how far the library's own float64 centring (Mirror.centred) is from the exact one,
+    normalised; the library solves on that surface, so its answers are held to ACCURACY of it, and the
+    distance between the two surfaces (|dB w - dC| / |grad F|) is allowed on top. ``centring_bound`` is what
+    float64 can do (a few ulps of the terms A z0^2, B z0, C): test_fuzz checks the library stays within it.
+    """
+
+    def __init__(self, mirror):
+        z0, centred = mirror.centred()
+        self.mirror, self.z0, self.size = mirror, float(z0), float(centred.size)
+        A, B, C, Z, S = (_frac(v) for v in (mirror.A, mirror.B, mirror.C, z0, centred.size))
+        b_exact, c_exact = 2 * A * Z + B, C - A * Z * Z - B * Z
+        self.A = float(mirror.A)
+        self.B, self.C = float(b_exact / S), float(c_exact / (S * S))
+        self.allow_B = float(abs(_frac(centred.B) - b_exact) / S)
+        self.allow_C = float(abs(_frac(centred.C) - c_exact) / (S * S))
+        self.centring_bound = 8 * EPS * (float((abs(A) * Z * Z + abs(B * Z) + abs(C)) / (S * S))
+                                         + abs(self.B) + 1.0)  # normalised: an ulp of unit-size terms at least
+        self.z_min = (mirror.z_min - self.z0) / self.size
+        self.z_max = (mirror.z_max - self.z0) / self.size
+        # (first_hit reads A, B, C, z_min, z_max; a speck of a mirror may not pass Mirror's checks once moved)
+        self.normalised = SimpleNamespace(A=self.A, B=self.B, C=self.C, z_min=self.z_min, z_max=self.z_max)
+        try:
+            self.working = Mirror(centred.A, centred.B / centred.size, centred.C / centred.size ** 2,
+                                  centred.z_min / centred.size, centred.z_max / centred.size)
+        except ValueError:
+            self.working = None
+        # the size the mirror has about the best of its centring candidates or its finite clip bounds: larger
+        # library sizes (a cylinder clipped on one side, far along the axis) are finding 8 of test_fuzz_findings
+        sizes = [self.size]
+        for z in mirror.effective_bounds():
+            if math.isfinite(z):
+                Z = _frac(z)
+                try:
+                    moved = Mirror(mirror.A, float(2 * A * Z + B), float(C - A * Z * Z - B * Z), mirror.z_min - z,
+                                   mirror.z_max - z)
+                except ValueError:  # the moved coefficients round to a surface without a point there
+                    continue
+                sizes.append(moved.size)
+        self.intrinsic_size = min(sizes)
+
+    def to_frame(self, x):
+        return (np.asarray(x, float) - [0.0, 0.0, self.z0]) / self.size
+
+    def to_caller(self, x):
+        return np.asarray(x, float) * self.size + [0.0, 0.0, self.z0]
+
+    def rounding(self, x):
+        """Normalised rounding of caller coordinates x (N, 3): eps |x| / size (the representation of M, P)."""
+        return EPS * np.linalg.norm(np.asarray(x, float), axis=-1) / self.size
+
+    def value_gradient(self, m):
+        f = m[:, 0] ** 2 + m[:, 1] ** 2 + self.A * m[:, 2] ** 2 + self.B * m[:, 2] - self.C
+        g = np.stack([2 * m[:, 0], 2 * m[:, 1], 2 * self.A * m[:, 2] + self.B], 1)
+        return f, g
+
+    def surface_allowance(self, m):
+        """|F_library - F_exact| at normalised points m: the rounding of the library's centring."""
+        return self.allow_C + self.allow_B * np.abs(m[:, 2])
+
+
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return v / n
+
+
+def _crossing_margin(frame, m, direction, length):
+    """For segments from M (on the surface) along unit ``direction`` over ``length`` (normalised): how close the
+    quadric's other crossing comes to deciding blocking: its distance to M, to the end, to the clip bounds."""
+    A = frame.A
+    q = direction[:, 0] ** 2 + direction[:, 1] ** 2 + A * direction[:, 2] ** 2
+    _, g = frame.value_gradient(m)
+    lin = np.einsum("ij,ij->i", g, direction)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(np.abs(q) > 1e-14, -lin / q, np.inf)
+    z = m[:, 2] + t * direction[:, 2]
+    inside = (t > -BORDERLINE) & (t < length + BORDERLINE)
+    with np.errstate(invalid="ignore"):
+        to_clip = np.minimum(np.abs(z - frame.z_min), np.abs(frame.z_max - z))
+    margin = np.minimum(np.minimum(np.abs(t), np.abs(length - t)), to_clip)
+    return np.where(inside, margin, np.inf)
+
+
+@dataclass
+class Check:
+    """Per-row results of the independent check (all (N,) arrays)."""
+
+    surface: np.ndarray
+    clip: np.ndarray
+    reflection: np.ndarray
+    same_side: np.ndarray
+    camera_ray: np.ndarray
+    point_ray: np.ndarray
+    margin: np.ndarray
+    path: np.ndarray
+    details: dict = field(default_factory=dict)
+
+    @property
+    def ok(self):
+        return self.surface & self.clip & self.reflection & self.same_side & self.camera_ray & self.point_ray
+
+    def failures(self):
+        names = ("surface", "clip", "reflection", "same_side", "camera_ray", "point_ray")
+        return {name: np.flatnonzero(~getattr(self, name)) for name in names if not getattr(self, name).all()}
+
+
+def check_rows(frame, mirror_points, points, cop):
+    """The rules of docs/conventions.md for rows (M, P) in the caller's frame; COP (3,).
+
+    - on the surface: |F(M)| <= (ACCURACY + rounding of M) |grad F| + the library's centring allowance;
+      in the clip range within ACCURACY + rounding (both normalised: sizes).
+    - the law of reflection: |unit(P - M) - R unit(COP - M)| <= REFLECTION_TOL + the rounding of the two
+      directions (eps |X| / |X - M| each, x 8) + the normal's error from the centring allowance; R reflects about
+      the normal. COP and P strictly on the same side of the tangent plane.
+    - the first hit of the COP's ray is M, and M -> P is not blocked: ``first_hit`` of the clipped mirror, cast
+      from M (RAY_TOL along) towards the COP and towards P, finds no crossing before RAY_TOL short of the end.
+      Cast from M rather than from the COP: the crossings near M are roots near 0 there, well conditioned,
+      where from a COP 1e6 sizes away a grazing ray's double root is only known to sqrt(eps) x 1e6 sizes.
+      RAY_TOL (1e-7 sizes) is the resolution of a near-double root, ~sqrt(eps) in normalised units; the kernels
+      block at 1e-10, so this check only flags clear violations.
+    """
+    m_caller = np.asarray(mirror_points, float)
+    p_caller = np.asarray(points, float)
+    cop_caller = np.broadcast_to(np.asarray(cop, float), m_caller.shape)
+    m, p, c = frame.to_frame(m_caller), frame.to_frame(p_caller), frame.to_frame(cop_caller)
+    round_m = frame.rounding(m_caller) + EPS * np.linalg.norm(m, axis=1)
+    f, g = frame.value_gradient(m)
+    grad = np.linalg.norm(g, axis=1)
+    allowance = frame.surface_allowance(m)
+    surface = np.abs(f) <= (ACCURACY + 4 * round_m) * grad + allowance + 8 * EPS * (1 + np.sum(m * m, axis=1))
+    slack = ACCURACY + 4 * round_m + 8 * EPS * abs(frame.z0) / frame.size
+    clip = (m[:, 2] >= frame.z_min - slack) & (m[:, 2] <= frame.z_max + slack)
+    n = _unit(g)
+    to_cop, to_p = c - m, p - m
+    len_cop, len_p = np.linalg.norm(to_cop, axis=1), np.linalg.norm(to_p, axis=1)
+    u_c, u_p = _unit(to_cop), _unit(to_p)
+    cos_c, cos_p = np.einsum("ij,ij->i", u_c, n), np.einsum("ij,ij->i", u_p, n)
+    reflected = 2 * cos_c[:, None] * n - u_c
+    residual = np.linalg.norm(u_p - reflected, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e_c = (round_m + frame.rounding(cop_caller)) / len_cop
+        e_p = (round_m + frame.rounding(p_caller)) / len_p
+        dist_allow = allowance / grad
+        tol = REFLECTION_TOL + 8 * (e_c + e_p) + 2 * frame.allow_B / grad + 10 * dist_allow
+    reflection = residual <= tol
+    same_side = cos_c * cos_p > 0
+    blocked = {}
+    for name, u, length, cos in (("camera_ray", u_c, len_cop, cos_c), ("point_ray", u_p, len_p, cos_p)):
+        # M is on the library's surface, which is dist_allow from the exact one: the ray crosses the exact
+        # surface within dist_allow / |cos| of M, and that crossing is M itself (at most 1e-2 sizes along)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            near = RAY_TOL + np.minimum(np.where(dist_allow > 0, 4 * dist_allow / np.abs(cos), 0.0), 1e-2)
+        t = first_hit(m + near[:, None] * u, u, frame.normalised)
+        blocked[name] = np.isfinite(t) & (t + near < length - RAY_TOL)
+    # margins: how close this row is to a decision that rounding of the inputs could flip
+    rim = np.minimum(m[:, 2] - frame.z_min, frame.z_max - m[:, 2])
+    margin = np.minimum(rim, np.abs(cos_c))
+    margin = np.minimum(margin, _crossing_margin(frame, m, u_c, len_cop))
+    margin = np.minimum(margin, _crossing_margin(frame, m, u_p, len_p))
+    cop_r = math.hypot(c[0, 0], c[0, 1]) if len(c) else 0.0
+    if cop_r < BORDERLINE:  # the axial equation and DEGENERATE decide by the point's distance to the axis
+        margin = np.minimum(margin, np.hypot(p[:, 0], p[:, 1]))
+    elif len(c):  # the degree-6 equation for points within plane_tol of the plane of COP and axis
+        normal = np.array([-c[0, 1], c[0, 0], 0.0]) / cop_r
+        margin = np.minimum(margin, np.abs(p @ normal))
+    path = (len_cop + len_p) * frame.size
+    return Check(surface, clip, reflection, same_side, ~blocked["camera_ray"], ~blocked["point_ray"], margin, path,
+                 details=dict(residual=residual, tol=tol, f=f, grad=grad, cos_c=cos_c, cos_p=cos_p,
+                              dist_allow=dist_allow))
+
+
+def incidence_sine(frame, mirror_points, cop):
+    """Sine of the angle between the camera ray COP -> M and the normal at M (0: normal incidence)."""
+    m = frame.to_frame(mirror_points)
+    c = frame.to_frame(np.asarray(cop, float)[None])
+    _, g = frame.value_gradient(m)
+    return np.linalg.norm(np.cross(_unit(c - m), _unit(g)), axis=1)
+
+
+def agreement_tolerance(frame, m_caller):
+    """|M_a - M_b| allowed between two answers of the same problem: ACCURACY sizes each, plus the rounding of the
+    caller's coordinates (eps |M| each)."""
+    return (2 * ACCURACY + 4 * frame.rounding(m_caller)) * frame.size
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# known findings (tests/test_fuzz_findings.py has a strict xfail regression test for each): the regions kept out
+# of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
+NORMAL_INCIDENCE = 3e-7   # F1: sine of the incidence angle below this (measured: a COP 1e-7 from a sphere's centre
+                          # misses every point, incidence sines up to ~1e-7; 3e-7 from it, none)
+AXIAL = 1e-7              # F2: the kernels' axial tolerance (sizes)
+NEAR_POINT = 1e-8         # F3: P this close to the quadric (sizes; measured: 1-90% found below 2e-9, >=99.7% at 1e-8)
+CYLINDER_NEAR_POINT = 0.1  # F4: P this close to a cylinder (measured: 0.07-3% missed up to 0.05 sizes)
+CYLINDER_NEAR_COP = 1e-2  # F5: COP this close to a cylinder (measured: 0.1-0.6% missed up to 1e-3 sizes)
+PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
+PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; measured: 0.6% missed at h/a = 20, 49% at 50)
+CYLINDER_OFFSET = 10.0    # F8: a cylinder (never moved to its scene) with the scene this many sizes along the axis
+CONE_NEAR_COP = 1e-3      # F11: COP this close to a cone's surface or apex
+CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off
+FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped mirrors, far COP and P)
+BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
+OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
+WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers up to 4e-7 sizes off
+AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis, inside the quadric (F < 0): images missed (axial equation)
+NEAR_RING = 1e-4          # F26: COP (inside) and P both this close to the axis: images of nearly equal paths
+VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
+FLOAT32_FLAT_A = -0.5     # F18: float32 on two-sheet hyperboloids flatter than this (b/a > 0.71; measured
+                          # 1.3e-3 sizes at b/a = 1, 1e-2 at 2, 3 at 10)
+FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers off by
+                            # 2e-9..1e-3 sizes: 1e-4 of traced points at b/a = 4, 1% at 10)
+
+
+def surface_distance(frame, x_caller):
+    """First-order distance |F| / |grad F| of caller points to the (unclipped) quadric, in sizes (inf: non-finite)."""
+    x = frame.to_frame(np.asarray(x_caller, float).reshape(-1, 3))
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        f, g = frame.value_gradient(x)
+        d = np.abs(f) / np.linalg.norm(g, axis=1)
+    return np.where(np.isfinite(d), d, np.inf)
+
+
+def is_cylinder(mirror):
+    return mirror.A == 0.0 and mirror.B == 0.0
+
+
+def known_rows(scene, frame, points, mirror_points, valid):
+    """Boolean (n,): rows in a known failing region, judged on P and, where ``valid``, on the reflection point
+    (the traced truth, or the answer of whichever run found one).
+
+    F1 normal incidence (the camera ray along the normal at M: a retro-reflection, P on the normal line through
+       the COP): the full solve misses it (NO_REAL_ROOT; a COP at a sphere's centre sees every point so).
+    F2 COP on the axis (within AXIAL) and P within 10 AXIAL of it: the full solve says DEGENERATE (or OFF_MIRROR)
+       where a convex mirror's vertex reflects P (documented in tests/test_fast_path_adversarial.py).
+    F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed,
+       QR SOLVER_FAILED.
+    F26 a COP within NEAR_RING of the axis inside the quadric and P within NEAR_RING of it: of the near ring of
+       images, Aberth misses the nearest.
+    F3 P within NEAR_POINT sizes of the quadric (plus 10x the representation error of far-offset coefficients):
+       its reflection (next to P) is missed, by either solver or both.
+    F4 P within CYLINDER_NEAR_POINT sizes of a cylinder: reflections missed (CAMERA_RAY_BLOCKED).
+    F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
+       the full solve where the fast path or the baseline finds it, or the other way round.
+    """
+    cop = scene.cop()
+    known = np.zeros(len(points), bool)
+    if valid.any():
+        known[valid] |= incidence_sine(frame, mirror_points[valid], cop) < NORMAL_INCIDENCE
+    c = frame.to_frame(cop[None])[0]
+    p = frame.to_frame(points)
+    if math.hypot(c[0], c[1]) <= AXIAL:  # measured: P up to 5e-7 sizes off the axis still takes the axial branch
+        known |= np.hypot(p[:, 0], p[:, 1]) <= 10 * AXIAL
+    if axial_inside(scene, frame):
+        known[:] = True
+    if axial_inside(scene, frame, NEAR_RING):  # F26: P near the axis too: a near ring of images
+        known |= np.hypot(p[:, 0], p[:, 1]) < NEAR_RING
+    near = surface_distance(frame, points)
+    # within the representation error of the caller's coefficients (far offsets) a point is on the surface too
+    with np.errstate(invalid="ignore", over="ignore"):
+        allowance = frame.surface_allowance(p) / np.linalg.norm(frame.value_gradient(p)[1], axis=1)
+    known |= near < NEAR_POINT + 10 * np.where(np.isfinite(allowance), allowance, 0.0)
+    if is_cylinder(frame.mirror):
+        known |= near < CYLINDER_NEAR_POINT
+    if valid.any():
+        known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION
+    return known
+
+
+def axial_inside(scene, frame, within=None):
+    """F21: a COP within AXIAL_INSIDE sizes (or ``within``) of the axis, inside the quadric (F < 0: concave)."""
+    c = frame.to_frame(scene.cop()[None])
+    within = AXIAL_INSIDE if within is None else within
+    return math.hypot(c[0, 0], c[0, 1]) < within and frame.value_gradient(c)[0][0] < 0
+
+
+def known_scene(scene, frame):
+    """The name of the scene-level known finding this scene falls in, or None.
+
+    F5 a COP within CYLINDER_NEAR_COP sizes of a cylinder; F6 a COP within PARABOLOID_NEAR_COP sizes outside a
+    paraboloid (below its vertex); F7 a prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with the scene
+    more than CYLINDER_OFFSET sizes along the axis (the library does not move a cylinder; with a one-sided clip
+    its size grows instead, filtered in ``scenes``); F11 a COP within CONE_NEAR_COP sizes of a cone's surface or
+    apex; F12 a COP within CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away; F17
+    an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
+    two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
+    (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
+    oblate than OBLATE_A.
+    F10 (tiny sizes) is filtered in ``scenes``.
+    """
+    mirror, cop = frame.mirror, scene.cop()
+    d = surface_distance(frame, cop[None])[0]
+    if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
+        return "F5"
+    if mirror.A == 0.0 and mirror.B != 0.0 and d < PARABOLOID_NEAR_COP and not mirror.solid_contains(cop):
+        return "F6"
+    if 0.0 < mirror.A < PROLATE_A:
+        return "F7"
+    if is_cylinder(mirror) and abs(scene.offset) > CYLINDER_OFFSET * frame.size:
+        return "F8"
+    if mirror.is_cone:
+        apex = frame.to_frame(np.array([[0.0, 0.0, mirror.apex_z]]))[0]
+        if d < CONE_NEAR_COP or np.linalg.norm(frame.to_frame(cop[None])[0] - apex) < CONE_NEAR_COP:
+            return "F11"
+    if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
+        return "F12"
+    if mirror.is_cone and mirror.effective_bounds() == (-math.inf, math.inf) and not 0.25 <= scene.scale <= 4:
+        return "F17"
+    if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
+        return "F19"
+    if d < VERY_NEAR_COP:
+        return "F20"
+    if mirror.is_cone and mirror.A < WIDE_CONE_A:
+        return "F23"
+    if mirror.A > OBLATE_A:
+        return "F24"
+    return None
+
+
+def two_sheet(mirror):
+    return mirror.A < 0.0 and not mirror.is_cone and mirror.C + mirror.B ** 2 / (4.0 * mirror.A) < 0.0
+
+
+def scale_free(mirror):
+    """F17: an unclipped cone has no length of its own; the library takes size 1.0 in any unit."""
+    return mirror.is_cone and mirror.effective_bounds() == (-math.inf, math.inf)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# points
+POINT_COUNT = {"quick": 24, "long": 60}
+
+
+@st.composite
+def point_specs(draw):
+    """(seed, kinds, box radius, noise exponent, twist) for ``make_points``."""
+    kinds = draw(st.lists(st.sampled_from(POINT_KINDS), min_size=1, max_size=len(POINT_KINDS), unique=True))
+    return dict(seed=draw(st.integers(0, 2 ** 31 - 1)), kinds=tuple(sorted(kinds)),
+                box=draw(st.sampled_from([1.5, 4.0, 20.0])), noise=draw(st.floats(-9.0, -1.0)),
+                twist=draw(st.sampled_from([0.0, 1e-9, 1e-6, 1e-3])))
+
+
+def make_points(scene, spec, per_kind):
+    """Caller-frame points (n, 3) of the kinds in ``spec``: drawn in the canonical frame, then scaled/moved."""
+    rng = np.random.default_rng(spec["seed"])
+    canonical = canonical_mirror(scene)
+    cop = np.asarray(scene.cop_canonical)
+    parts = []
+    for kind in spec["kinds"]:
+        k = per_kind
+        if kind == "box":
+            parts.append(rng.uniform(-spec["box"], spec["box"], (k, 3)))
+        elif kind == "traced":
+            p, _ = traced_pairs(scene, k, int(rng.integers(2 ** 31)), distance=(0.02, 5.0))
+            p = (p - [0.0, 0.0, scene.offset]) / scene.scale
+            parts.append(p + rng.normal(size=p.shape) * 10.0 ** spec["noise"])
+        elif kind == "near_mirror":
+            lo, hi = _clipped_range(canonical, scene.family, scene.params)
+            z = rng.uniform(lo, hi, k)
+            rho2 = canonical.radius_squared(z)
+            z = z[rho2 > 0]
+            rho = np.sqrt(rho2[rho2 > 0])
+            phi = rng.uniform(0, 2 * np.pi, len(z))
+            s = np.stack([rho * np.cos(phi), rho * np.sin(phi), z], 1)
+            nrm = _unit(np.stack([s[:, 0], s[:, 1], canonical.A * z + canonical.B / 2], 1))
+            h = 10.0 ** rng.uniform(-9, -2, len(z)) * rng.choice([-1.0, 1.0], len(z))
+            parts.append(s + h[:, None] * nrm)
+        elif kind == "far":
+            d = _unit(rng.normal(size=(k, 3)))
+            parts.append(d * 10.0 ** rng.uniform(2, 8, (k, 1)))
+        elif kind == "axis":
+            parts.append(np.stack([np.zeros(k), np.zeros(k), rng.uniform(-5, 5, k)], 1))
+        elif kind == "cop_plane":
+            phi0 = math.atan2(cop[1], cop[0]) if math.hypot(cop[0], cop[1]) > 0 else 0.0
+            phi = phi0 + rng.choice([0.0, np.pi], k) + spec["twist"]
+            r = rng.uniform(0, 4, k)
+            parts.append(np.stack([r * np.cos(phi), r * np.sin(phi), rng.uniform(-4, 4, k)], 1))
+        elif kind == "nonfinite":
+            bad = rng.uniform(-2, 2, (4, 3))
+            bad[0, 0], bad[1, 1], bad[2, 2], bad[3] = np.nan, np.inf, -np.inf, np.nan
+            parts.append(bad)
+    points = np.concatenate(parts) if parts else np.zeros((0, 3))
+    return scene.to_caller(points)
+
+
+def traced_pairs(scene, count, seed, **trace):
+    """Backward-traced (P, M) in the caller's frame, traced on the library's working surface (the centred,
+    normalised mirror: so the pairs test the solver, not the representation of the caller's coefficients).
+
+    trace_backward's M comes from ``first_hit`` cast from the COP, which from a COP 2000 sizes away is only on
+    the surface to ~1e-9 sizes (measured 1.2e-9): too coarse for a 1e-9 target. So M is moved onto the surface
+    along its camera ray (two Newton steps on F(COP + t d) from M's side, well conditioned away from grazing) and
+    P re-derived at the same distance along the reflected ray; pairs that move more than 1e-6 sizes, or whose
+    new segment M -> P is blocked, are dropped."""
+    frame = Frame(scene.mirror())
+    work = frame.working
+    cop = frame.to_frame(scene.cop()[None])[0]
+    p, m = trace_backward(work, cop, count, seed=seed, **trace)
+    if len(p) == 0:
+        return frame.to_caller(p), frame.to_caller(m)
+    d = _unit(m - cop)
+    moved = np.zeros(len(m))
+    for _ in range(2):
+        f = m[:, 0] ** 2 + m[:, 1] ** 2 + work.A * m[:, 2] ** 2 + work.B * m[:, 2] - work.C
+        g = np.stack([2 * m[:, 0], 2 * m[:, 1], 2 * work.A * m[:, 2] + work.B], 1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = f / np.einsum("ij,ij->i", g, d)
+        step = np.where(np.isfinite(step), step, np.inf)
+        moved += np.abs(step)
+        m = m - np.where(np.isfinite(step), step, 0.0)[:, None] * d
+    distance = np.linalg.norm(p - m, axis=1)
+    n = _unit(np.stack([m[:, 0], m[:, 1], work.A * m[:, 2] + work.B / 2], 1))
+    r = d - 2 * np.einsum("ij,ij->i", d, n)[:, None] * n
+    p = m + distance[:, None] * r
+    blocked = first_hit(m + 1e-9 * r, r, work) < distance
+    keep = (moved < 1e-6) & ~blocked & (m[:, 2] >= work.z_min) & (m[:, 2] <= work.z_max)
+    return frame.to_caller(p[keep]), frame.to_caller(m[keep])
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# failures: raised (pytest) or logged (survey mode) and counted
+STATS = {}
+
+
+def count(test, **values):
+    entry = STATS.setdefault(test, {})
+    for key, value in values.items():
+        entry[key] = entry.get(key, 0) + value
+    if "examples" in values and entry["examples"] % 100 == 0:
+        dump_stats()  # a long run cut short keeps its counts
+
+
+SURVEY = os.environ.get("QUADPROJ_FUZZ_SURVEY")  # a path: log failures there (JSON lines) and go on
+
+
+def fail(test, kind, scene, message, rows=None, points=None):
+    """A property failed: raise AssertionError with a reproducer, or log it in survey mode."""
+    count(test, failures=1)
+    text = f"{test}: {kind}: {message}\n  scene: {scene.describe()}"
+    if rows is not None and points is not None and len(rows):
+        text += f"\n  rows {list(rows[:5])}: points {np.asarray(points)[rows[:5]].tolist()!r}"
+    if SURVEY:
+        with open(SURVEY, "a") as log:
+            log.write(json.dumps(dict(test=test, kind=kind, message=message, scene=scene.describe(),
+                                      family=scene.family, cop_kind=scene.cop_kind, clip=str(scene.clip),
+                                      offset_sizes=scene.offset / Frame(scene.mirror()).size,
+                                      scene_args=repr(scene),
+                                      points=None if rows is None or points is None else
+                                      np.asarray(points)[rows[:20]].tolist())) + "\n")
+        return
+    raise AssertionError(text)
+
+
+def dump_stats():
+    path = os.environ.get("QUADPROJ_FUZZ_STATS")
+    if path and STATS:
+        with open(path, "w") as out:
+            json.dump(STATS, out, indent=1, sort_keys=True)

@@ -1,0 +1,379 @@
+"""Open findings of the fuzz suite (tests/test_fuzz.py, issue 12), one minimal reproducer each, as strict xfail
+regression tests: each asserts the correct behaviour, judged independently (the checker of
+tests/fuzz_strategies.py, or a backward-traced ground truth), and fails today. When a fix lands the test
+XPASSes, strict turns that into a failure: drop the mark, and narrow the matching region in
+fuzz_strategies.known_rows / known_scene (the Fn names match).
+"""
+import math
+
+import numpy as np
+import pytest
+
+import quadproj
+from quadproj import Mirror, Status
+from quadproj.reference.baseline import forward_project_numpy
+
+from .fuzz_strategies import ACCURACY, Frame, check_rows
+
+
+def assert_reflects(mirror, cop, point, true_m=None, **options):
+    """forward_project finds a valid M for ``point`` that passes the independent check (and, given ``true_m``,
+    within 1e-9 sizes of it)."""
+    result = quadproj.forward_project([point], cop, mirror, device="cpu", **options)
+    assert result.valid[0], f"status {Status(result.status[0]).name}"
+    frame = Frame(mirror)
+    checked = check_rows(frame, result.mirror_points, [point], cop)
+    assert checked.ok[0], checked.failures()
+    if true_m is not None:
+        assert np.linalg.norm(result.mirror_points[0] - true_m) <= 2 * ACCURACY * frame.size
+
+
+def assert_true_reflection(mirror, cop, point, m):
+    """The reproducer's M is a valid reflection by the independent check (so a miss is the solver's)."""
+    assert check_rows(Frame(mirror), [m], [point], cop).ok[0]
+
+
+# F1 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F1: exact normal incidence (P on the normal line through the COP, a "
+                                       "retro-reflection): the full solve gives NO_REAL_ROOT")
+def test_f1_normal_incidence_full_solve():
+    mirror, cop = Mirror.sphere(1.0), np.array([0.3, 0.2, 3.0])
+    m = cop / np.linalg.norm(cop)  # the foot of the normal through the COP
+    point = m + 0.3 * (cop - m)
+    assert_true_reflection(mirror, cop, point, m)
+    assert quadproj.forward_project([point], cop, mirror, device="cpu").valid[0]  # the fast path finds it
+    assert_reflects(mirror, cop, point, m, fast_path=False)
+
+
+@pytest.mark.xfail(strict=True, reason="F1: a COP at a sphere's centre sees every point by retro-reflection; "
+                                       "NO_REAL_ROOT for all of them")
+def test_f1_cop_at_the_centre_of_a_sphere():
+    mirror, cop, point = Mirror.sphere(1.0), np.zeros(3), np.array([0.5, 0.2, 0.1])
+    m = point / np.linalg.norm(point)
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F2 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F2: COP and P on the axis of a convex mirror: DEGENERATE (fast "
+                                       "path and full solve) though the vertex reflects P")
+def test_f2_cop_and_point_on_the_axis_of_a_convex_mirror():
+    mirror, cop, point, vertex = Mirror.sphere(1.0), [0.0, 0.0, 3.0], [0.0, 0.0, 2.0], np.array([0.0, 0.0, 1.0])
+    assert_true_reflection(mirror, cop, point, vertex)
+    assert_reflects(mirror, cop, point, vertex)
+    assert_reflects(mirror, cop, point, vertex, fast_path=False)
+
+
+# F3 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F3: a point 1.4e-9 sizes from the mirror: its reflection (next to it) is "
+                                       "missed by both solvers (CAMERA_RAY_BLOCKED); 42% of such traced points")
+def test_f3_point_next_to_the_mirror():
+    mirror, cop = Mirror.sphere(1.0), [0.3, 0.2, 3.0]
+    point = np.array([0.3270706161883419, -0.04377955737045071, 0.9439852567222456])
+    m = np.array([0.3270706153442533, -0.04377955709957629, 0.9439852556891428])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m, fast_path=False)
+
+
+@pytest.mark.xfail(strict=True, reason="F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it: Aberth says "
+                                       "NOT_A_REFLECTION where QR finds a valid reflection")
+def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
+    mirror = Mirror.ellipsoid(1.0, 1.3025845986285178, z_min=-1.0990911966453925)
+    cop, point = [0.0, 0.0, 1.1199498899719376], [0.24595014928094852, 0.05224124172286262, 1.2607372906150756]
+    assert_reflects(mirror, cop, point, solver="qr")
+    assert_reflects(mirror, cop, point, solver="aberth")
+
+
+# F4, F5 --------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F4: a point 1.6e-4 sizes from a cylinder: CAMERA_RAY_BLOCKED (0.07-3% of "
+                                       "traced points within 0.05 sizes)")
+def test_f4_point_near_a_cylinder():
+    mirror, cop = Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0), [2.5, 0.4, 0.3]
+    point = np.array([0.9955812725128024, 0.09561082119442932, 0.30018092981560535])
+    m = np.array([0.9954186652435745, 0.09561213774778068, 0.30018091065133634])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+@pytest.mark.xfail(strict=True, reason="F5: a COP 4.4e-5 sizes outside a cylinder: CAMERA_RAY_BLOCKED (0.1-0.6% "
+                                       "of traced points for COPs within 1e-3 sizes)")
+def test_f5_cop_near_a_cylinder():
+    mirror, cop = Mirror(0.0, 0.0, 1.0), [1.0000439963802876, 0.0, -0.4358386763657762]
+    point = np.array([1947.5505934625303, -8998.645076933246, -1.802450849290199])
+    m = np.array([0.9999999793781299, -0.0002030855479905478, -0.43583870721081897])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F6 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F6: a COP 1e-6 below a paraboloid's vertex: NOT_A_REFLECTION for a "
+                                       "reflection next to the COP (3% of traced points)")
+def test_f6_cop_just_below_a_paraboloid_vertex():
+    mirror, cop = Mirror.paraboloid(0.5, z_max=2.0), [0.0, 0.0, -1e-6]
+    point = np.array([0.13368884331375952, -0.34836272304915655, -0.18639049195980448])
+    m = np.array([7.172418166894196e-07, -1.8689690639348516e-06, 2.003740592776727e-12])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F7 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F7: a prolate ellipsoid (h/a = 50) seen from beyond its tip: "
+                                       "NOT_A_REFLECTION, fast path included (26% of traced points; 49% full solve)")
+def test_f7_prolate_ellipsoid():
+    mirror, cop = Mirror.ellipsoid(1.0, 50.0), [1.5, 0.2, 100.0]
+    point = np.array([0.4488995746760104, -0.7265921842318792, 32.112484490505686])
+    m = np.array([0.41822210478266675, -0.5597566052564547, 35.768799740238904])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F8 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F8: a cylinder clipped on one side 1e6 up the axis takes its size from "
+                                       "the clip bound (1e6): NO_REAL_ROOT (62% of traced points)")
+def test_f8_cylinder_with_a_far_clip_bound():
+    mirror = Mirror(0.0, 0.0, 1.0, z_min=1e6)
+    assert mirror.size == 1e6  # nothing to centre on: no centre, vertex or two-sided clip
+    cop = [2.5, 0.4, 1e6 + 0.3]
+    point = np.array([4.6307675471547585, 2.8980942752994006, 1000003.114506136])
+    m = np.array([0.9462014532240752, 0.32357813572095395, 1000001.0236432494])
+    assert_reflects(mirror, cop, point)
+    assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9
+
+
+@pytest.mark.xfail(strict=True, reason="F8: an unclipped cylinder with the scene 1e3 sizes up the axis (never "
+                                       "moved): 37% of traced points valid, 0% at 1e4")
+def test_f8_cylinder_scene_far_along_the_axis():
+    mirror, cop = Mirror(0.0, 0.0, 1.0), [2.5, 0.4, 1000.3]
+    point = np.array([4.087400898829051, 3.1315560789567702, 1000.2804680666821])
+    m = np.array([0.9316895492161743, 0.363255535238435, 1000.2946865477342])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F9 ------------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, raises=ValueError,
+                   reason="F9: the numpy baseline raises 'zero-size array to reduction operation maximum' when no "
+                          "point of the call has a seed (a single NaN point, COP and P on the axis, a COP at a "
+                          "sphere's centre)")
+@pytest.mark.parametrize("points, cop", [([[np.nan, 0.0, 0.0]], [0.3, 0.2, 3.0]),
+                                         ([[0.0, 0.0, 2.0]], [0.0, 0.0, 3.0]),
+                                         ([[0.5, 0.2, 0.1]], [0.0, 0.0, 0.0])],
+                         ids=["nan_point", "both_on_the_axis", "cop_at_the_centre"])
+def test_f9_numpy_baseline_without_seeds(points, cop):
+    result = forward_project_numpy(points, cop, Mirror.sphere(1.0))
+    kernel = quadproj.forward_project(points, cop, Mirror.sphere(1.0), device="cpu", fast_path=False)
+    np.testing.assert_array_equal(result.status, kernel.status)
+
+
+# F10 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, raises=ZeroDivisionError,
+                   reason="F10: a mirror whose size is below ~1e-154 (its square underflows): forward_project raises "
+                          "ZeroDivisionError in check_cop instead of a ValueError or an answer")
+@pytest.mark.parametrize("mirror", [Mirror(-0.3, 0.0, 0.0, z_min=1e-320), Mirror(0.0, 1.6e-261, 0.0)],
+                         ids=["cone_clipped_at_a_subnormal_height", "paraboloid_of_focal_length_4e-262"])
+def test_f10_tiny_sizes(mirror):
+    try:
+        quadproj.forward_project([[1.0, 0.0, 1.0]], [0.0, 0.0, 1.0], mirror, device="cpu")
+    except ValueError:
+        pass  # a clear refusal is fine
+
+
+# F11 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F11: a COP 3.6e-6 sizes from a cone's apex: a grazing answer is returned "
+                                       "valid whose incidence (7.4e-7) and reflection (3.8e-7) angles differ (the "
+                                       "residual |(u_c + u_p) x n| is not normalised, so at grazing it does not "
+                                       "bound the difference of the angles)")
+def test_f11_cop_at_a_cone_apex_wrong_valid():
+    cone = Mirror.cone(0.9115396838580517, nappe="lower")
+    mirror = Mirror(cone.A, cone.B, cone.C, -2.0009922877140154, cone.z_max)
+    cop, point = [3.6155170866934586e-06, 0.0, 0.0], [4.037686166586401, -3.7492218645011137, -4.2697395380995395]
+    result = quadproj.forward_project([point], cop, mirror, device="cpu")
+    assert not result.valid[0] or check_rows(Frame(mirror), result.mirror_points, [point], cop).ok[0]
+
+
+# F12 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F12: a COP on the quadric where the clip range has cut it away (an "
+                                       "ellipsoid's pole): QR calls a valid reflection CAMERA_RAY_BLOCKED")
+def test_f12_cop_on_the_clipped_away_quadric():
+    mirror, cop = Mirror.sphere(1.0, z_max=-0.16715929911051353), [0.0, 0.0, 1.0]  # the COP at the cut-off pole
+    point = [-0.6490356735096128, -0.611578938531369, -0.4524627126053315]  # 7e-7 sizes inside the sphere
+    assert_reflects(mirror, cop, point, solver="aberth")
+    assert_reflects(mirror, cop, point, solver="qr")
+
+
+# F13 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F13: a reflection point 2.3e4 sizes out on an unclipped paraboloid (COP "
+                                       "and P ~1e5 sizes away): CAMERA_RAY_BLOCKED, where the numpy baseline finds "
+                                       "it")
+def test_f13_far_reflection_point():
+    mirror = Mirror(0.0, 6.119998903037714, 611.9999742975592)  # x^2 + y^2 = -6.12 (z - 100), unclipped
+    cop = [731716.9202748394, 529663.5435587837, 429107.1720957578]
+    point = [-180949.4468228876, -922012.0145747142, -725308.3448598672]
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0] and check_rows(Frame(mirror), baseline.mirror_points, [point], cop).ok[0]
+    assert_reflects(mirror, cop, point)
+
+
+# F14 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F14: a thin band of an oblate ellipsoid (A = 158) 100 up the axis, P 1.1e6 "
+                                       "sizes away: NO_REAL_ROOT (valid with the same scene at the origin)")
+def test_f14_oblate_band_far_point():
+    mirror = Mirror(158.48931924611142, -31697.863849222285, -1584892.272976076, z_min=100.02412291864763,
+                    z_max=100.06099079149313)
+    cop = [0.0, -0.698324627225209, 99.66062120451059]
+    point = np.array([545665.0783744516, 1206.416293036231, -999530.8094938748])
+    m = np.array([0.2691482988766994, -0.8236122941972355, 100.03262620628162])
+    assert_true_reflection(mirror, cop, point, m)
+    shifted = Mirror(mirror.A, 0.0, mirror.C - mirror.A * 100.0 ** 2 - mirror.B * 100.0, mirror.z_min - 100.0,
+                     mirror.z_max - 100.0)
+    assert quadproj.forward_project([point - [0, 0, 100.0]], np.subtract(cop, [0, 0, 100.0]), shifted).valid[0]
+    assert_reflects(mirror, cop, point)
+
+
+# F15 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F15: float32 at 89 degrees incidence on a hyperboloid (b/a = 1) is 5.9e-4 "
+                                       "sizes from float64: over 1e-4, and over tests/test_float32.py's 5e-4")
+def test_f15_float32_near_grazing():
+    mirror = Mirror.hyperboloid(1.2924758823074631, 1.2924758823074631, center_z=-0.6379543883898426, sheet="lower")
+    cop = [1.2924758823074631e-10, 0.0, -0.6379543883898426]
+    point = [435.09253257444504, -247.94170054087414, -476.1591543193435]
+    r64 = quadproj.forward_project([point], cop, mirror, device="cpu")
+    r32 = quadproj.forward_project([point], cop, mirror, device="cpu", precision="float32")
+    assert r64.valid[0] and r32.valid[0]
+    assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-4 * Frame(mirror).size
+
+
+# F16 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F16: the numpy baseline with a COP 4e-7 sizes from a hyperboloid calls a "
+                                       "valid reflection CAMERA_RAY_BLOCKED (the kernel finds it)")
+def test_f16_baseline_with_a_cop_next_to_the_surface():
+    mirror = Mirror(-0.046349527186367215, 0.0, -9010.533820372535, z_min=-4714.825906663544,
+                    z_max=-1199.93167290558)
+    cop = [-706.9713978714233, -613.8783905980033, -4371.307054143012]
+    point = [-1736.702028947926, -492.72373145516224, -4227.8753163214205]
+    assert_reflects(mirror, cop, point)
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0]
+
+
+# F17 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F17: an unclipped cone has no length: its size is 1.0 in any unit, so at "
+                                       "1000x the scale 39% of traced points are NOT_A_REFLECTION (81% at 1e6x), "
+                                       "and at 1e-3x answers are only 5e-8 relative accurate")
+def test_f17_unclipped_cone_in_other_units():
+    mirror = Mirror.cone(0.5, nappe="lower")
+    assert mirror.size == 1.0
+    cop = [300.0, 200.0, 1500.0]
+    point = np.array([1928.34766335105, -1783.7789109289038, -3511.6026305429423])
+    m = np.array([744.4382331850303, -565.8756515723123, -1711.6807745607325])
+    assert quadproj.forward_project([point / 1e3], np.divide(cop, 1e3), mirror).valid[0]  # in other units
+    assert_reflects(mirror, cop, point)
+    assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9 * 1e3
+
+
+# F18, F19 ------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F18: float32 on a flat hyperboloid (b/a = 10) from its centre: 1.1e-3 sizes "
+                                       "from float64 (0.01 at b/a = 2, 3 sizes at b/a = 10 for other points)")
+def test_f18_float32_on_a_flat_hyperboloid():
+    mirror, cop = Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0]
+    point = [33.035807296082574, -45.06562275066573, 5.569437327346143]
+    r64 = quadproj.forward_project([point], cop, mirror, device="cpu")
+    r32 = quadproj.forward_project([point], cop, mirror, device="cpu", precision="float32")
+    assert r64.valid[0] and r32.valid[0]
+    assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-4 * Frame(mirror).size
+
+
+@pytest.mark.xfail(strict=True, reason="F19: a flat hyperboloid (b/a = 10) seen from its centre: a grazing answer "
+                                       "2.2e-9 sizes from the traced truth (up to 1e-3 sizes; 1% of traced points)")
+def test_f19_flat_hyperboloid_grazing_accuracy():
+    mirror, cop = Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0]
+    point = np.array([-189.9104444957622, 91.64911543560201, 21.10443104460112])
+    m = np.array([-170.9624940790887, 82.50500069448506, 19.009273926517928])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F20 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F20: a COP 3e-8 sizes inside a paraboloid, on its axis: NO_REAL_ROOT, where "
+                                       "the same scene 3x or 10x larger is valid (2x, 100x: NO_REAL_ROOT)")
+def test_f20_cop_very_near_the_surface():
+    mirror, cop = Mirror.paraboloid(1.0), np.array([0.0, 0.0, 1.1920929e-07])
+    point = np.array([-1.4504170934144127, 0.9398107176008175, 1.238266731833165])
+    s = 10.0
+    larger = quadproj.forward_project([point * s], cop * s, Mirror.paraboloid(s))
+    assert larger.valid[0]
+    assert_reflects(mirror, cop, point, larger.mirror_points[0] / s)
+
+
+# F21 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F21: a COP on the axis 1e-3 above a concave paraboloid's vertex (axial "
+                                       "equation, up to 1e-7 off the axis): the image at M is missed (found 3 images "
+                                       "from 1e-6 off the axis)")
+def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
+    mirror, cop = Mirror.paraboloid(0.40817894514043473), [4.452455842877518e-09, 0.0, 0.001]
+    point = np.array([-1.0444035693496374, 1.2790254847128746e-16, 0.8681452250219439])
+    m = np.array([-0.7825857798984622, 9.583911704108869e-17, 0.3751053981291051])
+    assert_true_reflection(mirror, cop, point, m)
+    result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True)
+    errors = np.linalg.norm(result.mirror_points[0] - m, axis=1)
+    assert np.nanmin(errors) <= 2e-9 * Frame(mirror).size
+
+
+# F22, F23 ------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F22: a COP 6.3e-6 sizes outside a sphere moved 2.94 down the axis: "
+                                       "CAMERA_RAY_BLOCKED, where the same scene at the origin is valid (1 traced "
+                                       "point in 400; not filtered)")
+def test_f22_cop_near_a_moved_sphere():
+    mirror, offset = Mirror.sphere(1.0, center_z=-2.9364123791651546), np.array([0.0, 0.0, -2.9364123791651546])
+    cop = np.array([0.9796465457586088, 0.1862042749952402, -2.8612741081937747])
+    point = np.array([1.18633276010414, 0.4749980839229246, -2.841237740165615])
+    m = np.array([0.979631993843738, 0.18621367816549306, -2.861275020269458])
+    assert_true_reflection(mirror, cop, point, m)
+    assert quadproj.forward_project([point - offset], cop - offset, Mirror.sphere(1.0)).valid[0]
+    assert_reflects(mirror, cop, point, m)
+
+
+@pytest.mark.xfail(strict=True, reason="F23: a wide cone (half angle 1.5 rad, A = -199): grazing answers up to "
+                                       "4.2e-7 sizes from the traced truth (16 of 400 traced points over 1e-9)")
+def test_f23_wide_cone_grazing_accuracy():
+    mirror = Mirror.cone(1.4999999999999998, nappe="lower", z_rim=-1.8836084673959108)
+    cop = [0.20027120807835802, 0.0, 0.0]
+    point = np.array([-0.5074173537882195, 119.61508817326197, -8.482140323851265])
+    m = np.array([0.0688240616190151, 22.217480132252025, -1.575556703855771])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F24, F25 ------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F24: an oblate ellipsoid (A = 36) moved 2 down the axis: the full solve says "
+                                       "CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the fast path, and the full "
+                                       "solve at the origin, find the reflection")
+def test_f24_oblate_ellipsoid_full_solve():
+    mirror = Mirror.ellipsoid(1.218844008230277, 0.20249837270259946, center_z=-2.0, z_max=-1.8330612584865096)
+    cop, point = [0.0, 3.5781936435435515, -2.0], [-1.152852018097282, 3.6177621170445526, -4.689506060411651]
+    at_origin = Mirror.ellipsoid(1.218844008230277, 0.20249837270259946, z_max=0.16693874151349047)
+    assert quadproj.forward_project([np.add(point, [0, 0, 2.0])], [0.0, 3.5781936435435515, 0.0], at_origin,
+                                    fast_path=False).valid[0]
+    assert_reflects(mirror, cop, point)  # the fast path
+    assert_reflects(mirror, cop, point, fast_path=False)
+
+
+@pytest.mark.xfail(strict=True, reason="F21: a COP 3e-8 sizes off the axis inside a paraboloid (axial equation): QR "
+                                       "says SOLVER_FAILED where Aberth finds a valid reflection")
+def test_f21_axial_cop_inside_a_paraboloid_qr_fails():
+    mirror = Mirror(0.0, 0.16750383753098674, 0.16750383753098674)  # x^2 + y^2 = -0.1675 (z - 1)
+    cop = [2.996765803618564e-08, 0.0, -1.6694168633244328]
+    point = [0.0, 0.0, -1.6056100243725027]
+    assert_reflects(mirror, cop, point, solver="aberth")
+    assert_reflects(mirror, cop, point, solver="qr")
+
+
+# F26 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F26: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth "
+                                       "returns the image at x = -1 (path 2.0000833) and misses the shorter one at "
+                                       "x = +1 (2.0000813) that QR finds")
+def test_f26_near_ring_aberth_misses_the_nearest_image():
+    mirror, cop, point = Mirror(0.0, 0.0, 1.0), [1e-5, 0.0, 4.75], [0.0, 0.0, 4.8073719980123855]
+    qr = quadproj.forward_project([point], cop, mirror, device="cpu", solver="qr")
+    assert qr.valid[0] and qr.mirror_points[0, 0] > 0.99
+    assert_reflects(mirror, cop, point, qr.mirror_points[0], solver="aberth")
