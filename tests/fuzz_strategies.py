@@ -262,12 +262,14 @@ def scenes(draw, families=FAMILIES, cop_kinds=COP_KINDS):
         offset = draw(st.floats(-3.0, 3.0)) * scale
     elif offset_kind == "far":
         offset = draw(st.sampled_from([1.0, -1.0])) * draw(log_uniform(2, 6)) * scale
-    scene = Scene(family, params, clip, scale, offset, cop_kind, tuple(float(v) for v in cop))
-    assume(abs(offset) <= 1e6 * build_mirror(family, params, clip, scale, 0.0).centred()[1].size)
+    # coordinates below 1e-200 are 0 (hypothesis likes subnormals; a scaled subnormal is not a scaled input)
+    cop = tuple(0.0 if abs(float(v)) < 1e-200 else float(v) for v in cop)
+    scene = Scene(family, params, clip, scale, offset, cop_kind, cop)
     try:
         mirror = scene.mirror()
     except ValueError:
         assume(False)
+    assume(abs(offset) <= 1e6 * mirror.centred()[1].size)  # offsets up to 1e6 sizes
     # F10 (test_fuzz_findings.py): a size below ~1e-154 (its square underflows: tiny coefficients, a clip bound
     # at a subnormal height) makes forward_project divide by zero
     assume(mirror.centred()[1].size >= 1e-150)
@@ -277,7 +279,7 @@ def scenes(draw, families=FAMILIES, cop_kinds=COP_KINDS):
         assume(False)
     frame = Frame(mirror)
     assume(frame.working is not None)  # a mirror whose kept part is a point up to rounding
-    # finding 8 (test_fuzz_findings.py): a mirror with no centre, vertex or two-sided clip to centre it on (a
+    # F8 (test_fuzz_findings.py): a mirror with no centre, vertex or two-sided clip to centre it on (a
     # cylinder or near-cylinder clipped on one side) far along the axis takes its size from the far clip bound,
     # and every tolerance with it. Excluded: library size > 4x the size about the nearest clip bound
     assume(frame.size <= 4 * frame.intrinsic_size)
@@ -325,7 +327,7 @@ class Frame:
         except ValueError:
             self.working = None
         # the size the mirror has about the best of its centring candidates or its finite clip bounds: larger
-        # library sizes (a cylinder clipped on one side, far along the axis) are finding 8 of test_fuzz_findings
+        # library sizes (a cylinder clipped on one side, far along the axis) are F8 of test_fuzz_findings.py
         sizes = [self.size]
         for z in mirror.effective_bounds():
             if math.isfinite(z):
@@ -451,7 +453,7 @@ def check_rows(frame, mirror_points, points, cop):
         with np.errstate(divide="ignore", invalid="ignore"):
             near = RAY_TOL + np.minimum(np.where(dist_allow > 0, 4 * dist_allow / np.abs(cos), 0.0), 1e-2)
         t = first_hit(m + near[:, None] * u, u, frame.normalised)
-        blocked[name] = np.isfinite(t) & (t + near < length - RAY_TOL)
+        blocked[name] = np.isfinite(t) & (t + near < length - near)  # the same at the far end (P on the surface)
     # margins: how close this row is to a decision that rounding of the inputs could flip
     rim = np.minimum(m[:, 2] - frame.z_min, frame.z_max - m[:, 2])
     margin = np.minimum(rim, np.abs(cos_c))
@@ -486,28 +488,28 @@ def agreement_tolerance(frame, m_caller):
 # ---------------------------------------------------------------------------------------------------------------
 # known findings (tests/test_fuzz_findings.py has a strict xfail regression test for each): the regions kept out
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
-NORMAL_INCIDENCE = 3e-7   # F1: sine of the incidence angle below this (measured: a COP 1e-7 from a sphere's centre
-                          # misses every point, incidence sines up to ~1e-7; 3e-7 from it, none)
+NORMAL_INCIDENCE = 3e-7   # F1: sine of the incidence angle below this (measured: a COP 1e-7 from a sphere's
+                          # centre misses every point, incidence sines up to ~1e-7; 3e-7 from it, none)
 AXIAL = 1e-7              # F2: the kernels' axial tolerance (sizes)
-NEAR_POINT = 1e-8         # F3: P this close to the quadric (sizes; measured: 1-90% found below 2e-9, >=99.7% at 1e-8)
+NEAR_POINT = 1e-8         # F3: P this close to the quadric (measured: 1-90% found below 2e-9, >= 99.7% at 1e-8)
 CYLINDER_NEAR_POINT = 0.1  # F4: P this close to a cylinder (measured: 0.07-3% missed up to 0.05 sizes)
 CYLINDER_NEAR_COP = 1e-2  # F5: COP this close to a cylinder (measured: 0.1-0.6% missed up to 1e-3 sizes)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
-PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; measured: 0.6% missed at h/a = 20, 49% at 50)
+PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; 0.6% missed at h/a = 20, 49% at 50)
 CYLINDER_OFFSET = 10.0    # F8: a cylinder (never moved to its scene) with the scene this many sizes along the axis
 CONE_NEAR_COP = 1e-3      # F11: COP this close to a cone's surface or apex
 CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off
-FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped mirrors, far COP and P)
+FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
-OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
-WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers up to 4e-7 sizes off
-AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis, inside the quadric (F < 0): images missed (axial equation)
-NEAR_RING = 1e-4          # F26: COP (inside) and P both this close to the axis: images of nearly equal paths
-VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 FLOAT32_FLAT_A = -0.5     # F18: float32 on two-sheet hyperboloids flatter than this (b/a > 0.71; measured
                           # 1.3e-3 sizes at b/a = 1, 1e-2 at 2, 3 at 10)
 FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers off by
                             # 2e-9..1e-3 sizes: 1e-4 of traced points at b/a = 4, 1% at 10)
+VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
+AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
+WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
+OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
+NEAR_RING = 1e-4          # F25: COP (inside) and P both this close to the axis: images of nearly equal paths
 
 
 def surface_distance(frame, x_caller):
@@ -533,7 +535,7 @@ def known_rows(scene, frame, points, mirror_points, valid):
        where a convex mirror's vertex reflects P (documented in tests/test_fast_path_adversarial.py).
     F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed,
        QR SOLVER_FAILED.
-    F26 a COP within NEAR_RING of the axis inside the quadric and P within NEAR_RING of it: of the near ring of
+    F25 a COP within NEAR_RING of the axis inside the quadric and P within NEAR_RING of it: of the near ring of
        images, Aberth misses the nearest.
     F3 P within NEAR_POINT sizes of the quadric (plus 10x the representation error of far-offset coefficients):
        its reflection (next to P) is missed, by either solver or both.
@@ -551,7 +553,7 @@ def known_rows(scene, frame, points, mirror_points, valid):
         known |= np.hypot(p[:, 0], p[:, 1]) <= 10 * AXIAL
     if axial_inside(scene, frame):
         known[:] = True
-    if axial_inside(scene, frame, NEAR_RING):  # F26: P near the axis too: a near ring of images
+    if axial_inside(scene, frame, NEAR_RING):  # F25: P near the axis too: a near ring of images
         known |= np.hypot(p[:, 0], p[:, 1]) < NEAR_RING
     near = surface_distance(frame, points)
     # within the representation error of the caller's coefficients (far offsets) a point is on the surface too
@@ -617,6 +619,18 @@ def known_scene(scene, frame):
 
 def two_sheet(mirror):
     return mirror.A < 0.0 and not mirror.is_cone and mirror.C + mirror.B ** 2 / (4.0 * mirror.A) < 0.0
+
+
+def float32_known(scene, frame):
+    """F18: float32 on a two-sheet hyperboloid flatter than FLOAT32_FLAT_A, or seen from the gap between its
+    sheets (measured: 3e-3 sizes at b/a = 0.35 from the centre), or a COP farther than 1e5 sizes (9.5e-4)."""
+    mirror, c = frame.mirror, frame.to_frame(scene.cop()[None])
+    if np.linalg.norm(c) > 1e5:
+        return True
+    if not two_sheet(mirror):
+        return False
+    return mirror.A < FLOAT32_FLAT_A or frame.value_gradient(c)[0][0] > 0 and abs(
+        c[0, 2] - frame.working.apex_z) < math.sqrt((mirror.C + mirror.B ** 2 / (4.0 * mirror.A)) / mirror.A) / frame.size
 
 
 def scale_free(mirror):

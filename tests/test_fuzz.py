@@ -247,8 +247,8 @@ def test_options_agree(scene, spec):
     _same_answers(test, "split", scene, frame, points, fast, split)
     # float32: within FLOAT32_ACCURACY sizes where both are valid (masks may differ at float32's tolerances);
     # F15: within 3 degrees of grazing, up to FLOAT32_GRAZING (tests/test_float32.py's bound, measured 1.3e-4)
-    if fz.two_sheet(scene.mirror()) and scene.mirror().A < fz.FLOAT32_FLAT_A:
-        fz.count(test, known_F18=1)  # F18: float32 on flat hyperboloids errs by 1e-2 sizes and more
+    if fz.float32_known(scene, frame):
+        fz.count(test, known_F18=1)  # F18: float32 on hyperboloids errs by 1e-3 sizes and more
         return
     f32 = _project(points, scene, precision="float32")
     _basic_contract(test, scene, points, f32, False)
@@ -342,6 +342,14 @@ def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
     else:  # shift mirror, COP and points along the axis by up to 1e6 sizes
         t = math.copysign(10.0 ** abs(shift), shift) * frame.size
         other = scene.replace(offset=scene.offset + t)
+        try:
+            moved = Frame(other.mirror())
+        except ValueError:
+            return
+        cop_distance = fz.surface_distance(frame, cop[None])[0]
+        if fz.known_scene(other, moved) or moved.allow_C + 5 * moved.allow_B > 1e-3 * cop_distance:
+            fz.count(test, shift_skipped=1)  # the moved scene is a known finding (F8: a cylinder far along the
+            return  # axis), or its coefficients hold the surface only to about the COP's distance from it
         forward = lambda x: np.asarray(x) + [0.0, 0.0, t]
         back = lambda x: np.asarray(x) - [0.0, 0.0, t]
         b_points, b_cop = forward(points), cop + [0.0, 0.0, t]
@@ -357,7 +365,9 @@ def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
         if len(exact):
             fail(test, "scale_pow2_status", scene, f"scaling by 2^{k} changes status {a.status[exact[:5]]} -> "
                  f"{b.status[exact[:5]]}", exact, points)
-        same = np.array_equal(a.mirror_points[a.valid] * 2.0 ** k, b.mirror_points[b.valid], equal_nan=True)
+        scaled = a.mirror_points[a.valid] * 2.0 ** k
+        same = np.array_equal(scaled, b.mirror_points[b.valid], equal_nan=True) or np.all(
+            np.abs(scaled - b.mirror_points[b.valid]) <= 1e-300)  # subnormal coordinates do not scale exactly
         if not same and not len(exact):
             err = np.abs(a.mirror_points[a.valid] * 2.0 ** k - b.mirror_points[b.valid]).max() / frame_b.size
             fail(test, "scale_pow2_points", scene, f"scaling by 2^{k} is not exact: {err} sizes")

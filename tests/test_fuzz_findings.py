@@ -3,6 +3,20 @@ regression tests: each asserts the correct behaviour, judged independently (the 
 tests/fuzz_strategies.py, or a backward-traced ground truth), and fails today. When a fix lands the test
 XPASSes, strict turns that into a failure: drop the mark, and narrow the matching region in
 fuzz_strategies.known_rows / known_scene (the Fn names match).
+
+F1 normal incidence (retro-reflection)          F14 oblate band far up the axis, far P
+F2 COP and P on the axis of a convex mirror     F15 float32 near grazing over 1e-4 (and 5e-4)
+F3 P within ~2e-9 sizes of the mirror           F16 baseline: COP next to the surface
+F4 P near a cylinder                            F17 unclipped cone: size 1.0 in any unit
+F5 COP near a cylinder                          F18 float32 on hyperboloids with b/a > 0.7
+F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing accuracy
+F7 prolate ellipsoids (h/a >= 20)               F20 COP within 1e-6 sizes of the surface
+F8 cylinders far along the axis                 F21 axial COP inside a concave mirror
+F9 baseline: no seeds in a call                 F22 COP near a moved sphere (unfiltered)
+F10 sizes below ~1e-154: ZeroDivisionError      F23 wide cones: grazing accuracy
+F11 COP at a cone's apex: a wrong valid answer  F24 oblate ellipsoids: full solve misses
+F12 COP on the clipped-away quadric             F25 near ring of images: Aberth misses the nearest
+F13 reflection points far out (unclipped)      F26 full solve far up the axis (unfiltered)
 """
 import math
 
@@ -368,12 +382,27 @@ def test_f21_axial_cop_inside_a_paraboloid_qr_fails():
     assert_reflects(mirror, cop, point, solver="qr")
 
 
-# F26 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F26: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth "
+# F25 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F25: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth "
                                        "returns the image at x = -1 (path 2.0000833) and misses the shorter one at "
                                        "x = +1 (2.0000813) that QR finds")
-def test_f26_near_ring_aberth_misses_the_nearest_image():
+def test_f25_near_ring_aberth_misses_the_nearest_image():
     mirror, cop, point = Mirror(0.0, 0.0, 1.0), [1e-5, 0.0, 4.75], [0.0, 0.0, 4.8073719980123855]
     qr = quadproj.forward_project([point], cop, mirror, device="cpu", solver="qr")
     assert qr.valid[0] and qr.mirror_points[0, 0] > 0.99
     assert_reflects(mirror, cop, point, qr.mirror_points[0], solver="aberth")
+
+
+# F26 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F26: an ellipsoid (h/a = 4.5) 2.2e4 sizes up the axis, COP 100 canonical "
+                                       "units above it: the full solve says CAMERA_RAY_BLOCKED where the fast path, "
+                                       "the numpy baseline and the same scene at the origin find the reflection "
+                                       "(not filtered)")
+def test_f26_full_solve_far_up_the_axis():
+    mirror = Mirror(0.050419880750662456, -2.4619082397784404, -30.05259075800327, z_min=24.412975225644306)
+    cop = [4.7996390137928663e-11, 0.0, 24.4384765625]
+    point = np.array([4300.444205282844, 7934.124224551913, 7152.387058562812])
+    m = np.array([1.2563587069127156e-05, 2.3179247353483764e-05, 24.41514341581087])
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point)  # the fast path
+    assert_reflects(mirror, cop, point, fast_path=False)
