@@ -509,6 +509,7 @@ VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refuse
 AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
+PROLATE_NEAR_COP = 2e-3   # F27: COP this close to a prolate ellipsoid (A < 1; measured: 0.3-67% missed up to 1e-3)
 NEAR_RING = 1e-4          # F25: COP (inside) and P both this close to the axis: images of nearly equal paths
 
 
@@ -580,12 +581,12 @@ def known_scene(scene, frame):
     F5 a COP within CYLINDER_NEAR_COP sizes of a cylinder; F6 a COP within PARABOLOID_NEAR_COP sizes outside a
     paraboloid (below its vertex); F7 a prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with the scene
     more than CYLINDER_OFFSET sizes along the axis (the library does not move a cylinder; with a one-sided clip
-    its size grows instead, filtered in ``scenes``); F11 a COP within CONE_NEAR_COP sizes of a cone's surface or
+    its size grows instead, filtered in ``scenes``), or the COP that far along it; F11 a COP within CONE_NEAR_COP sizes of a cone's surface or
     apex; F12 a COP within CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away; F17
     an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
     two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
     (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
-    oblate than OBLATE_A.
+    oblate than OBLATE_A; F27 a COP within PROLATE_NEAR_COP sizes of a prolate ellipsoid.
     F10 (tiny sizes) is filtered in ``scenes``.
     """
     mirror, cop = frame.mirror, scene.cop()
@@ -596,7 +597,8 @@ def known_scene(scene, frame):
         return "F6"
     if 0.0 < mirror.A < PROLATE_A:
         return "F7"
-    if is_cylinder(mirror) and abs(scene.offset) > CYLINDER_OFFSET * frame.size:
+    if is_cylinder(mirror) and (abs(scene.offset) > CYLINDER_OFFSET * frame.size
+                                or abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
         return "F8"
     if mirror.is_cone:
         apex = frame.to_frame(np.array([[0.0, 0.0, mirror.apex_z]]))[0]
@@ -604,7 +606,7 @@ def known_scene(scene, frame):
             return "F11"
     if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
         return "F12"
-    if mirror.is_cone and mirror.effective_bounds() == (-math.inf, math.inf) and not 0.25 <= scene.scale <= 4:
+    if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
     if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
         return "F19"
@@ -614,6 +616,8 @@ def known_scene(scene, frame):
         return "F23"
     if mirror.A > OBLATE_A:
         return "F24"
+    if 0.0 < mirror.A < 1.0 and d < PROLATE_NEAR_COP:
+        return "F27"
     return None
 
 
@@ -634,8 +638,9 @@ def float32_known(scene, frame):
 
 
 def scale_free(mirror):
-    """F17: an unclipped cone has no length of its own; the library takes size 1.0 in any unit."""
-    return mirror.is_cone and mirror.effective_bounds() == (-math.inf, math.inf)
+    """F17: a cone clipped nowhere but at its apex has no length of its own; the library takes size 1.0 in any
+    unit."""
+    return mirror.is_cone and all(not math.isfinite(z) or z == mirror.apex_z for z in mirror.effective_bounds())
 
 
 # ---------------------------------------------------------------------------------------------------------------

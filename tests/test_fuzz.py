@@ -6,8 +6,9 @@ and status codes match valid; (b) backward-traced ground truth is recovered; (c)
 float32, all_solutions, split schedule) agree; (d) scaling, rotating about the axis and shifting along it
 commute with the projection; (e) the float64 numpy baseline agrees with the kernel.
 
-Profiles: ``quick`` (default, CI: derandomized, the whole file in ~25 s on the 2-core CI machine) and ``long``
-(``QUADPROJ_FUZZ=long``: thousands of examples, a random seed printed with each failure). With
+Profiles: ``quick`` (default, CI: derandomized, 100 examples a test, the whole file in ~15 s on the 2-core CI
+machine) and ``long`` (``QUADPROJ_FUZZ=long``, ``QUADPROJ_FUZZ_EXAMPLES`` a test, default 1500: a random seed,
+printed with each failure as a reproduce_failure blob). With
 ``QUADPROJ_FUZZ_SURVEY=path`` failures are logged there as JSON lines instead of raised, so that a long run
 counts them all; ``QUADPROJ_FUZZ_STATS=path`` writes the counts (examples, rows, wrong-valid rows, recovered).
 
@@ -31,7 +32,7 @@ from .fuzz_strategies import Frame, agreement_tolerance, check_rows, fail, make_
 _COMMON = dict(deadline=None, print_blob=True, database=None,
                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
                                       HealthCheck.data_too_large])
-settings.register_profile("quadproj-fuzz-quick", max_examples=60, derandomize=True, **_COMMON)
+settings.register_profile("quadproj-fuzz-quick", max_examples=100, derandomize=True, **_COMMON)
 settings.register_profile("quadproj-fuzz-long", max_examples=int(os.environ.get("QUADPROJ_FUZZ_EXAMPLES", 1500)),
                           derandomize=False, **_COMMON)
 MODE = "long" if os.environ.get("QUADPROJ_FUZZ") == "long" else "quick"

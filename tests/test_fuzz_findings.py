@@ -11,12 +11,13 @@ F4 P near a cylinder                            F17 unclipped cone: size 1.0 in 
 F5 COP near a cylinder                          F18 float32 on hyperboloids with b/a > 0.7
 F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing accuracy
 F7 prolate ellipsoids (h/a >= 20)               F20 COP within 1e-6 sizes of the surface
-F8 cylinders far along the axis                 F21 axial COP inside a concave mirror
+F8 cylinders: scene or COP far along the axis   F21 axial COP inside a concave mirror
 F9 baseline: no seeds in a call                 F22 COP near a moved sphere (unfiltered)
 F10 sizes below ~1e-154: ZeroDivisionError      F23 wide cones: grazing accuracy
 F11 COP at a cone's apex: a wrong valid answer  F24 oblate ellipsoids: full solve misses
 F12 COP on the clipped-away quadric             F25 near ring of images: Aberth misses the nearest
-F13 reflection points far out (unclipped)      F26 full solve far up the axis (unfiltered)
+F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
+                                                F27 COP next to a prolate ellipsoid
 """
 import math
 
@@ -40,6 +41,14 @@ def assert_reflects(mirror, cop, point, true_m=None, **options):
     assert checked.ok[0], checked.failures()
     if true_m is not None:
         assert np.linalg.norm(result.mirror_points[0] - true_m) <= 2 * ACCURACY * frame.size
+
+
+def assert_float32_close(mirror, cop, point):
+    """float32 and float64 both valid, within 1e-4 sizes."""
+    r64 = quadproj.forward_project([point], cop, mirror, device="cpu")
+    r32 = quadproj.forward_project([point], cop, mirror, device="cpu", precision="float32")
+    assert r64.valid[0] and r32.valid[0]
+    assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-4 * Frame(mirror).size
 
 
 def assert_true_reflection(mirror, cop, point, m):
@@ -79,16 +88,6 @@ def test_f2_cop_and_point_on_the_axis_of_a_convex_mirror():
 
 
 # F3 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F3: a point 1.4e-9 sizes from the mirror: its reflection (next to it) is "
-                                       "missed by both solvers (CAMERA_RAY_BLOCKED); 42% of such traced points")
-def test_f3_point_next_to_the_mirror():
-    mirror, cop = Mirror.sphere(1.0), [0.3, 0.2, 3.0]
-    point = np.array([0.3270706161883419, -0.04377955737045071, 0.9439852567222456])
-    m = np.array([0.3270706153442533, -0.04377955709957629, 0.9439852556891428])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m, fast_path=False)
-
-
 @pytest.mark.xfail(strict=True, reason="F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it: Aberth says "
                                        "NOT_A_REFLECTION where QR finds a valid reflection")
 def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
@@ -96,49 +95,6 @@ def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
     cop, point = [0.0, 0.0, 1.1199498899719376], [0.24595014928094852, 0.05224124172286262, 1.2607372906150756]
     assert_reflects(mirror, cop, point, solver="qr")
     assert_reflects(mirror, cop, point, solver="aberth")
-
-
-# F4, F5 --------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F4: a point 1.6e-4 sizes from a cylinder: CAMERA_RAY_BLOCKED (0.07-3% of "
-                                       "traced points within 0.05 sizes)")
-def test_f4_point_near_a_cylinder():
-    mirror, cop = Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0), [2.5, 0.4, 0.3]
-    point = np.array([0.9955812725128024, 0.09561082119442932, 0.30018092981560535])
-    m = np.array([0.9954186652435745, 0.09561213774778068, 0.30018091065133634])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
-
-
-@pytest.mark.xfail(strict=True, reason="F5: a COP 4.4e-5 sizes outside a cylinder: CAMERA_RAY_BLOCKED (0.1-0.6% "
-                                       "of traced points for COPs within 1e-3 sizes)")
-def test_f5_cop_near_a_cylinder():
-    mirror, cop = Mirror(0.0, 0.0, 1.0), [1.0000439963802876, 0.0, -0.4358386763657762]
-    point = np.array([1947.5505934625303, -8998.645076933246, -1.802450849290199])
-    m = np.array([0.9999999793781299, -0.0002030855479905478, -0.43583870721081897])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
-
-
-# F6 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F6: a COP 1e-6 below a paraboloid's vertex: NOT_A_REFLECTION for a "
-                                       "reflection next to the COP (3% of traced points)")
-def test_f6_cop_just_below_a_paraboloid_vertex():
-    mirror, cop = Mirror.paraboloid(0.5, z_max=2.0), [0.0, 0.0, -1e-6]
-    point = np.array([0.13368884331375952, -0.34836272304915655, -0.18639049195980448])
-    m = np.array([7.172418166894196e-07, -1.8689690639348516e-06, 2.003740592776727e-12])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
-
-
-# F7 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F7: a prolate ellipsoid (h/a = 50) seen from beyond its tip: "
-                                       "NOT_A_REFLECTION, fast path included (26% of traced points; 49% full solve)")
-def test_f7_prolate_ellipsoid():
-    mirror, cop = Mirror.ellipsoid(1.0, 50.0), [1.5, 0.2, 100.0]
-    point = np.array([0.4488995746760104, -0.7265921842318792, 32.112484490505686])
-    m = np.array([0.41822210478266675, -0.5597566052564547, 35.768799740238904])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
 
 
 # F8 ------------------------------------------------------------------------------------------------------------
@@ -154,14 +110,75 @@ def test_f8_cylinder_with_a_far_clip_bound():
     assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason="F8: an unclipped cylinder with the scene 1e3 sizes up the axis (never "
-                                       "moved): 37% of traced points valid, 0% at 1e4")
-def test_f8_cylinder_scene_far_along_the_axis():
-    mirror, cop = Mirror(0.0, 0.0, 1.0), [2.5, 0.4, 1000.3]
-    point = np.array([4.087400898829051, 3.1315560789567702, 1000.2804680666821])
-    m = np.array([0.9316895492161743, 0.363255535238435, 1000.2946865477342])
+# F3-F8, F19, F23, F27: traced pairs -------------------------------------------------------------------------
+def _traced(name, reason, mirror, cop, point, m, options=None):
+    return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name,
+                        marks=pytest.mark.xfail(strict=True, reason=reason))
+
+
+TRACED_PAIRS = [
+    _traced("f3_point_next_to_the_mirror",
+            "F3: a point 1.4e-9 sizes from the mirror: its reflection (next to it) is missed by both solvers "
+            "(CAMERA_RAY_BLOCKED); 42% of such traced points",
+            Mirror.sphere(1.0), [0.3, 0.2, 3.0],
+            [0.3270706161883419, -0.04377955737045071, 0.9439852567222456],
+            [0.3270706153442533, -0.04377955709957629, 0.9439852556891428], dict(fast_path=False)),
+    _traced("f4_point_near_a_cylinder",
+            "F4: a point 1.6e-4 sizes from a cylinder: CAMERA_RAY_BLOCKED (0.07-3% of traced points within 0.05 "
+            "sizes)",
+            Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0), [2.5, 0.4, 0.3],
+            [0.9955812725128024, 0.09561082119442932, 0.30018092981560535],
+            [0.9954186652435745, 0.09561213774778068, 0.30018091065133634]),
+    _traced("f5_cop_near_a_cylinder",
+            "F5: a COP 4.4e-5 sizes outside a cylinder: CAMERA_RAY_BLOCKED (0.1-0.6% of traced points for COPs "
+            "within 1e-3 sizes)",
+            Mirror(0.0, 0.0, 1.0), [1.0000439963802876, 0.0, -0.4358386763657762],
+            [1947.5505934625303, -8998.645076933246, -1.802450849290199],
+            [0.9999999793781299, -0.0002030855479905478, -0.43583870721081897]),
+    _traced("f6_cop_just_below_a_paraboloid_vertex",
+            "F6: a COP 1e-6 below a paraboloid's vertex: NOT_A_REFLECTION for a reflection next to the COP (3% of"
+            " traced points)",
+            Mirror.paraboloid(0.5, z_max=2.0), [0.0, 0.0, -1e-6],
+            [0.13368884331375952, -0.34836272304915655, -0.18639049195980448],
+            [7.172418166894196e-07, -1.8689690639348516e-06, 2.003740592776727e-12]),
+    _traced("f7_prolate_ellipsoid",
+            "F7: a prolate ellipsoid (h/a = 50) seen from beyond its tip: NOT_A_REFLECTION, fast path included "
+            "(26% of traced points; 49% full solve)",
+            Mirror.ellipsoid(1.0, 50.0), [1.5, 0.2, 100.0],
+            [0.4488995746760104, -0.7265921842318792, 32.112484490505686],
+            [0.41822210478266675, -0.5597566052564547, 35.768799740238904]),
+    _traced("f8_cylinder_scene_far_along_the_axis",
+            "F8: an unclipped cylinder with the scene 1e3 sizes up the axis (never moved): 37% of traced points "
+            "valid, 0% at 1e4",
+            Mirror(0.0, 0.0, 1.0), [2.5, 0.4, 1000.3],
+            [4.087400898829051, 3.1315560789567702, 1000.2804680666821],
+            [0.9316895492161743, 0.363255535238435, 1000.2946865477342]),
+    _traced("f19_flat_hyperboloid_grazing_accuracy",
+            "F19: a flat hyperboloid (b/a = 10) seen from its centre: a grazing answer 2.2e-9 sizes from the "
+            "traced truth (up to 1e-3 sizes; 1% of traced points)",
+            Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0],
+            [-189.9104444957622, 91.64911543560201, 21.10443104460112],
+            [-170.9624940790887, 82.50500069448506, 19.009273926517928]),
+    _traced("f23_wide_cone_grazing_accuracy",
+            "F23: a wide cone (half angle 1.5 rad, A = -199): grazing answers up to 4.2e-7 sizes from the traced "
+            "truth (16 of 400 traced points over 1e-9)",
+            Mirror.cone(1.4999999999999998, nappe="lower", z_rim=-1.8836084673959108), [0.20027120807835802, 0.0, 0.0],
+            [-0.5074173537882195, 119.61508817326197, -8.482140323851265],
+            [0.0688240616190151, 22.217480132252025, -1.575556703855771]),
+    _traced("f27_cop_next_to_a_prolate_ellipsoid",
+            "F27: a COP 1e-5 sizes outside a prolate ellipsoid (h/a = 3.7) next to its pole: CAMERA_RAY_BLOCKED, "
+            "fast path and full solve (67% of traced points; 22% at 1e-3 sizes, none at 3e-3)",
+            Mirror.ellipsoid(1.2256151764169738, 4.5283119593981835), [0.0006000819058663112, 0.0, -4.528356699817691],
+            [0.45211366263449204, -0.2126519582458658, -7.606323814383362],
+            [0.0006065570028471312, -3.1267533698214246e-06, -4.528311404832627]),
+]
+
+
+@pytest.mark.parametrize("mirror, cop, point, m, options", TRACED_PAIRS)
+def test_traced_pair_is_recovered(mirror, cop, point, m, options):
+    """The backward-traced pair (P, M) passes the independent check, and forward_project finds M."""
     assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m, **options)
 
 
 # F9 ------------------------------------------------------------------------------------------------------------
@@ -205,12 +222,21 @@ def test_f11_cop_at_a_cone_apex_wrong_valid():
     assert not result.valid[0] or check_rows(Frame(mirror), result.mirror_points, [point], cop).ok[0]
 
 
-# F12 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F12: a COP on the quadric where the clip range has cut it away (an "
-                                       "ellipsoid's pole): QR calls a valid reflection CAMERA_RAY_BLOCKED")
-def test_f12_cop_on_the_clipped_away_quadric():
-    mirror, cop = Mirror.sphere(1.0, z_max=-0.16715929911051353), [0.0, 0.0, 1.0]  # the COP at the cut-off pole
-    point = [-0.6490356735096128, -0.611578938531369, -0.4524627126053315]  # 7e-7 sizes inside the sphere
+# F12, F21 ------------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("mirror, cop, point", [
+    pytest.param(Mirror.sphere(1.0, z_max=-0.16715929911051353), [0.0, 0.0, 1.0],  # COP at the cut-off pole
+                 [-0.6490356735096128, -0.611578938531369, -0.4524627126053315],  # 7e-7 sizes inside the sphere
+                 marks=pytest.mark.xfail(strict=True, reason="F12: a COP on the quadric where the clip range has "
+                                                             "cut it away (a sphere's pole): QR calls a valid "
+                                                             "reflection CAMERA_RAY_BLOCKED"),
+                 id="F12_cop_on_the_clipped_away_quadric"),
+    pytest.param(Mirror(0.0, 0.16750383753098674, 0.16750383753098674),  # x^2 + y^2 = -0.1675 (z - 1)
+                 [2.996765803618564e-08, 0.0, -1.6694168633244328], [0.0, 0.0, -1.6056100243725027],
+                 marks=pytest.mark.xfail(strict=True, reason="F21: a COP 3e-8 sizes off the axis inside a "
+                                                             "paraboloid (axial equation): QR says SOLVER_FAILED"),
+                 id="F21_axial_cop_inside_a_paraboloid"),
+])
+def test_qr_misses_what_aberth_finds(mirror, cop, point):
     assert_reflects(mirror, cop, point, solver="aberth")
     assert_reflects(mirror, cop, point, solver="qr")
 
@@ -251,10 +277,7 @@ def test_f15_float32_near_grazing():
     mirror = Mirror.hyperboloid(1.2924758823074631, 1.2924758823074631, center_z=-0.6379543883898426, sheet="lower")
     cop = [1.2924758823074631e-10, 0.0, -0.6379543883898426]
     point = [435.09253257444504, -247.94170054087414, -476.1591543193435]
-    r64 = quadproj.forward_project([point], cop, mirror, device="cpu")
-    r32 = quadproj.forward_project([point], cop, mirror, device="cpu", precision="float32")
-    assert r64.valid[0] and r32.valid[0]
-    assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-4 * Frame(mirror).size
+    assert_float32_close(mirror, cop, point)
 
 
 # F16 -----------------------------------------------------------------------------------------------------------
@@ -285,26 +308,13 @@ def test_f17_unclipped_cone_in_other_units():
     assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9 * 1e3
 
 
-# F18, F19 ------------------------------------------------------------------------------------------------------
+# F18 -----------------------------------------------------------------------------------------------------------
 @pytest.mark.xfail(strict=True, reason="F18: float32 on a flat hyperboloid (b/a = 10) from its centre: 1.1e-3 sizes "
                                        "from float64 (0.01 at b/a = 2, 3 sizes at b/a = 10 for other points)")
 def test_f18_float32_on_a_flat_hyperboloid():
     mirror, cop = Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0]
     point = [33.035807296082574, -45.06562275066573, 5.569437327346143]
-    r64 = quadproj.forward_project([point], cop, mirror, device="cpu")
-    r32 = quadproj.forward_project([point], cop, mirror, device="cpu", precision="float32")
-    assert r64.valid[0] and r32.valid[0]
-    assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-4 * Frame(mirror).size
-
-
-@pytest.mark.xfail(strict=True, reason="F19: a flat hyperboloid (b/a = 10) seen from its centre: a grazing answer "
-                                       "2.2e-9 sizes from the traced truth (up to 1e-3 sizes; 1% of traced points)")
-def test_f19_flat_hyperboloid_grazing_accuracy():
-    mirror, cop = Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0]
-    point = np.array([-189.9104444957622, 91.64911543560201, 21.10443104460112])
-    m = np.array([-170.9624940790887, 82.50500069448506, 19.009273926517928])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
+    assert_float32_close(mirror, cop, point)
 
 
 # F20 -----------------------------------------------------------------------------------------------------------
@@ -333,7 +343,7 @@ def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
     assert np.nanmin(errors) <= 2e-9 * Frame(mirror).size
 
 
-# F22, F23 ------------------------------------------------------------------------------------------------------
+# F22 -----------------------------------------------------------------------------------------------------------
 @pytest.mark.xfail(strict=True, reason="F22: a COP 6.3e-6 sizes outside a sphere moved 2.94 down the axis: "
                                        "CAMERA_RAY_BLOCKED, where the same scene at the origin is valid (1 traced "
                                        "point in 400; not filtered)")
@@ -347,18 +357,7 @@ def test_f22_cop_near_a_moved_sphere():
     assert_reflects(mirror, cop, point, m)
 
 
-@pytest.mark.xfail(strict=True, reason="F23: a wide cone (half angle 1.5 rad, A = -199): grazing answers up to "
-                                       "4.2e-7 sizes from the traced truth (16 of 400 traced points over 1e-9)")
-def test_f23_wide_cone_grazing_accuracy():
-    mirror = Mirror.cone(1.4999999999999998, nappe="lower", z_rim=-1.8836084673959108)
-    cop = [0.20027120807835802, 0.0, 0.0]
-    point = np.array([-0.5074173537882195, 119.61508817326197, -8.482140323851265])
-    m = np.array([0.0688240616190151, 22.217480132252025, -1.575556703855771])
-    assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
-
-
-# F24, F25 ------------------------------------------------------------------------------------------------------
+# F24 -----------------------------------------------------------------------------------------------------------
 @pytest.mark.xfail(strict=True, reason="F24: an oblate ellipsoid (A = 36) moved 2 down the axis: the full solve says "
                                        "CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the fast path, and the full "
                                        "solve at the origin, find the reflection")
@@ -370,16 +369,6 @@ def test_f24_oblate_ellipsoid_full_solve():
                                     fast_path=False).valid[0]
     assert_reflects(mirror, cop, point)  # the fast path
     assert_reflects(mirror, cop, point, fast_path=False)
-
-
-@pytest.mark.xfail(strict=True, reason="F21: a COP 3e-8 sizes off the axis inside a paraboloid (axial equation): QR "
-                                       "says SOLVER_FAILED where Aberth finds a valid reflection")
-def test_f21_axial_cop_inside_a_paraboloid_qr_fails():
-    mirror = Mirror(0.0, 0.16750383753098674, 0.16750383753098674)  # x^2 + y^2 = -0.1675 (z - 1)
-    cop = [2.996765803618564e-08, 0.0, -1.6694168633244328]
-    point = [0.0, 0.0, -1.6056100243725027]
-    assert_reflects(mirror, cop, point, solver="aberth")
-    assert_reflects(mirror, cop, point, solver="qr")
 
 
 # F25 -----------------------------------------------------------------------------------------------------------
