@@ -166,7 +166,8 @@ def make_forward(precision):
                                   z_min: T, z_max: T, sols: mat83, lens: vec8, count: int, fail: int):
         """Reflections where the camera ray meets the mirror along its normal, so that COP, M and P lie on one
         normal line (P = COP, a retro-reflection; P on a line through a sphere's centre; COP and P on the axis).
-        There the plane of reflection is undetermined and FP vanishes. Such an M is a foot point of the COP
+        There the plane of reflection is undetermined and FP vanishes. M then lies on the line through COP and P
+        (where P != COP: the line's two crossings of the quadric seed it), and it is a foot point of the COP
         (rotated frame, COP = (0, d, d_z)): COP - M = t n(M) with n = (x, y, A z + B/2) gives M = (0, d / s,
         (d_z - t B/2) / q), s = 1 + t, q = 1 + A t, on the mirror where the quartic
         d^2 q^2 + s^2 (A g^2 + B g q - C q^2) = 0, g = d_z - t B/2. Each real t seeds check_and_insert. With the
@@ -203,11 +204,24 @@ def make_forward(precision):
                 roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
                 if solver_ok != 0:
                     candidates = degree
-        for k in range(candidates):  # one check_and_insert call site: each inlined copy costs stack space
-            t = roots_re[k]
-            seed = vec3(T(0.0), T(0.0), t)
-            usable = on_axis
-            if not on_axis and wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(t)):
+        # with P != COP, M also lies on the line through both: its two crossings of the quadric (closed form)
+        line = point - cop
+        qa = line[0] * line[0] + line[1] * line[1] + A * line[2] * line[2]
+        qb = T(2.0) * (cop[0] * line[0] + cop[1] * line[1] + A * cop[2] * line[2]) + B * line[2]
+        qc = mirror_value(cop, A, B, C)
+        crossings = int(0)
+        line_disc = qb * qb - T(4.0) * qa * qc
+        if wp.abs(qa) > T(TINY) * wp.dot(line, line) and line_disc >= T(0.0):
+            crossings = 2
+        for k in range(crossings + candidates):  # one check_and_insert call site: inlined copies cost stack
+            usable = k < crossings
+            seed = cop + (-qb + T(2 * k - 1) * wp.sqrt(wp.max(line_disc, T(0.0)))) / (T(2.0) * qa) * line
+            j = k - crossings
+            t = roots_re[wp.max(j, 0)]
+            if j >= 0 and on_axis:
+                seed = vec3(T(0.0), T(0.0), t)
+                usable = True
+            if j >= 0 and not on_axis and wp.abs(roots_im[j]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(t)):
                 s_k = T(1.0) + t
                 q_k = T(1.0) + A * t
                 if wp.abs(s_k) > T(POLISH_STEP) and wp.abs(q_k) > T(POLISH_STEP):  # s = 0: the ring

@@ -530,10 +530,7 @@ def known_rows(scene, frame, points, mirror_points, valid):
     """Boolean (n,): rows in a known failing region, judged on P and, where ``valid``, on the reflection point
     (the traced truth, or the answer of whichever run found one).
 
-    F1 normal incidence (the camera ray along the normal at M: a retro-reflection, P on the normal line through
-       the COP): the full solve misses it (NO_REAL_ROOT; a COP at a sphere's centre sees every point so).
-    F2 COP on the axis (within AXIAL) and P within 10 AXIAL of it: the full solve says DEGENERATE (or OFF_MIRROR)
-       where a convex mirror's vertex reflects P (documented in tests/test_fast_path_adversarial.py).
+    (F1 normal incidence and F2 COP and P on the axis were fixed on 2026-12-16: no longer excluded.)
     F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed,
        QR SOLVER_FAILED.
     F25 a COP within NEAR_RING of the axis inside the quadric and P within NEAR_RING of it: of the near ring of
@@ -546,12 +543,7 @@ def known_rows(scene, frame, points, mirror_points, valid):
     """
     cop = scene.cop()
     known = np.zeros(len(points), bool)
-    if valid.any():
-        known[valid] |= incidence_sine(frame, mirror_points[valid], cop) < NORMAL_INCIDENCE
-    c = frame.to_frame(cop[None])[0]
     p = frame.to_frame(points)
-    if math.hypot(c[0], c[1]) <= AXIAL:  # measured: P up to 5e-7 sizes off the axis still takes the axial branch
-        known |= np.hypot(p[:, 0], p[:, 1]) <= 10 * AXIAL
     if axial_inside(scene, frame):
         known[:] = True
     if axial_inside(scene, frame, NEAR_RING):  # F25: P near the axis too: a near ring of images

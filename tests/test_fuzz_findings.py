@@ -4,8 +4,8 @@ tests/fuzz_strategies.py, or a backward-traced ground truth), and fails today. W
 XPASSes, strict turns that into a failure: drop the mark, and narrow the matching region in
 fuzz_strategies.known_rows / known_scene (the Fn names match).
 
-F1 normal incidence (retro-reflection)          F14 oblate band far up the axis, far P
-F2 COP and P on the axis of a convex mirror     F15 float32 near grazing over 1e-4 (and 5e-4)
+F1 normal incidence (fixed)                     F14 oblate band far up the axis, far P
+F2 COP and P on the axis (fixed)                F15 float32 near grazing over 1e-4 (and 5e-4)
 F3 P within ~2e-9 sizes of the mirror           F16 baseline: COP next to the surface
 F4 P near a cylinder                            F17 unclipped cone: size 1.0 in any unit
 F5 COP near a cylinder                          F18 float32 on hyperboloids with b/a > 0.7
@@ -57,8 +57,9 @@ def assert_true_reflection(mirror, cop, point, m):
 
 
 # F1 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F1: exact normal incidence (P on the normal line through the COP, a "
-                                       "retro-reflection): the full solve gives NO_REAL_ROOT")
+# fixed 2026-12-16 (normal-incidence seeds of the full solve); it was F1:
+# exact normal incidence (P on the normal line through the COP, a retro-reflection): the full solve gives
+# NO_REAL_ROOT
 def test_f1_normal_incidence_full_solve():
     mirror, cop = Mirror.sphere(1.0), np.array([0.3, 0.2, 3.0])
     m = cop / np.linalg.norm(cop)  # the foot of the normal through the COP
@@ -68,8 +69,8 @@ def test_f1_normal_incidence_full_solve():
     assert_reflects(mirror, cop, point, m, fast_path=False)
 
 
-@pytest.mark.xfail(strict=True, reason="F1: a COP at a sphere's centre sees every point by retro-reflection; "
-                                       "NO_REAL_ROOT for all of them")
+# fixed 2026-12-16 (normal-incidence seeds of the full solve); it was F1:
+# a COP at a sphere's centre sees every point by retro-reflection; NO_REAL_ROOT for all of them
 def test_f1_cop_at_the_centre_of_a_sphere():
     mirror, cop, point = Mirror.sphere(1.0), np.zeros(3), np.array([0.5, 0.2, 0.1])
     m = point / np.linalg.norm(point)
@@ -78,8 +79,8 @@ def test_f1_cop_at_the_centre_of_a_sphere():
 
 
 # F2 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F2: COP and P on the axis of a convex mirror: DEGENERATE (fast "
-                                       "path and full solve) though the vertex reflects P")
+# fixed 2026-12-16 (normal-incidence seeds of the full solve); it was F2:
+# COP and P on the axis of a convex mirror: DEGENERATE (fast path and full solve) though the vertex reflects P
 def test_f2_cop_and_point_on_the_axis_of_a_convex_mirror():
     mirror, cop, point, vertex = Mirror.sphere(1.0), [0.0, 0.0, 3.0], [0.0, 0.0, 2.0], np.array([0.0, 0.0, 1.0])
     assert_true_reflection(mirror, cop, point, vertex)
@@ -111,9 +112,9 @@ def test_f8_cylinder_with_a_far_clip_bound():
 
 
 # F3-F8, F19, F23, F27: traced pairs -------------------------------------------------------------------------
-def _traced(name, reason, mirror, cop, point, m, options=None):
-    return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name,
-                        marks=pytest.mark.xfail(strict=True, reason=reason))
+def _traced(name, reason, mirror, cop, point, m, options=None, fixed=False):
+    marks = () if fixed else pytest.mark.xfail(strict=True, reason=reason)
+    return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name, marks=marks)
 
 
 TRACED_PAIRS = [
@@ -140,7 +141,7 @@ TRACED_PAIRS = [
             " traced points)",
             Mirror.paraboloid(0.5, z_max=2.0), [0.0, 0.0, -1e-6],
             [0.13368884331375952, -0.34836272304915655, -0.18639049195980448],
-            [7.172418166894196e-07, -1.8689690639348516e-06, 2.003740592776727e-12]),
+            [7.172418166894196e-07, -1.8689690639348516e-06, 2.003740592776727e-12], fixed=True),
     _traced("f7_prolate_ellipsoid",
             "F7: a prolate ellipsoid (h/a = 50) seen from beyond its tip: NOT_A_REFLECTION, fast path included "
             "(26% of traced points; 49% full solve)",
@@ -232,9 +233,7 @@ def test_f11_cop_at_a_cone_apex_wrong_valid():
                  id="F12_cop_on_the_clipped_away_quadric"),
     pytest.param(Mirror(0.0, 0.16750383753098674, 0.16750383753098674),  # x^2 + y^2 = -0.1675 (z - 1)
                  [2.996765803618564e-08, 0.0, -1.6694168633244328], [0.0, 0.0, -1.6056100243725027],
-                 marks=pytest.mark.xfail(strict=True, reason="F21: a COP 3e-8 sizes off the axis inside a "
-                                                             "paraboloid (axial equation): QR says SOLVER_FAILED"),
-                 id="F21_axial_cop_inside_a_paraboloid"),
+                 id="F21_axial_cop_inside_a_paraboloid"),  # fixed 2026-12-16: QR said SOLVER_FAILED
 ])
 def test_qr_misses_what_aberth_finds(mirror, cop, point):
     assert_reflects(mirror, cop, point, solver="aberth")
@@ -318,8 +317,9 @@ def test_f18_float32_on_a_flat_hyperboloid():
 
 
 # F20 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F20: a COP 3e-8 sizes inside a paraboloid, on its axis: NO_REAL_ROOT, where "
-                                       "the same scene 3x or 10x larger is valid (2x, 100x: NO_REAL_ROOT)")
+# fixed 2026-12-16 (normal-incidence seeds of the full solve); it was F20:
+# a COP 3e-8 sizes inside a paraboloid, on its axis: NO_REAL_ROOT, where the same scene 3x or 10x larger is valid
+# (2x, 100x: NO_REAL_ROOT)
 def test_f20_cop_very_near_the_surface():
     mirror, cop = Mirror.paraboloid(1.0), np.array([0.0, 0.0, 1.1920929e-07])
     point = np.array([-1.4504170934144127, 0.9398107176008175, 1.238266731833165])

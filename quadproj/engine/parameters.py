@@ -42,7 +42,7 @@ def distance_to_surface(cop, mirror):
     """|F(COP)| / |grad F(COP)| in the normalised, centred frame of the kernels (first-order distance, x size)."""
     z0, centred = mirror.centred()
     x, y, z = (np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]) / centred.size
-    A, B, C = centred.A, centred.B / centred.size, centred.C / centred.size ** 2
+    A, B, C = centred.A, centred.B / centred.size, centred.C / (centred.size * centred.size)
     value = x * x + y * y + A * z * z + B * z - C
     gradient = np.hypot(np.hypot(2 * x, 2 * y), 2 * A * z + B)
     if gradient > 0:
@@ -73,7 +73,7 @@ def projection_parameters(cop, mirror, sheet_side=None, precision="float64"):
     params = make_projection_parameters(FLOAT32 if single else FLOAT64)()
     vec3 = wp.vec3f if single else wp.vec3d
     params.cop = vec3(*[scalar(v) for v in (np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]) / size])
-    params.A, params.B, params.C = scalar(centred.A), scalar(centred.B / size), scalar(centred.C / size ** 2)
+    params.A, params.B, params.C = scalar(centred.A), scalar(centred.B / size), scalar(centred.C / (size * size))
     params.z_min, params.z_max = scalar(centred.z_min / size), scalar(centred.z_max / size)
     params.inv_scale, params.z_shift = (1.0, 0.0) if single else (1.0 / size, z0)
     params.is_cone = int(centred.is_cone)

@@ -238,7 +238,7 @@ class Mirror:
         if self.A == 0.0 or self.is_cone:
             return None
         z0 = -self.B / (2.0 * self.A)
-        d = self.C + self.B ** 2 / (4.0 * self.A)
+        d = self.C + self.B * self.B / (4.0 * self.A)
         if d >= 0.0:  # one sheet
             return None
         h = math.sqrt(d / self.A)
@@ -257,13 +257,13 @@ class Mirror:
             return False
         if self.A > 0.0:
             z0 = -self.B / (2.0 * self.A)
-            h = math.sqrt((self.C + self.B ** 2 / (4.0 * self.A)) / self.A)
+            h = math.sqrt((self.C + self.B * self.B / (4.0 * self.A)) / self.A)
             low, high = z0 - h, z0 + h
         elif self.A == 0.0:
             low, high = (-math.inf, self.C / self.B) if self.B > 0.0 else (self.C / self.B, math.inf)
         else:
             z0 = -self.B / (2.0 * self.A)
-            h = math.sqrt((self.C + self.B ** 2 / (4.0 * self.A)) / self.A)
+            h = math.sqrt((self.C + self.B * self.B / (4.0 * self.A)) / self.A)
             low, high = (z0 + h, math.inf) if side > 0 else (-math.inf, z0 - h)
         z = float(cop[2])
         cut_below = self.z_min > low
@@ -293,7 +293,7 @@ class Mirror:
         if self.A == 0.0:
             return self.C / self.B - self.B / 4.0
         z0 = -self.B / (2.0 * self.A)
-        d = -(self.C + self.B ** 2 / (4.0 * self.A))  # > 0: (z - z0)^2 / (d / -A) - r^2 / d = 1
+        d = -(self.C + self.B * self.B / (4.0 * self.A))  # > 0: (z - z0)^2 / (d / -A) - r^2 / d = 1
         return z0 + side * math.sqrt(d / -self.A + d)
 
     def contains_height(self, z):
