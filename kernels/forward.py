@@ -173,7 +173,7 @@ def make_forward(precision):
         d^2 q^2 + s^2 (A g^2 + B g q - C q^2) = 0, g = d_z - t B/2. Each real t seeds check_and_insert. With the
         COP on the axis (d = 0) the foot points are the vertices, A z^2 + B z - C = 0, in closed form. Stack space
         is every thread's cost here, so the quartic goes to Aberth-Ehrlich alone (no second inlined QR) and there
-        is one check_and_insert call site: the forward kernel's frame on sm_90 is 3248 bytes a thread, against
+        is one check_and_insert call site: the forward kernel's frame on sm_90 is 3240 bytes a thread, against
         3008 without these seeds and 3832-4272 with a QR or more call sites (NVRTC, 2026-12-16)."""
         half = T(0.5)
         on_axis = wp.abs(cop[1]) <= T(TINY)
