@@ -488,9 +488,6 @@ def agreement_tolerance(frame, m_caller):
 # ---------------------------------------------------------------------------------------------------------------
 # known findings (tests/test_fuzz_findings.py has a strict xfail regression test for each): the regions kept out
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
-NORMAL_INCIDENCE = 3e-7   # F1: sine of the incidence angle below this (measured: a COP 1e-7 from a sphere's
-                          # centre misses every point, incidence sines up to ~1e-7; 3e-7 from it, none)
-AXIAL = 1e-7              # F2: the kernels' axial tolerance (sizes)
 NEAR_POINT = 1e-8         # F3: P this close to the quadric (measured: 1-90% found below 2e-9, >= 99.7% at 1e-8)
 CYLINDER_NEAR_POINT = 0.1  # F4: P this close to a cylinder (measured: 0.07-3% missed up to 0.05 sizes)
 CYLINDER_NEAR_COP = 1e-2  # F5: COP this close to a cylinder (measured: 0.1-0.6% missed up to 1e-3 sizes)
@@ -541,7 +538,6 @@ def known_rows(scene, frame, points, mirror_points, valid):
     F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
        the full solve where the fast path or the baseline finds it, or the other way round.
     """
-    cop = scene.cop()
     known = np.zeros(len(points), bool)
     p = frame.to_frame(points)
     if axial_inside(scene, frame):

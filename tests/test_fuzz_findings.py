@@ -19,7 +19,6 @@ F12 COP on the clipped-away quadric             F25 near ring of images: Aberth 
 F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
                                                 F27 COP next to a prolate ellipsoid
 """
-import math
 
 import numpy as np
 import pytest

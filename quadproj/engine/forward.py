@@ -3,7 +3,7 @@ chunks; kernels in kernels/forward.py, kernels/fast_path.py and kernels/forward_
 import numpy as np
 
 from ..core.device import resolve_device, warp
-from ..core.errors import as_finite_vector3, as_points, as_positive_int
+from ..core.errors import as_points, as_positive_int
 from ..core.results import MAX_SOLUTIONS, ForwardProjection
 from ..core.rows import DEFAULT_CHUNK_POINTS, row_chunks
 from ..core.tables import COP_CLEARANCE_FLOAT32, SOLVER_NAMES
