@@ -34,15 +34,14 @@ def _text_attribute(spec, name):
     return value if isinstance(value, str) else None
 
 
-def write_exr(path, pixels, channels, attributes):
-    """Write ``pixels`` (H, W, len(channels)) as float32 OpenEXR with named ``channels`` and string ``attributes``
-    (a dict name -> str); quadproj:version is added."""
+def open_exr(path, width, height, channels, attributes):
+    """An OpenImageIO ImageOutput open on ``path`` for a float32 OpenEXR of ``width`` x ``height`` pixels with
+    named ``channels`` and string ``attributes`` (a dict name -> str; quadproj:version is added). The caller
+    writes the pixels (whole, or scanlines top to bottom: quadproj.dask.maps) and closes it."""
     import OpenImageIO as oiio
 
     from ..core.version import __version__
 
-    pixels = np.ascontiguousarray(pixels, dtype=np.float32)
-    height, width = pixels.shape[:2]
     spec = oiio.ImageSpec(width, height, len(channels), oiio.FLOAT)
     spec.channelnames = tuple(channels)
     spec.attribute("quadproj:version", __version__)
@@ -51,6 +50,14 @@ def write_exr(path, pixels, channels, attributes):
     out = oiio.ImageOutput.create(str(path))
     if out is None or not out.open(str(path), spec):
         raise MapFileError(f"{path}: cannot be written ({oiio_error(out)})")
+    return out
+
+
+def write_exr(path, pixels, channels, attributes):
+    """Write ``pixels`` (H, W, len(channels)) as float32 OpenEXR with named ``channels`` and string ``attributes``
+    (a dict name -> str); quadproj:version is added."""
+    pixels = np.ascontiguousarray(pixels, dtype=np.float32)
+    out = open_exr(path, pixels.shape[1], pixels.shape[0], channels, attributes)
     ok = out.write_image(pixels)
     out.close()
     if not ok:
@@ -94,12 +101,20 @@ def write_maps_exr(path: PathLike, maps: RemapMaps, description: dict[str, Any] 
     ``source_size`` (width, height), pixels, of the image the maps sample is recorded in it as "source_size"."""
     if not isinstance(maps, RemapMaps):
         raise ValueError(f"maps must be a quadproj.maps.remap.RemapMaps; got {type(maps).__name__}")
+    write_exr(path, maps_pixels(maps), CHANNELS, maps_attributes(description, source_size))
+
+
+def maps_attributes(description=None, source_size=None):
+    """The EXR attributes of a map file: the convention and the JSON ``description`` with ``source_size``."""
     description = dict(description or {})
     if source_size is not None:
         description["source_size"] = _checked_size(source_size, "source_size", ValueError)
-    pixels = np.stack([maps.map_x, maps.map_y, maps.valid.astype(np.float32)], axis=-1)
-    write_exr(path, pixels, CHANNELS, {"quadproj:convention": CONVENTION,
-                                       "quadproj:description": json.dumps(description, sort_keys=True)})
+    return {"quadproj:convention": CONVENTION, "quadproj:description": json.dumps(description, sort_keys=True)}
+
+
+def maps_pixels(maps):
+    """(H, W, 3) float32 channels map_x, map_y, valid (1 or 0) of RemapMaps (or of a tile of them)."""
+    return np.stack([maps.map_x, maps.map_y, maps.valid.astype(np.float32)], axis=-1)
 
 
 def read_maps_exr(path: PathLike) -> tuple[RemapMaps, dict[str, Any]]:
