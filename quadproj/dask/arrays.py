@@ -12,6 +12,7 @@ import numpy as np
 
 from ..core.errors import ShapeError
 from .blocks import CAMERA_FIELDS, CAMERA_JACOBIANS, field_columns, forward_block, forward_fields, project_block
+from .device_blocks import array_module, check_device_options, on_device
 from .workers import workers_per_host
 
 
@@ -74,6 +75,8 @@ def project(camera, points, **options):
         raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
     points = _row_chunked(points, "points_world")
     camera.project(np.empty((0, 3)), **options)  # every option checked once, in process
+    if on_device(points._meta):
+        check_device_options(options, "project")
     fields = CAMERA_FIELDS + (CAMERA_JACOBIANS if options.get("jacobians") else ())
     table = _blocks(project_block, points, [dask.delayed(camera, pure=True)], fields, options)
     return DaskProjection(**_unpack(table, fields))
@@ -90,6 +93,8 @@ def forward_project(points, cop, mirror, **options):
 
     points = _row_chunked(points, "points")
     forward_in_process(np.empty((0, 3)), cop, mirror, **options)
+    if on_device(points._meta):
+        check_device_options(options, "forward_project")
     fields = forward_fields(options.get("all_solutions", False), options.get("jacobians", False))
     inputs = [check_cop(cop, mirror), dask.delayed(mirror, pure=True)]
     table = _blocks(forward_block, points, inputs, fields, options)
@@ -116,10 +121,11 @@ def _row_chunked(points, name):
 
 def _blocks(block_function, points, inputs, fields, options):
     """The packed table (N, width) float64: ``block_function(rows, *inputs, fields, workers per host,
-    options)`` on each block of rows."""
+    options)`` on each block of rows; CuPy-backed when the points are (device_blocks.py)."""
     width = sum(field.width for field in fields)
+    meta = array_module(points._meta).empty((0, width))
     return points.map_blocks(block_function, *inputs, fields, workers_per_host(), options, dtype=np.float64,
-                             chunks=(points.chunks[0], (width,)), meta=np.empty((0, width)))
+                             chunks=(points.chunks[0], (width,)), meta=meta)
 
 
 def _unpack(table, fields):

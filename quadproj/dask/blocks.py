@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .device_blocks import (array_module, checked_rows, forward_on_device, on_device, pack_on_device,
+                            project_on_device)
 from .workers import task_threads
 
 
@@ -57,15 +59,24 @@ def field_columns(fields):
 
 
 def project_block(rows, camera, fields, workers_per_host, options):
-    """The packed CatadioptricCamera.project of one block of world points (n, 3)."""
+    """The packed CatadioptricCamera.project of one block of world points (n, 3); a GPU block (CuPy) stays on
+    its GPU and gives a CuPy table (device_blocks.py)."""
+    if on_device(rows):
+        xp = array_module(rows)
+        return pack_on_device(project_on_device(rows, camera, xp), fields, xp)
     result = camera.project(rows, threads=task_threads(workers_per_host, options), **_engine(options))
     return pack(result, fields)
 
 
 def forward_block(rows, cop, mirror, fields, workers_per_host, options):
-    """The packed forward_project of one block of mirror-frame points (n, 3)."""
+    """The packed forward_project of one block of mirror-frame points (n, 3); a GPU block as for
+    project_block."""
     from ..engine.forward import forward_project
 
+    if on_device(rows):
+        xp = array_module(rows)
+        block = forward_on_device(checked_rows(rows, xp, "points"), cop, mirror, xp, options)
+        return pack_on_device(block, fields, xp)
     result = forward_project(rows, cop, mirror, threads=task_threads(workers_per_host, options),
                              **_engine(options))
     return pack(result, fields)
