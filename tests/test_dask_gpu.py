@@ -155,3 +155,19 @@ def test_dask_cuda_workers():
     with qdask.start_client(cuda_workers=1, device="cuda"):
         computed = qdask.project(camera, da.from_array(points, chunks=(5000, 3)), device="cuda").compute()
     assert_same(computed, camera.project(points, device="cuda"), CAMERA_FIELDS)
+
+
+def test_cli_cuda_workers_without_dask_cuda_and_with_workers(camera_file, tmp_path, capsys):
+    from quadproj.cli.main import main
+
+    np.save(tmp_path / "points.npy", scene(100))
+    args = ["project", str(tmp_path / "points.npy"), "--camera", str(camera_file), "--out", str(tmp_path / "p.npy"),
+            "--cuda-workers", "1"]
+    assert main(args + ["--workers", "2"]) == 2
+    assert "not both" in capsys.readouterr().err
+    try:
+        import dask_cuda  # noqa: F401
+    except ImportError:
+        assert main(args) == 2
+        assert "--cuda-workers: cuda_workers needs dask-cuda and CuPy" in capsys.readouterr().err
+    assert not (tmp_path / "p.npy").exists()

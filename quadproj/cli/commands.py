@@ -30,11 +30,11 @@ def _catadioptric(path, command):
 
 def project_command(args):
     """`quadproj project`: points -> pixels, streamed chunk by chunk (project_stream.py)."""
-    from .project_dask import check_suffixes, cluster_output, project_on_cluster
+    from .project_dask import check_suffixes, cluster_output, on_cluster, project_on_cluster
     from .project_stream import check_points, open_points, project_to_file
 
     check_suffixes(args)
-    if args.workers is not None or args.scheduler is not None:
+    if on_cluster(args):
         out = cluster_output(args.out)
         camera = _catadioptric(args.camera, "project")
         count, valid = project_on_cluster(camera, args, out, resolve_device(args.device))

@@ -193,6 +193,9 @@ def build_parser():
     project.add_argument("--scheduler", default=None, metavar="ADDRESS",
                          help="project on a running Dask cluster, e.g. tcp://head:8786 (as --workers) (default: "
                               "none)")
+    project.add_argument("--cuda-workers", type=count, default=None, metavar="N",
+                         help="project on a dask-cuda LocalCUDACluster of N workers, one per GPU (quadproj[dask-cuda]; "
+                              "as --workers) (default: none)")
     project.set_defaults(run=project_command)
     maps = _camera_command(
         commands, "maps", MAPS_EXAMPLES, help="remap, ST or fixed-point maps to a virtual view",

@@ -1,6 +1,7 @@
-"""`quadproj project --workers N` / `--scheduler ADDRESS`: the points as a dask array read block by block where
+"""`quadproj project --workers N` / `--cuda-workers N` / `--scheduler ADDRESS`: the points as a dask array read block by block where
 they are projected (.npy memory-mapped, .zarr, .las / .laz; quadproj.dask.points), projected on a
-dask.distributed cluster (a LocalCluster of N worker processes, or a running scheduler) with a progress bar.
+dask.distributed cluster (a LocalCluster of N worker processes, a dask-cuda LocalCUDACluster of N GPU workers, or
+a running scheduler) with a progress bar.
 
 A .zarr output is a group (pixels (N, 2), valid (N,), status (N,), mirror_points (N, 3) world) written by the
 workers themselves, block by block, into a folder every worker can reach (the same machine, or a shared file
@@ -31,11 +32,14 @@ def project_on_cluster(camera, args, out, device):
     try:
         import distributed  # noqa: F401
     except ImportError:
-        raise InputError("--workers and --scheduler need Dask: pip install 'quadproj[dask]'") from None
+        raise InputError("--workers, --cuda-workers and --scheduler need Dask: pip install 'quadproj[dask]'") from None
     try:
-        client = start_client(workers=args.workers, scheduler=args.scheduler, device=device)
+        client = start_client(workers=args.workers, scheduler=args.scheduler, cuda_workers=args.cuda_workers,
+                              device=device)
     except OSError as exc:  # a scheduler that does not answer
         raise InputError(f"--scheduler {args.scheduler}: cannot connect ({exc})") from None
+    except ValueError as exc:  # no dask-cuda
+        raise InputError(f"--cuda-workers: {exc}") from None
     with client:
         points = open_points(args.points, args.chunk)
         row = first_infinite_row(points)
@@ -112,12 +116,18 @@ def cluster_output(name):
     return output_file(name, DASK_OUTPUTS)
 
 
+def on_cluster(args):
+    """True when --workers, --cuda-workers or --scheduler asks for the Dask path."""
+    return any(option is not None for option in (args.workers, args.cuda_workers, args.scheduler))
+
+
 def check_suffixes(args):
-    """InputError for a point file or --out that the cluster path cannot read or write, or a .zarr without
-    --workers / --scheduler."""
-    distributed_run = args.workers is not None or args.scheduler is not None
-    if args.workers is not None and args.scheduler is not None:
-        raise InputError("give --workers N (a local cluster) or --scheduler ADDRESS (a running one), not both")
+    """InputError for a point file or --out that the cluster path cannot read or write, a .zarr without
+    --workers / --cuda-workers / --scheduler, or more than one of them."""
+    distributed_run = on_cluster(args)
+    if sum(option is not None for option in (args.workers, args.cuda_workers, args.scheduler)) > 1:
+        raise InputError("give --workers N (a local cluster), --cuda-workers N (one worker per GPU) or --scheduler "
+                         "ADDRESS (a running one), not both")
     for option, name in (("points", args.points), ("--out", args.out)):
         if Path(name).suffix.lower() == ".zarr" and not distributed_run:
             raise InputError(f"{option} {name}: Zarr needs --workers N or --scheduler ADDRESS (quadproj.dask)")

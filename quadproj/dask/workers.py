@@ -92,7 +92,7 @@ class WarpWarmup(WorkerPlugin):
 _SAMPLING = {}  # on a worker: the running peak-memory sampler (peak_memory)
 
 
-def _start_sampling(interval):
+def _start_sampling(interval, key="state"):
     import threading
     import time
 
@@ -109,11 +109,11 @@ def _start_sampling(interval):
 
     state["thread"] = threading.Thread(target=sample, name="quadproj-peak-memory", daemon=True)
     state["thread"].start()
-    _SAMPLING["state"] = state
+    _SAMPLING[key] = state
 
 
-def _stop_sampling():
-    state = _SAMPLING.pop("state", None)
+def _stop_sampling(key="state"):
+    state = _SAMPLING.pop(key, None)
     if state is None:  # a worker that started after peak_memory began (a restarted one)
         return None
     state["run"] = False
@@ -124,16 +124,21 @@ def _stop_sampling():
 class peak_memory:
     """``with peak_memory(client) as peaks: ...`` samples each worker's resident memory (psutil, every
     ``interval`` s) while the block runs; afterwards ``peaks`` is {worker address: (RSS at the start, peak RSS)}
-    in bytes (None for a worker that joined meanwhile). Resident memory, not getrusage's ru_maxrss: a worker
-    process inherits the high-water mark of the process it was forked from."""
+    in bytes (None for a worker that joined meanwhile), and with ``here=True`` also {"client": ...} of this
+    process. Resident memory, not getrusage's ru_maxrss: a worker process inherits the high-water mark of the
+    process it was forked from."""
 
-    def __init__(self, client, interval=0.005):
-        self.client, self.interval, self.peaks = client, interval, {}
+    def __init__(self, client, interval=0.005, here=False):
+        self.client, self.interval, self.here, self.peaks = client, interval, here, {}
 
     def __enter__(self):
         self.client.run(_start_sampling, self.interval)
+        if self.here:
+            _start_sampling(self.interval, key="client")
         return self.peaks
 
     def __exit__(self, *exc):
         self.peaks.update(self.client.run(_stop_sampling))
+        if self.here:
+            self.peaks["client"] = _stop_sampling(key="client")
         return False
