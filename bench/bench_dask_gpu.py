@@ -35,7 +35,8 @@ def parse(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=float, default=1e8, help="points per job (default 1e8)")
     parser.add_argument("--chunk", type=int, default=1 << 22, help="rows per block (default 2^22)")
-    parser.add_argument("--gpus", default=None, help="GPU counts, e.g. 1,2,4 (default: 1, 2, 4 .. all GPUs)")
+    parser.add_argument("--gpus", default=None,
+                        help="worker counts, e.g. 1,2,4 (default: 1, 2, 4 .. all GPUs; with --cpu-workers 1 .. N)")
     parser.add_argument("--cpu-workers", type=int, default=None, metavar="N",
                         help="a dry run on 1..N CPU worker processes (device cpu) instead of GPUs")
     parser.add_argument("--sources", default=None,
@@ -49,10 +50,10 @@ def parse(argv=None):
 
 def worker_counts(args):
     """The worker counts to run: --cpu-workers 1..N, --gpus, or 1, 2, 4 .. the GPUs present."""
-    if args.cpu_workers:
-        return list(range(1, args.cpu_workers + 1))
     if args.gpus:
         return [int(count) for count in args.gpus.split(",")]
+    if args.cpu_workers:
+        return list(range(1, args.cpu_workers + 1))
     import warp as wp
 
     present = len(wp.get_cuda_devices())
@@ -167,12 +168,12 @@ def run_count(args, count, sources, camera, n):
         result = qdask.project(camera, points, device=device)
         seconds, valid, peaks = timed_job(client, result.valid.sum())
         here = peaks.pop("client")
-        gpu = client.run(gpu_memory_high) if not args.cpu_workers else {}
+        gpu = client.run(gpu_memory_high) if not args.cpu_workers else None
         rows.append(dict(workers=count, source=source, device=device, points=n, seconds=seconds,
                          rate=n / seconds, valid=float(valid) / n, read=read, h2d=h2d, sched=sched,
                          start=started, rss_peak_mib=max(peaks.values(), default=0) / 2**20,
                          client_peak_mib=here / 2**20,
-                         gpu_peak_mib=max(gpu.values(), default=0) / 2**20))
+                         gpu_peak_mib=None if gpu is None else max(gpu.values(), default=0) / 2**20))
         print(f"{count} workers, {source}: {n / seconds:.3g} points/s ({seconds:.1f} s)", flush=True)
     client.close()
     return rows
