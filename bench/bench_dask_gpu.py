@@ -153,9 +153,11 @@ def run_count(args, count, sources, camera, n):
     warm_up = qdask.project(camera, generated_points(count * 4096, 4096), device=device).valid.sum()
     warm_up.compute()
     started = time.perf_counter() - t0
-    persisted = client.persist(generated_points(n, args.chunk))
-    wait(persisted)
-    blocks = persisted.numblocks[0]
+    persisted = None
+    if any(source.startswith("memory") for source in sources):  # held in the workers' memory only when used
+        persisted = client.persist(generated_points(n, args.chunk))
+        wait(persisted)
+    blocks = -(-n // args.chunk)
     sched, _, _ = timed_job(client, empty_tasks(blocks))
     rows = []
     for source in sources:
