@@ -1,0 +1,12 @@
+"""Calibration with the exact model: a mirror camera's parameters from checkerboard corners (docs/calibration.md).
+
+Checkerboard (board.py), calibrate and CalibrationResult (calibrate.py), the packing of what is estimated
+(parameters.py), initial board poses from rays (poses.py), the uncertainty (uncertainty.py). Needs SciPy.
+"""
+from .board import Checkerboard
+from .calibrate import CalibrationResult, calibrate
+from .parameters import GROUPS, ParameterLayout
+from .uncertainty import ProjectionUncertainty, projection_uncertainty, save_uncertainty_picture
+
+__all__ = ["Checkerboard", "CalibrationResult", "calibrate", "GROUPS", "ParameterLayout", "ProjectionUncertainty",
+           "projection_uncertainty", "save_uncertainty_picture"]

@@ -1,0 +1,178 @@
+"""calibrate(): a mirror camera's parameters from checkerboard corners, with the exact (non-central) model.
+
+The steps: check the input; each board's pose from its corners through the initial camera (poses.py); the joint
+least-squares solve of the estimated parameters and every board pose (SciPy least_squares, trf, the sparse
+analytic Jacobian of problem.py); outliers; the covariance and named standard deviations (uncertainty.py).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..camera.catadioptric import CatadioptricCamera
+from ..core.array_types import Device, FloatArray
+from ..core.errors import ShapeError
+from .board import Checkerboard
+from .parameters import ParameterLayout
+from .poses import initial_board_pose
+from .problem import POSE_SIZE, CalibrationProblem
+from .uncertainty import parameter_covariance
+
+LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
+"""SciPy least_squares' losses; f_scale (px) is where a robust loss starts to flatten."""
+MIN_VIEWS = 2
+"""Fewer views leave the mirror's pose entangled with the one board's pose."""
+
+
+@dataclass
+class CalibrationResult:
+    """What ``calibrate`` found.
+
+    camera: the calibrated CatadioptricCamera (world frame = the initial camera's). board_poses: (R (3, 3),
+    t (3,)) board -> world per view. rms_px: sqrt(mean |r|^2) over the inlier corners (|r|: a corner's residual
+    length, px; for noise of s px per coordinate about s sqrt(2)). residuals: per view (rows * columns, 2)
+    predicted - observed px, NaN for corners not seen. outliers: per view (rows * columns,) bool. names (P,) and
+    parameters (P,): the estimated entries as changes from the initial camera (parameters.py); covariance
+    (P, P) and std {name: 1-sigma} of those entries; sigma_px: the noise per coordinate the residuals show.
+    """
+
+    camera: CatadioptricCamera
+    board_poses: list[tuple[FloatArray, FloatArray]]
+    rms_px: float
+    residuals: list[FloatArray]
+    outliers: list[FloatArray]
+    names: tuple[str, ...]
+    parameters: FloatArray
+    covariance: FloatArray
+    std: dict[str, float]
+    sigma_px: float
+    initial_rms_px: float
+    layout: ParameterLayout = field(repr=False)
+    evaluations: int = 0
+    message: str = ""
+
+    def report(self) -> str:
+        """A few lines of text: the fit, the outliers and each estimated entry with its 1-sigma."""
+        corners = sum(int(np.isfinite(r[:, 0]).sum()) for r in self.residuals)
+        outliers = sum(int(o.sum()) for o in self.outliers)
+        lines = [f"calibration of {', '.join(self.layout.groups)} from {len(self.residuals)} views, {corners} corners",
+                 f"residual RMS {self.rms_px:.4f} px (start {self.initial_rms_px:.3f} px), noise per coordinate "
+                 f"{self.sigma_px:.4f} px, {outliers} outliers, {self.evaluations} evaluations: {self.message}",
+                 f"{'parameter':<20} {'change':>14} {'1-sigma':>12}"]
+        for name, value in zip(self.names, self.parameters):
+            std = self.std[name]
+            if name.startswith("mirror_tilt"):
+                lines.append(f"{name + ' (deg)':<20} {np.degrees(value):>14.6f} {np.degrees(std):>12.6f}")
+            else:
+                lines.append(f"{name:<20} {value:>14.6g} {std:>12.3g}")
+        b = self.layout.tilt_basis
+        lines.append(f"tilt/shift directions (world): b1 = {b[:, 0].round(4).tolist()}, "
+                     f"b2 = {b[:, 1].round(4).tolist()}, axis = {self.layout.axis.round(4).tolist()}")
+        return "\n".join(lines)
+
+
+def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *, estimate=("mirror_pose",),
+              loss: str = "linear", f_scale: float = 1.0, max_nfev: int = 100, outlier_sigma: float = 4.0,
+              jacobian: str = "analytic", x_scale=None, device: Device = None) -> CalibrationResult:
+    """Calibrate ``initial`` (the nominal design) from views of ``board``.
+
+    observations: a list of (rows * columns, 2) pixel arrays, one per view, corner index j * columns + i, NaN rows
+    for corners not seen. estimate: the groups to refine ("mirror_pose", "intrinsics", "distortion",
+    "mirror_shape"; parameters.py). loss, f_scale (px): SciPy least_squares' robust loss. outlier_sigma: a corner
+    whose residual is longer than this many times the robust noise estimate is an outlier (it stays in the fit
+    unless a robust loss lowers its weight; it is left out of the RMS and the covariance). jacobian: "analytic"
+    (the kernels' derivatives, sparse) or "2-point" / "3-point" (SciPy's finite differences on the same sparsity).
+    x_scale: least_squares' x_scale (default: typical steps of each unknown). ValueError for unusable input.
+    """
+    from scipy.optimize import least_squares
+
+    if not isinstance(initial, CatadioptricCamera):
+        raise ValueError(f"initial must be a quadproj.CatadioptricCamera; got {type(initial).__name__}")
+    if not isinstance(board, Checkerboard):
+        raise ValueError(f"board must be a quadproj.calibration.Checkerboard; got {type(board).__name__}")
+    if loss not in LOSSES:
+        raise ValueError(f"loss must be one of {LOSSES}; got {loss!r}")
+    if jacobian not in ("analytic", "2-point", "3-point"):
+        raise ValueError(f"jacobian must be 'analytic', '2-point' or '3-point'; got {jacobian!r}")
+    layout = ParameterLayout(initial, tuple([estimate] if isinstance(estimate, str) else estimate))
+    observations = check_observations(observations, board)
+    seen = [np.isfinite(o[:, 0]) for o in observations]
+    corners = board.corners
+    poses = [initial_board_pose(initial, corners[s], o[s], view=v, device=device)
+             for v, (o, s) in enumerate(zip(observations, seen))]
+    diagonal = float(np.hypot(initial.camera.width, initial.camera.height))
+    problem = CalibrationProblem(layout, [corners[s] for s in seen], [o[s] for o, s in zip(observations, seen)],
+                                 [R for R, _ in poses], lost_px=diagonal, device=device)
+    z0 = problem.start([t for _, t in poses])
+    scales = np.concatenate([layout.typical_steps()] + [[1e-3] * 3 + [1e-3 * initial.mirror.size] * 3] * len(poses))
+    options = dict(jac=lambda z: problem.jacobian(z).toarray(), tr_solver="exact") if jacobian == "analytic" else dict(jac=jacobian,
+                                                                              jac_sparsity=problem.sparsity())
+    solution = least_squares(problem.residuals, z0, method="trf", loss=loss, f_scale=f_scale, max_nfev=max_nfev,
+                             x_scale=scales if x_scale is None else x_scale, **options)
+    return _result(problem, layout, solution, z0, seen, outlier_sigma, scales)
+
+
+def check_observations(observations, board: Checkerboard) -> list[FloatArray]:
+    """The observations as float64 arrays (rows * columns, 2), checked: ShapeError for a wrong shape, ValueError
+    for fewer than MIN_VIEWS views, a row with one NaN coordinate, a view with fewer than 4 corners or all of
+    them on one line."""
+    if isinstance(observations, np.ndarray) and observations.ndim == 2:
+        raise ValueError("observations must be a list of (rows * columns, 2) arrays, one per view; got one array")
+    try:
+        observations = [np.asarray(o, dtype=np.float64) for o in observations]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"observations must be a list of (rows * columns, 2) arrays of numbers: {exc}") from None
+    if len(observations) < MIN_VIEWS:
+        raise ValueError(f"calibration needs at least {MIN_VIEWS} views of the board; got {len(observations)}")
+    for v, pixels in enumerate(observations):
+        if pixels.shape != (board.count, 2):
+            raise ShapeError(f"observations[{v}]", f"({board.count}, 2) (rows * columns of the board)", pixels.shape)
+        finite = np.isfinite(pixels)
+        if np.any(finite[:, 0] != finite[:, 1]):
+            raise ValueError(f"observations[{v}]: a corner must have both coordinates or none (NaN, NaN); rows "
+                             f"{np.flatnonzero(finite[:, 0] != finite[:, 1])[:5].tolist()} have one")
+        if np.any(np.isinf(pixels)):
+            raise ValueError(f"observations[{v}] must hold finite pixels or NaN rows; it has infinities")
+        _check_spread(board.corners[finite[:, 0], :2], v)
+    return observations
+
+
+def _check_spread(board_xy: FloatArray, view: int) -> None:
+    if len(board_xy) < 4:
+        raise ValueError(f"observations[{view}] sees {len(board_xy)} corners; a view needs at least 4 "
+                         "(all NaN: leave the view out)")
+    spread = np.linalg.svd(board_xy - board_xy.mean(axis=0), compute_uv=False)
+    if not spread[1] > 1e-6 * spread[0]:
+        raise ValueError(f"observations[{view}]: its seen corners lie on one line of the board; a pose needs "
+                         "corners spread over the board's plane")
+
+
+def _result(problem, layout, solution, z0, seen, outlier_sigma, scales) -> CalibrationResult:
+    z = solution.x
+    projection = problem.predict(z)
+    residual = (projection.pixels - np.concatenate(problem.observed))
+    length = np.linalg.norm(residual, axis=1)
+    robust_sigma = 1.4826 * np.nanmedian(np.abs(residual))
+    outlier = ~projection.valid | (length > outlier_sigma * max(robust_sigma, 1e-12))
+    inlier_rows = np.repeat(~outlier, 2)
+    names = list(layout.names) + [f"board{v}_{n}" for v in range(problem.view_count)
+                                  for n in ("wx", "wy", "wz", "tx", "ty", "tz")]
+    jacobian = problem.jacobian(z).toarray()[inlier_rows]
+    covariance, sigma = parameter_covariance(jacobian, residual.ravel()[inlier_rows], names, scales)
+    P = layout.size
+    start = problem.predict(z0)
+    start_residual = start.pixels[start.valid] - np.concatenate(problem.observed)[start.valid]
+    residuals, outliers, row = [], [], 0
+    for mask in seen:
+        full = np.full((len(mask), 2), np.nan)
+        flags = np.zeros(len(mask), bool)
+        full[mask], flags[mask] = residual[row:row + mask.sum()], outlier[row:row + mask.sum()]
+        residuals.append(full)
+        outliers.append(flags)
+        row += mask.sum()
+    return CalibrationResult(
+        camera=layout.camera(z[:P]), board_poses=problem.board_poses(z), rms_px=float(np.sqrt(np.mean(
+            length[~outlier] ** 2))), residuals=residuals, outliers=outliers, names=layout.names,
+        parameters=z[:P].copy(), covariance=covariance[:P, :P], std=dict(zip(layout.names, np.sqrt(np.diag(
+            covariance)[:P]))), sigma_px=sigma, initial_rms_px=float(np.sqrt(np.mean(np.sum(start_residual ** 2,
+                                                                                          axis=1)))),
+        layout=layout, evaluations=int(solution.nfev), message=str(solution.message))
