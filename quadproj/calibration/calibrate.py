@@ -72,7 +72,8 @@ class CalibrationResult:
 
 def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *, estimate=("mirror_pose",),
               loss: str = "linear", f_scale: float = 1.0, max_nfev: int = 100, outlier_sigma: float = 4.0,
-              jacobian: str = "analytic", x_scale=None, device: Device = None) -> CalibrationResult:
+              jacobian: str = "analytic", tr_solver: str = "exact", x_scale=None,
+              device: Device = None) -> CalibrationResult:
     """Calibrate ``initial`` (the nominal design) from views of ``board``.
 
     observations: a list of (rows * columns, 2) pixel arrays, one per view, corner index j * columns + i, NaN rows
@@ -81,6 +82,8 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
     whose residual is longer than this many times the robust noise estimate is an outlier (it stays in the fit
     unless a robust loss lowers its weight; it is left out of the RMS and the covariance). jacobian: "analytic"
     (the kernels' derivatives, sparse) or "2-point" / "3-point" (SciPy's finite differences on the same sparsity).
+    tr_solver: "exact" (dense SVD steps: few evaluations while the unknowns number hundreds) or "lsmr" (the
+    sparse Jacobian as it is, for thousands of unknowns; finite differences then group columns by its pattern).
     x_scale: least_squares' x_scale (default: typical steps of each unknown). ValueError for unusable input.
     """
     from scipy.optimize import least_squares
@@ -93,6 +96,8 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
         raise ValueError(f"loss must be one of {LOSSES}; got {loss!r}")
     if jacobian not in ("analytic", "2-point", "3-point"):
         raise ValueError(f"jacobian must be 'analytic', '2-point' or '3-point'; got {jacobian!r}")
+    if tr_solver not in ("exact", "lsmr"):
+        raise ValueError(f"tr_solver must be 'exact' or 'lsmr'; got {tr_solver!r}")
     layout = ParameterLayout(initial, tuple([estimate] if isinstance(estimate, str) else estimate))
     observations = check_observations(observations, board)
     seen = [np.isfinite(o[:, 0]) for o in observations]
@@ -104,8 +109,13 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
                                  [R for R, _ in poses], lost_px=diagonal, device=device)
     z0 = problem.start([t for _, t in poses])
     scales = np.concatenate([layout.typical_steps()] + [[1e-3] * 3 + [1e-3 * initial.mirror.size] * 3] * len(poses))
-    options = dict(jac=lambda z: problem.jacobian(z).toarray(), tr_solver="exact") if jacobian == "analytic" else dict(jac=jacobian,
-                                                                              jac_sparsity=problem.sparsity())
+    if jacobian == "analytic":  # the sparse matrix, or its dense copy for the exact trust-region solver
+        jac = problem.jacobian if tr_solver == "lsmr" else (lambda z: problem.jacobian(z).toarray())
+        options = dict(jac=jac, tr_solver=tr_solver)
+    else:  # SciPy's finite differences: with lsmr on the sparsity pattern (a few evaluations per Jacobian)
+        options = dict(jac=jacobian, tr_solver=tr_solver)
+        if tr_solver == "lsmr":
+            options["jac_sparsity"] = problem.sparsity()
     solution = least_squares(problem.residuals, z0, method="trf", loss=loss, f_scale=f_scale, max_nfev=max_nfev,
                              x_scale=scales if x_scale is None else x_scale, **options)
     return _result(problem, layout, solution, z0, seen, outlier_sigma, scales)

@@ -22,10 +22,10 @@ def look_at(center: FloatArray, target: FloatArray, up: FloatArray) -> tuple[Flo
 
 def design_camera(kind: str = "on_axis") -> CatadioptricCamera:
     """A hyperbolic mirror (lower sheet, vertex at z = -1, rim at z = -3, foci at z = +-1.28) under an 800 x 600
-    pinhole (f = 330 px) above it: "on_axis" at (0, 0, 1) looking down the axis, "off_axis" at (0.9, 0.3, 1)
+    pinhole (f = 500 px: the mirror's rim fills the image's height) above it: "on_axis" at (0, 0, 1) looking down the axis, "off_axis" at (0.9, 0.3, 1)
     looking at (0, 0, -1.8). The pinhole is not at the focus: both are non-central; off-axis much more so."""
     mirror = Mirror.hyperboloid(1.0, 0.8, sheet="lower", z_rim=-3.0)
-    K = np.array([[330.0, 0.0, 399.5], [0.0, 330.0, 299.5], [0.0, 0.0, 1.0]])
+    K = np.array([[500.0, 0.0, 399.5], [0.0, 500.0, 299.5], [0.0, 0.0, 1.0]])
     if kind == "on_axis":
         R, t = look_at(np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, -2.0]), up=np.array([0.0, 1.0, 0.0]))
     elif kind == "off_axis":
