@@ -231,3 +231,18 @@ def test_undetermined_parameters_are_named():
         parameter_covariance(jacobian, rng.normal(size=40), ["alpha", "beta", "gamma"], np.ones(3))
     covariance, sigma = parameter_covariance(jacobian[:, :2], np.ones(40), ["alpha", "beta"], np.ones(2))
     assert covariance.shape == (2, 2) and sigma == pytest.approx(np.sqrt(40 / 38))
+
+
+def test_central_model_misses_the_off_axis_camera():
+    """docs/calibration.md's comparison: on the same corners Mei's central model (OpenCV omnidir, refined) fits
+    the off-axis camera an order of magnitude worse than the exact model, which sits at the noise level."""
+    pytest.importorskip("cv2.omnidir", reason="opencv-contrib")
+    from quadproj.calibration.central import fit_central
+
+    nominal, truth, poses = scene("off_axis")
+    observations = observe(truth, BOARD, poses, noise_px=NOISE_PX, seed=10)
+    central = fit_central(BOARD, observations, (nominal.camera.width, nominal.camera.height))
+    exact = calibrated("off_axis")
+    assert exact.rms_px <= 1.15 * NOISE_PX * np.sqrt(2)
+    assert central.rms_px > 4 * exact.rms_px
+    assert all(np.isfinite(r[:, 0]).all() for r in central.residuals)
