@@ -115,6 +115,29 @@ def test_hidden_mirror_pose_recovered(kind):
     assert "mirror_tilt_1 (deg)" in report and "12 views" in report
 
 
+@pytest.mark.parametrize("groups", [("mirror_pose",), ("mirror_pose", "mirror_shape")])
+def test_the_gauges_change_no_pixel(groups):
+    """The truth turned about its axis (and, with the shape, slid along it) is the camera of its coordinates."""
+    nominal, truth, poses = scene("off_axis")
+    layout = ParameterLayout(nominal, groups)
+    points = np.concatenate([BOARD.corners @ R.T + t for R, t in poses])
+    same = layout.camera(layout.coordinates_of(truth))
+    assert not np.allclose(same.mirror_R, truth.mirror_R, atol=1e-3)  # the truth's turn about the axis
+    np.testing.assert_allclose(same.project(points).pixels, truth.project(points).pixels, atol=1e-9)
+
+
+@pytest.mark.parametrize("groups", [("mirror_pose", "mirror_shape"), ("mirror_pose", "intrinsics", "distortion")])
+def test_more_groups_reach_the_noise_floor(groups):
+    """With the mirror's shape, or the pinhole's intrinsics and distortion, estimated too (from the nominal
+    values, which are the truth here): the fit at the noise level and each entry within 4 sigma of the truth."""
+    nominal, truth, poses = scene("off_axis")
+    result = calibrate(nominal, BOARD, observe(truth, BOARD, poses, noise_px=NOISE_PX, seed=10), estimate=groups,
+                       device="cpu")
+    assert result.rms_px <= 1.15 * NOISE_PX * np.sqrt(2)
+    z = (result.parameters - result.layout.coordinates_of(truth)) / np.array([result.std[n] for n in result.names])
+    assert np.all(np.abs(z) < 4), dict(zip(result.names, z.round(2)))
+
+
 def test_std_consistent_with_the_actual_error():
     """z = (estimate - truth) / std over 4 noise draws x 5 entries: mean z^2 near 1 (chi-square, 20 dof)."""
     nominal, truth, _ = scene("on_axis")

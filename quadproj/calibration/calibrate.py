@@ -72,7 +72,7 @@ class CalibrationResult:
 
 def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *, estimate=("mirror_pose",),
               loss: str = "linear", f_scale: float = 1.0, max_nfev: int = 100, outlier_sigma: float = 4.0,
-              jacobian: str = "analytic", tr_solver: str = "exact", x_scale=None,
+              jacobian: str = "analytic", tr_solver: str = "exact", x_scale="jac",
               device: Device = None) -> CalibrationResult:
     """Calibrate ``initial`` (the nominal design) from views of ``board``.
 
@@ -84,7 +84,8 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
     (the kernels' derivatives, sparse) or "2-point" / "3-point" (SciPy's finite differences on the same sparsity).
     tr_solver: "exact" (dense SVD steps: few evaluations while the unknowns number hundreds) or "lsmr" (the
     sparse Jacobian as it is, for thousands of unknowns; finite differences then group columns by its pattern).
-    x_scale: least_squares' x_scale (default: typical steps of each unknown). ValueError for unusable input.
+    x_scale: least_squares' x_scale ("jac": its scaling by the Jacobian's columns; or one typical step per unknown,
+    the estimated entries first, then 6 per view). ValueError for unusable input.
     """
     from scipy.optimize import least_squares
 
@@ -117,7 +118,7 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
         if tr_solver == "lsmr":
             options["jac_sparsity"] = problem.sparsity()
     solution = least_squares(problem.residuals, z0, method="trf", loss=loss, f_scale=f_scale, max_nfev=max_nfev,
-                             x_scale=scales if x_scale is None else x_scale, **options)
+                             x_scale=x_scale, **options)
     return _result(problem, layout, solution, z0, seen, outlier_sigma, scales)
 
 

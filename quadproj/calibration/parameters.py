@@ -140,19 +140,27 @@ class ParameterLayout:
 
     def coordinates_of(self, camera: CatadioptricCamera) -> FloatArray:
         """x (P,) of another camera of the same design (e.g. the truth in a test), for the estimated groups:
-        the smallest tilt that turns the initial axis onto ``camera``'s (the turn about the axis does not count)."""
+        the smallest tilt that turns the initial axis onto ``camera``'s (the turn about the axis does not count).
+        With "mirror_shape", ``camera``'s mirror origin first slides along its axis into the plane of shift_1,
+        shift_2, and A, B, C change to describe the same surface from there."""
+        axis, origin = camera.mirror_R[:, 2], camera.mirror_t
+        A, B, C = camera.mirror.A, camera.mirror.B, camera.mirror.C
+        if "mirror_shape" in self.groups and "mirror_pose" in self.groups:
+            slide = -np.dot(origin - self.initial.mirror_t, self.axis) / np.dot(axis, self.axis)
+            origin = origin + slide * axis  # the surface in the slid frame: z -> z + slide
+            B, C = B + 2 * A * slide, C - A * slide ** 2 - B * slide
         parts = []
         for group in self.groups:
             if group == "mirror_pose":
-                tilt = rotation_between(self.axis, camera.mirror_R[:, 2])
-                parts += [self.tilt_basis.T @ tilt, self.shift_basis.T @ (camera.mirror_t - self.initial.mirror_t)]
+                tilt = rotation_between(self.axis, axis)
+                parts += [self.tilt_basis.T @ tilt, self.shift_basis.T @ (origin - self.initial.mirror_t)]
             elif group == "intrinsics":
                 parts.append(_intrinsics(camera.camera.K) - _intrinsics(self.initial.camera.K))
             elif group == "distortion":
                 parts.append(camera.camera.dist - self.initial.camera.dist)
             else:
-                parts.append(np.array([camera.mirror.A - self.initial.mirror.A, camera.mirror.B - self.initial.mirror.B,
-                                       camera.mirror.C - self.initial.mirror.C]))
+                initial = self.initial.mirror
+                parts.append(np.array([A - initial.A, B - initial.B, C - initial.C]))
         return np.concatenate(parts)
 
 
