@@ -109,7 +109,6 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
     problem = CalibrationProblem(layout, [corners[s] for s in seen], [o[s] for o, s in zip(observations, seen)],
                                  [R for R, _ in poses], lost_px=diagonal, device=device)
     z0 = problem.start([t for _, t in poses])
-    scales = np.concatenate([layout.typical_steps()] + [[1e-3] * 3 + [1e-3 * initial.mirror.size] * 3] * len(poses))
     if jacobian == "analytic":  # the sparse matrix, or its dense copy for the exact trust-region solver
         jac = problem.jacobian if tr_solver == "lsmr" else (lambda z: problem.jacobian(z).toarray())
         options = dict(jac=jac, tr_solver=tr_solver)
@@ -119,7 +118,7 @@ def calibrate(initial: CatadioptricCamera, board: Checkerboard, observations, *,
             options["jac_sparsity"] = problem.sparsity()
     solution = least_squares(problem.residuals, z0, method="trf", loss=loss, f_scale=f_scale, max_nfev=max_nfev,
                              x_scale=x_scale, **options)
-    return _result(problem, layout, solution, z0, seen, outlier_sigma, scales)
+    return _result(problem, solution, z0, seen, outlier_sigma)
 
 
 def check_observations(observations, board: Checkerboard) -> list[FloatArray]:
@@ -157,33 +156,39 @@ def _check_spread(board_xy: FloatArray, view: int) -> None:
                          "corners spread over the board's plane")
 
 
-def _result(problem, layout, solution, z0, seen, outlier_sigma, scales) -> CalibrationResult:
-    z = solution.x
+def _result(problem: CalibrationProblem, solution, z0: FloatArray, seen: list, outlier_sigma: float):
+    """The CalibrationResult at the solution: residuals and outliers per view, covariance from the inliers."""
+    z, layout, P = solution.x, problem.layout, problem.layout.size
     projection = problem.predict(z)
-    residual = (projection.pixels - np.concatenate(problem.observed))
+    residual = projection.pixels - np.concatenate(problem.observed)
     length = np.linalg.norm(residual, axis=1)
     robust_sigma = 1.4826 * np.nanmedian(np.abs(residual))
     outlier = ~projection.valid | (length > outlier_sigma * max(robust_sigma, 1e-12))
     inlier_rows = np.repeat(~outlier, 2)
-    names = list(layout.names) + [f"board{v}_{n}" for v in range(problem.view_count)
-                                  for n in ("wx", "wy", "wz", "tx", "ty", "tz")]
     jacobian = problem.jacobian(z).toarray()[inlier_rows]
-    covariance, sigma = parameter_covariance(jacobian, residual.ravel()[inlier_rows], names, scales)
-    P = layout.size
+    covariance, sigma = parameter_covariance(jacobian, residual.ravel()[inlier_rows], problem.names,
+                                             problem.typical_steps())
     start = problem.predict(z0)
-    start_residual = start.pixels[start.valid] - np.concatenate(problem.observed)[start.valid]
-    residuals, outliers, row = [], [], 0
-    for mask in seen:
-        full = np.full((len(mask), 2), np.nan)
-        flags = np.zeros(len(mask), bool)
-        full[mask], flags[mask] = residual[row:row + mask.sum()], outlier[row:row + mask.sum()]
-        residuals.append(full)
-        outliers.append(flags)
-        row += mask.sum()
+    start_length = np.linalg.norm(start.pixels - np.concatenate(problem.observed), axis=1)[start.valid]
     return CalibrationResult(
-        camera=layout.camera(z[:P]), board_poses=problem.board_poses(z), rms_px=float(np.sqrt(np.mean(
-            length[~outlier] ** 2))), residuals=residuals, outliers=outliers, names=layout.names,
-        parameters=z[:P].copy(), covariance=covariance[:P, :P], std=dict(zip(layout.names, np.sqrt(np.diag(
-            covariance)[:P]))), sigma_px=sigma, initial_rms_px=float(np.sqrt(np.mean(np.sum(start_residual ** 2,
-                                                                                          axis=1)))),
-        layout=layout, evaluations=int(solution.nfev), message=str(solution.message))
+        camera=layout.camera(z[:P]), board_poses=problem.board_poses(z), rms_px=_rms(length[~outlier]),
+        residuals=_per_view(residual, seen, np.nan), outliers=_per_view(outlier, seen, False), names=layout.names,
+        parameters=z[:P].copy(), covariance=covariance[:P, :P],
+        std=dict(zip(layout.names, np.sqrt(np.diag(covariance)[:P]))), sigma_px=sigma,
+        initial_rms_px=_rms(start_length), layout=layout, evaluations=int(solution.nfev),
+        message=str(solution.message))
+
+
+def _rms(lengths: FloatArray) -> float:
+    return float(np.sqrt(np.mean(lengths ** 2)))
+
+
+def _per_view(values: FloatArray, seen: list, fill) -> list:
+    """Rows of the seen corners (all views in order) back to one (rows * columns, ...) array per view."""
+    out, row = [], 0
+    for mask in seen:
+        full = np.full((len(mask),) + values.shape[1:], fill, dtype=values.dtype)
+        full[mask] = values[row:row + mask.sum()]
+        out.append(full)
+        row += mask.sum()
+    return out

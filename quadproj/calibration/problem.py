@@ -59,6 +59,17 @@ class CalibrationProblem:
     def residual_count(self) -> int:
         return 2 * sum(len(p) for p in self.board_points)
 
+    @property
+    def names(self) -> list[str]:
+        """The name of each unknown in z: the layout's, then board<v>_wx, _wy, _wz, _tx, _ty, _tz."""
+        return list(self.layout.names) + [f"board{v}_{n}" for v in range(self.view_count)
+                                          for n in ("wx", "wy", "wz", "tx", "ty", "tz")]
+
+    def typical_steps(self) -> FloatArray:
+        """(size,) a typical change of each unknown: the layout's, then 1 mrad and 1e-3 mirror sizes per pose."""
+        pose = [1e-3] * 3 + [1e-3 * self.layout.initial.mirror.size] * 3
+        return np.concatenate([self.layout.typical_steps()] + [pose] * self.view_count)
+
     def start(self, translations: list[FloatArray]) -> FloatArray:
         """z at the initial camera and the boards at R_v0, ``translations[v]``."""
         poses = [np.concatenate([np.zeros(3), t]) for t in translations]
