@@ -130,8 +130,8 @@ class ParameterLayout:
         return np.concatenate(blocks, axis=2)
 
     def typical_steps(self) -> FloatArray:
-        """(P,) the size of a typical change of each entry (least_squares' x_scale): 1 mrad, 1e-3 mirror sizes,
-        1e-3 of the focal length, 0.1 px, 1e-3 for distortion and A, and the matching powers of the size for B, C."""
+        """(P,) a typical change of each entry (column scales of the rank check; finite-difference steps): 1 mrad,
+        1e-3 mirror sizes, 1e-3 of the focal length, 0.1 px, 1e-3 for distortion and A, the size's powers for B, C."""
         size, f = self.initial.mirror.size, float(self.initial.camera.K[0, 0])
         steps = {"mirror_tilt_1": 1e-3, "mirror_tilt_2": 1e-3, "fx": 1e-3 * f, "fy": 1e-3 * f, "cx": 0.1, "cy": 0.1,
                  "A": 1e-3, "B": 1e-3 * size, "C": 1e-3 * size ** 2}
