@@ -169,6 +169,31 @@ def first_hit_parameter(o: wp.vec3d, d: wp.vec3d, A: wp.float64, B: wp.float64, 
     return wp.float64(-1.0)
 
 
+@wp.func
+def reflected_ray(px: wp.vec2d, camera: CatadioptricParameters):
+    """Pixel (u, v) -> camera ray (undistorted) -> first hit M on the clipped mirror -> reflected unit ray: returns
+    (M world, unit direction world, True), or (NaN, NaN, False) where undistortion fails or the ray misses."""
+    nan = wp.float64(wp.nan)
+    none = wp.vec3d(nan, nan, nan)
+    xd = camera.K_inv * wp.vec3d(px[0], px[1], wp.float64(1.0))
+    xy = undistort(wp.vec2d(xd[0], xd[1]), camera.dist)
+    if not (wp.isfinite(xy[0]) and wp.isfinite(xy[1])):
+        return none, none, False
+    R, mirror_R = camera.R, camera.mirror_R
+    ray_world = wp.normalize(wp.transpose(R) * wp.vec3d(xy[0], xy[1], wp.float64(1.0)))
+    center = -(wp.transpose(R) * camera.t)
+    o = wp.transpose(mirror_R) * (center - camera.mirror_t)
+    d = wp.transpose(mirror_R) * ray_world
+    A, B = camera.A, camera.B
+    hit = first_hit_parameter(o, d, A, B, camera.C, camera.z_min, camera.z_max)
+    if hit <= wp.float64(0.0):
+        return none, none, False
+    m = o + hit * d
+    n = wp.normalize(wp.vec3d(m[0], m[1], A * m[2] + B / wp.float64(2.0)))
+    r = d - wp.float64(2.0) * wp.dot(d, n) * n
+    return mirror_R * m + camera.mirror_t, mirror_R * r, True
+
+
 @wp.kernel(enable_backward=False)
 def backproject_kernel(
     pixels: wp.array(dtype=wp.vec2d),
@@ -180,28 +205,9 @@ def backproject_kernel(
 ):
     """Pixel -> camera ray (undistorted) -> first hit M on the clipped mirror -> reflected unit ray (world)."""
     i = wp.tid()
-    K_inv, dist, R, t = camera.K_inv, camera.dist, camera.R, camera.t
-    mirror_R, mirror_t = camera.mirror_R, camera.mirror_t
-    A, B, C, z_min, z_max = camera.A, camera.B, camera.C, camera.z_min, camera.z_max
-    nan = wp.float64(wp.nan)
-    origins[i] = wp.vec3d(nan, nan, nan)
-    directions[i] = wp.vec3d(nan, nan, nan)
+    origin, direction, ok = reflected_ray(pixels[i], camera)
+    origins[i] = origin
+    directions[i] = direction
     valid[i] = wp.uint8(0)
-    px = pixels[i]
-    xd = K_inv * wp.vec3d(px[0], px[1], wp.float64(1.0))
-    xy = undistort(wp.vec2d(xd[0], xd[1]), dist)
-    if not (wp.isfinite(xy[0]) and wp.isfinite(xy[1])):
-        return
-    ray_world = wp.normalize(wp.transpose(R) * wp.vec3d(xy[0], xy[1], wp.float64(1.0)))
-    center = -(wp.transpose(R) * t)
-    o = wp.transpose(mirror_R) * (center - mirror_t)
-    d = wp.transpose(mirror_R) * ray_world
-    hit = first_hit_parameter(o, d, A, B, C, z_min, z_max)
-    if hit <= wp.float64(0.0):
-        return
-    m = o + hit * d
-    n = wp.normalize(wp.vec3d(m[0], m[1], A * m[2] + B / wp.float64(2.0)))
-    r = d - wp.float64(2.0) * wp.dot(d, n) * n
-    origins[i] = mirror_R * m + mirror_t
-    directions[i] = mirror_R * r
-    valid[i] = wp.uint8(1)
+    if ok:
+        valid[i] = wp.uint8(1)

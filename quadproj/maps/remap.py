@@ -16,7 +16,9 @@ import numpy as np
 
 from ..camera.catadioptric import CatadioptricCamera, CatadioptricProjection
 from ..core.array_types import ArrayLike, BoolArray, Device, Float32Array, FloatArray, NDArray
+from ..core.device import resolve_device
 from ..core.errors import as_finite_float, as_finite_vector3
+from ..engine.render import ray_map_warp
 from .views import _View
 
 
@@ -98,8 +100,6 @@ def _tile_rows(tile_rows, width, device):
     """The rows per tile: ``tile_rows`` checked, or the default for ``device`` (resolved as forward_project
     does)."""
     if tile_rows is None:
-        from ..core.device import resolve_device
-
         if resolve_device(device) == "cpu":
             return CPU_TILE_ROWS
         return max(CPU_TILE_ROWS, GPU_TILE_PIXELS // max(int(width), 1))
@@ -169,10 +169,18 @@ class RayMap:
     valid: BoolArray
 
 
+def _progress_bar(progress, rows, description):
+    """A tqdm bar over image ``rows`` (``update(n)``, ``close()``), or one that shows nothing."""
+    from tqdm import tqdm
+
+    return tqdm(total=rows, desc=description, unit="row", disable=not progress)
+
+
 def ray_map(camera: CatadioptricCamera, *, tile_rows: int | None = None, device: Device = None,
             progress: bool = False, offset: tuple[float, float] = (0.0, 0.0)) -> RayMap:
-    """The RayMap of every pixel of ``camera``'s image, by CatadioptricCamera.backproject in tiles of
-    ``tile_rows`` image rows (memory of the Warp arrays bounded by the tile; default as for remap_maps).
+    """The RayMap of every pixel of ``camera``'s image, one kernel a tile of ``tile_rows`` image rows
+    (kernels/render.py: ray_map_kernel; memory of the Warp arrays bounded by the tile; default as for remap_maps;
+    CPU tiles run on all cores). The host path it replaced: quadproj.maps.render_reference.ray_map_host.
     ``progress`` shows a tqdm bar. ``offset`` (du, dv), pixels: trace the point (u + du, v + dv) of each pixel
     instead of its centre (supersampled renders)."""
     if not isinstance(camera, CatadioptricCamera):
@@ -180,26 +188,14 @@ def ray_map(camera: CatadioptricCamera, *, tile_rows: int | None = None, device:
     offset = np.asarray(offset, dtype=np.float64)
     if offset.shape != (2,) or not np.all(np.abs(offset) <= 0.5):
         raise ValueError(f"offset must be (du, dv) pixels within the pixel, |du|, |dv| <= 0.5; got {offset.tolist()}")
+    device = resolve_device(device)
     tile_rows = _tile_rows(tile_rows, camera.camera.width, device)
     height, width = camera.camera.height, camera.camera.width
-    points = np.full((height, width, 3), np.nan)
-    directions = np.full((height, width, 3), np.nan)
-    valid = np.zeros((height, width), dtype=bool)
-    starts = range(0, height, int(tile_rows))
-    if progress:
-        from tqdm import tqdm
-
-        starts = tqdm(starts, desc="ray map", unit="tile")
-    for start in starts:
-        rows = slice(start, min(start + int(tile_rows), height))
-        v, u = np.mgrid[rows, 0:width]
-        rays = camera.backproject(np.column_stack([u.ravel(), v.ravel()]) + offset, device=device)
-        shape = v.shape
-        points[rows] = rays.origins.reshape(shape + (3,))
-        directions[rows] = rays.directions.reshape(shape + (3,))
-        valid[rows] = rays.valid.reshape(shape)
-    points[~valid] = np.nan
-    directions[~valid] = np.nan
+    bar = _progress_bar(progress, height, "ray map")
+    origins, directions, valid = ray_map_warp(camera, offset, device, tile_rows, on_tile=bar.update)
+    bar.close()
+    points, directions = origins.numpy().reshape(height, width, 3), directions.numpy().reshape(height, width, 3)
+    valid = valid.numpy().astype(bool)
     return RayMap(points, directions, valid)
 
 
