@@ -180,3 +180,18 @@ def splat_points(camera, chunks, samples, channels, background, device, threads=
     for points, colours in chunks:
         zbuffer.add(points, colours)
     return zbuffer.resolve(background)
+
+
+def lut_projection(camera, centre, ranges, shape, first, count, device):
+    """(pixels (count, 2) float64, valid (count,) bool) numpy: CatadioptricCamera.project of the forward LUT's
+    nodes first .. first + count - 1 (kernels/lut.py), generated and projected on ``device``. ``ranges``: the
+    (low, high) of azimuth, elevation (radians) and inverse depth (1/m); ``shape`` (na, ne, nd)."""
+    wp = warp()
+    from ..kernels.lut import lut_nodes_kernel
+
+    points = wp.empty(count, dtype=wp.vec3d, device=device)
+    low, high = zip(*ranges)
+    wp.launch(lut_nodes_kernel, dim=count, inputs=[int(first), wp.vec3d(*centre), wp.vec3d(*low), wp.vec3d(*high),
+                                                   wp.vec3i(*shape)], outputs=[points], device=device)
+    pixels, _, valid = project_points(camera, points)
+    return pixels.numpy().reshape(count, 2), valid.numpy().astype(bool)

@@ -18,7 +18,9 @@ import numpy as np
 
 from ..camera.catadioptric import CatadioptricCamera
 from ..core.array_types import ArrayLike, BoolArray, Device, FloatArray, PathLike
+from ..core.device import resolve_device
 from ..core.errors import as_finite_vector3, as_points
+from ..engine.render import lut_projection
 
 CONVENTION = ("quadproj forward LUT: node (ia, ie, id) at image x = ia, y = id * ne + ie; u, v are source pixel "
               "coordinates with (0, 0) the centre of the top-left pixel (NaN where invalid); valid is 1 or 0")
@@ -69,7 +71,8 @@ class ForwardLUT:
               elevation_range: tuple[float, float], inverse_depth_range: tuple[float, float],
               shape: tuple[int, ...], *, device: Device = None, progress: bool = True,
               chunk: int = 1_000_000) -> Self:
-        """Project every node of the grid exactly through the CatadioptricCamera ``camera``.
+        """Project every node of the grid exactly through the CatadioptricCamera ``camera``: per chunk of
+        ``chunk`` nodes one kernel generates them and the projection runs on ``device`` (engine/render.py).
 
         azimuth_range: width at most 2 pi (e.g. (-pi, pi)); elevation_range within [-pi/2, pi/2]; inverse_depth_range
         strictly positive (1/m; a far limit such as 1e-4 stands for 10 km); shape (na, ne, nd), each >= 2.
@@ -94,17 +97,18 @@ class ForwardLUT:
             raise ValueError(f"shape must be three integers (na, ne, nd), each at least 2; got {shape}")
         lut = cls(centre, azimuth_range, elevation_range, inverse_depth_range, np.full(shape + (2,), np.nan),
                   np.zeros(shape, bool))
-        points = lut.node_points().reshape(-1, 3)
         pixels, valid = lut.pixels.reshape(-1, 2), lut.valid.reshape(-1)
-        starts = range(0, len(points), int(chunk))
+        ranges = (azimuth_range, elevation_range, inverse_depth_range)
+        device = resolve_device(device)
+        starts = range(0, len(valid), int(chunk))
         if progress:
             from tqdm import tqdm
 
             starts = tqdm(starts, desc="forward LUT", unit="chunk")
         for start in starts:
-            result = camera.project(points[start:start + int(chunk)], device=device)
-            pixels[start:start + len(result.valid)] = result.pixels
-            valid[start:start + len(result.valid)] = result.valid
+            count = min(int(chunk), len(valid) - start)
+            pixels[start:start + count], valid[start:start + count] = lut_projection(
+                camera, centre, ranges, shape, start, count, device)
         return lut
 
     def coordinates(self, points: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
