@@ -6,6 +6,8 @@ surfaces, st_map and fixed-point maps.
 """
 from .remap import (CPU_TILE_ROWS, GPU_TILE_PIXELS, INTER_BITS, RayMap, RemapMaps, SceneRange, ScenePlane,
                     SceneSphere, ray_map, remap_maps, st_map, to_fixed_point)
+from .reproject import DepthReprojection, depth_points, reproject_depth
 
 __all__ = ["remap_maps", "RemapMaps", "ray_map", "RayMap", "SceneSphere", "ScenePlane", "SceneRange", "st_map",
-           "to_fixed_point", "INTER_BITS", "CPU_TILE_ROWS", "GPU_TILE_PIXELS"]
+           "to_fixed_point", "INTER_BITS", "CPU_TILE_ROWS", "GPU_TILE_PIXELS", "reproject_depth", "DepthReprojection",
+           "depth_points"]
