@@ -15,6 +15,9 @@ Modules:
     compaction      gather/scatter of the split schedule
     camera          the CatadioptricParameters struct, distortion, backprojection and pixel Jacobians
     sampling        bilinear remap sampling
+    render          ray maps, environment renders, the pinhole of reflection points (dense renders, maps/render.py)
+    zbuffer         the point-splatting z-buffer (atomic min of depth, then of the point's index)
+    lut             the nodes of a forward lookup table
 Each of geometry, polynomial, roots, reflection, fast_path and forward has a ``make_*(precision)`` factory; the
 module-level names are its float64 functions.
 """
