@@ -122,3 +122,27 @@ def test_bad_input_says_what_was_expected(cat, env):
         render_point_cloud(cat, np.zeros((1, 3)), np.zeros(1), chunk=0)
     with pytest.raises(ValueError, match="colours must have shape"):
         render_point_cloud(cat, np.zeros((2, 3)), np.zeros(3))
+
+
+def test_device_arrays_go_in_and_stay_on_the_device(cat, env):
+    import warp as wp
+
+    points, colours = environment_point_cloud(env, 5_000, 6.0, center=cat.camera.center, seed=5)
+    expected, expected_depth = render_point_cloud(cat, points, colours, return_depth=True, device="cpu")
+    on_device = wp.array(points, dtype=wp.vec3d, device="cpu")
+    image, depth = render_point_cloud(cat, on_device, wp.array(colours, dtype=wp.float32, device="cpu"),
+                                      return_depth=True, output="warp", chunk=2_000)
+    assert isinstance(image, wp.array) and isinstance(depth, wp.array) and image.shape == (240, 320, 3)
+    np.testing.assert_array_equal(image.numpy(), expected)
+    np.testing.assert_array_equal(depth.numpy(), expected_depth)
+    # one channel as (N,), and a float64 (N, 3) producer of DLPack other than numpy: a Warp float64 array
+    grey = render_point_cloud(cat, wp.array(points, dtype=wp.float64, device="cpu"),
+                              wp.array(colours[:, 0], dtype=wp.float32, device="cpu"))
+    np.testing.assert_array_equal(grey[..., 0], expected[..., 0])
+    rendered = render_environment(cat, env, samples=1, output="warp", device="cpu")
+    assert isinstance(rendered, wp.array)
+    np.testing.assert_array_equal(rendered.numpy(), render_environment(cat, env, samples=1, device="cpu"))
+    with pytest.raises(ValueError, match="colours must be a float32"):
+        render_point_cloud(cat, on_device, wp.array(colours, dtype=wp.float64, device="cpu"))
+    with pytest.raises(ValueError, match="output must be 'numpy' or 'warp'"):
+        render_point_cloud(cat, points, colours, output="torch")

@@ -166,8 +166,11 @@ class ZBuffer:
 
 
 def device_array(values, device, dtype):
-    """A Warp array on ``device`` of host ``values``: "vec3d" (N, 3) float64 rows, or "float32" (N, C)."""
+    """A Warp array on ``device`` of host ``values``: "vec3d" (N, 3) float64 rows, or "float32" (N, C); a Warp
+    array comes back as it is."""
     wp = warp()
+    if isinstance(values, wp.array):
+        return values
     if dtype == "vec3d":
         return wp.array(np.ascontiguousarray(values, dtype=np.float64), dtype=wp.vec3d, device=device)
     return wp.array(np.ascontiguousarray(values, dtype=np.float32), dtype=wp.float32, device=device)
@@ -195,3 +198,30 @@ def lut_projection(camera, centre, ranges, shape, first, count, device):
                                                    wp.vec3i(*shape)], outputs=[points], device=device)
     pixels, _, valid = project_points(camera, points)
     return pixels.numpy().reshape(count, 2), valid.numpy().astype(bool)
+
+
+def is_device_array(values):
+    """Whether ``values`` is a Warp array, or another library's array (PyTorch, CuPy, JAX) seen through DLPack or
+    ``__cuda_array_interface__``: an input to use in place rather than a numpy array or a list."""
+    wp = warp()
+    if isinstance(values, wp.array):
+        return True
+    return not isinstance(values, np.ndarray) and (hasattr(values, "__dlpack__") or
+                                                   hasattr(values, "__cuda_array_interface__"))
+
+
+def as_device_colours(colours, count, device):
+    """Colours (N, C) float32 as a Warp array on ``device``, in place: a Warp float32 array (N, C) or (N,), or a
+    DLPack producer of one. ValueError (what was expected) otherwise."""
+    wp = warp()
+    expected = f"a float32 (N, C) or (N,) array with N = {count}, on the points' device ({device})"
+    try:
+        array = colours if isinstance(colours, wp.array) else wp.from_dlpack(colours)
+    except (RuntimeError, TypeError, BufferError, AttributeError) as exc:
+        raise ValueError(f"colours must be {expected}; {exc}") from exc
+    if array.ndim == 1:
+        array = array.reshape((array.shape[0], 1))
+    if array.dtype != wp.float32 or array.ndim != 2 or array.shape[0] != count or str(array.device) != device:
+        raise ValueError(f"colours must be {expected}; got a Warp array of {array.dtype.__name__}, shape "
+                         f"{array.shape}, on {array.device}")
+    return array

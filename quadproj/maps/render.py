@@ -11,13 +11,17 @@ Both renders can supersample: ``samples`` per pixel side, averaged. Images are (
 nothing get ``background``. The host paths these replaced (numpy around one kernel a tile) are
 quadproj.maps.render_reference's, the reference of tests/test_render_device.py.
 """
+from typing import Literal
+
 import numpy as np
 
 from ..camera.catadioptric import CatadioptricCamera
 from ..core.array_types import ArrayLike, Device, Float32Array, FloatArray
 from ..core.device import resolve_device
 from ..core.errors import as_finite_vector3, as_points, as_positive_int
-from ..engine.render import device_array, render_environment_warp, splat_points
+from ..core.interop import as_warp_points
+from ..engine.render import (as_device_colours, device_array, is_device_array, render_environment_warp,
+                             splat_points)
 from .environment import (ENVIRONMENT_SAMPLES, as_environment, environment_lookup_maps, sample_environment,
                           subpixel_offsets)
 from .remap import SceneSphere, _tile_rows
@@ -29,7 +33,8 @@ __all__ = ["ENVIRONMENT_SAMPLES", "environment_lookup_maps", "sample_environment
 
 def render_environment(camera: CatadioptricCamera, environment: ArrayLike, *, radius: float | None = None,
                        center: ArrayLike | None = None, background: float = 0.0, samples: int = ENVIRONMENT_SAMPLES,
-                       method: str = "warp", device: Device = None, tile_rows: int | None = None) -> Float32Array:
+                       method: str = "warp", device: Device = None, tile_rows: int | None = None,
+                       output: Literal["numpy", "warp"] = "numpy") -> Float32Array:
     """The catadioptric camera's image (H, W, C) float32 of an equirectangular ``environment`` (He, We, C).
 
     ``radius`` None: the environment is at infinity (each pixel shows the environment in its reflected ray's
@@ -38,13 +43,16 @@ def render_environment(camera: CatadioptricCamera, environment: ArrayLike, *, ra
     ``samples``: rays per pixel side (subpixel_offsets), averaged, a ray that misses the mirror counting as
     ``background``; 1 traces the pixel centres only. ``method`` "warp": one kernel a tile of ``tile_rows`` rows
     (kernels/render.py, bilinear, longitude wrapped; default tiles as remap_maps'); "oiio": the host path with
-    OpenImageIO's st_warp (triangle filter) as sampler.
+    OpenImageIO's st_warp (triangle filter) as sampler. ``output="warp"``: the image stays on ``device``, a Warp
+    array (method "warp" only).
     """
-    if method == "oiio":
+    if output not in ("numpy", "warp"):
+        raise ValueError(f"output must be 'numpy' or 'warp'; got {output!r}")
+    if method == "oiio" and output == "numpy":
         return render_environment_host(camera, environment, radius=radius, center=center, background=background,
                                        samples=samples, method=method, device=device)
     if method != "warp":
-        raise ValueError(f"method must be 'warp' or 'oiio'; got {method!r}")
+        raise ValueError(f"method must be 'warp' or 'oiio' (output='numpy' only); got {method!r}")
     if not isinstance(camera, CatadioptricCamera):
         raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
     env = as_environment(environment)
@@ -57,7 +65,8 @@ def render_environment(camera: CatadioptricCamera, environment: ArrayLike, *, ra
         sphere = (scene.center, scene.radius)
     device = resolve_device(device)
     tile_rows = _tile_rows(tile_rows, camera.camera.width, device)
-    return render_environment_warp(camera, env, offsets, background, sphere, device, tile_rows).numpy()
+    image = render_environment_warp(camera, env, offsets, background, sphere, device, tile_rows)
+    return image.numpy() if output == "numpy" else image
 
 
 def environment_point_cloud(environment: ArrayLike, count: int, radius: float, *, center: ArrayLike = (0.0, 0.0, 0.0),
@@ -96,8 +105,8 @@ def _as_colours(colours, count):
 
 def render_point_cloud(camera: CatadioptricCamera, points: ArrayLike, colours: ArrayLike, *,
                        background: ArrayLike = 0.0, samples: int = 1, device: Device = None, chunk: int = 1_000_000,
-                       progress: bool = False,
-                       return_depth: bool = False) -> Float32Array | tuple[Float32Array, FloatArray]:
+                       progress: bool = False, return_depth: bool = False,
+                       output: Literal["numpy", "warp"] = "numpy") -> Float32Array | tuple[Float32Array, FloatArray]:
     """The catadioptric camera's image (H, W, C) float32 of a coloured point cloud, with a z-buffer.
 
     points (N, 3) world, metres; colours (N, C) or (N,). Each point is projected exactly (as CatadioptricCamera.project)
@@ -110,26 +119,38 @@ def render_point_cloud(camera: CatadioptricCamera, points: ArrayLike, colours: A
     ``progress`` shows a tqdm bar. Pixels without a point get ``background`` (a number or one per channel). With
     ``return_depth`` also the winning path lengths (H, W) float64 (the shortest of a pixel's cells), NaN where no
     point landed.
+    Device-resident use: ``points`` a Warp array (N,) vec3d or a float64 (N, 3) array through DLPack /
+    ``__cuda_array_interface__`` (PyTorch, CuPy, JAX) and ``colours`` a float32 Warp / DLPack array on the same
+    device are used in place (``device`` is theirs); ``output="warp"`` leaves the image (and depth) there as Warp
+    arrays.
     """
     if not isinstance(camera, CatadioptricCamera):
         raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
-    points = as_points(points, "points")
-    colours = _as_colours(colours, len(points))
+    if output not in ("numpy", "warp"):
+        raise ValueError(f"output must be 'numpy' or 'warp'; got {output!r}")
     chunk = as_positive_int(chunk, "chunk")
     samples = as_positive_int(samples, "samples")
-    background = np.broadcast_to(np.asarray(background, dtype=np.float32), (colours.shape[1],))
-    device = resolve_device(device)
-    starts = range(0, len(points), chunk)
+    if is_device_array(points):
+        points = as_warp_points(points)
+        device = str(points.device)
+        colours = as_device_colours(colours, points.shape[0], device)
+    else:
+        points = as_points(points, "points")
+        colours = _as_colours(colours, len(points))
+        device = resolve_device(device)
+    count, channels = points.shape[0], colours.shape[1]
+    background = np.broadcast_to(np.asarray(background, dtype=np.float32), (channels,))
+    starts = range(0, count, chunk)
     if progress:
         from tqdm import tqdm
 
         starts = tqdm(starts, desc="point cloud", unit="chunk")
-    chunks = ((device_array(points[start:start + chunk], device, "vec3d"),
-               device_array(colours[start:start + chunk], device, "float32")) for start in starts)
-    image, depth = splat_points(camera, chunks, samples, colours.shape[1], background, device)
-    if return_depth:
-        return image.numpy(), depth.numpy()
-    return image.numpy()
+    chunks = ((device_array(points[start:min(start + chunk, count)], device, "vec3d"),
+               device_array(colours[start:min(start + chunk, count)], device, "float32")) for start in starts)
+    image, depth = splat_points(camera, chunks, samples, channels, background, device)
+    if output == "numpy":
+        image, depth = image.numpy(), depth.numpy()
+    return (image, depth) if return_depth else image
 
 
 def procedural_environment(width: int = 512, height: int = 256) -> Float32Array:
