@@ -130,6 +130,9 @@ def render_point_cloud(camera: CatadioptricCamera, points: ArrayLike, colours: A
         raise ValueError(f"output must be 'numpy' or 'warp'; got {output!r}")
     chunk = as_positive_int(chunk, "chunk")
     samples = as_positive_int(samples, "samples")
+    # as_warp_points and reshapes view the caller's memory without owning it, and Python 3.11+ hands the arguments'
+    # only references to this frame: keep the caller's arrays alive until the image is made
+    caller_arrays = (points, colours)
     if is_device_array(points):
         points = as_warp_points(points)
         device = str(points.device)
@@ -148,6 +151,7 @@ def render_point_cloud(camera: CatadioptricCamera, points: ArrayLike, colours: A
     chunks = ((device_array(points[start:min(start + chunk, count)], device, "vec3d"),
                device_array(colours[start:min(start + chunk, count)], device, "float32")) for start in starts)
     image, depth = splat_points(camera, chunks, samples, channels, background, device)
+    del caller_arrays
     if output == "numpy":
         image, depth = image.numpy(), depth.numpy()
     return (image, depth) if return_depth else image
