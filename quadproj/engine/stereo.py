@@ -1,0 +1,108 @@
+"""Host side of the plane-sweep kernels (kernels/stereo.py): the mirrors' parameters, the depth tiles and the
+copies. Called by quadproj.stereo.plane_sweep, which checks the inputs."""
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from ..core.device import cpu_threads, resolve_device, warp
+from ..core.tables import SOLVER_NAMES
+from .camera import catadioptric_parameters
+from .parameters import check_cop, fast_path_side, projection_parameters
+
+COST_KINDS = {"zncc": 0, "variance": 1}
+"""The cost names of plane_sweep and their codes in kernels/stereo.py (COST_ZNCC, COST_VARIANCE)."""
+GPU_TILE_SAMPLES = 1 << 26
+"""Samples (pixels x depths x mirrors, 4 bytes each) held on a GPU at once: depths are swept in tiles of this."""
+
+
+def mirror_tables(cameras, device):
+    """Warp arrays of the mirrors' ProjectionParameters (COP in each mirror's frame; the fast path where
+    forward_project would use it) and of their CatadioptricParameters (pinhole and pose), one row a camera."""
+    wp = warp()
+    from ..kernels.camera import CatadioptricParameters
+    from ..kernels.parameters import ProjectionParameters
+
+    projections, poses = [], []
+    for camera in cameras:
+        cop = check_cop(camera.center_in_mirror_frame(), camera.mirror)
+        projections.append(projection_parameters(cop, camera.mirror, fast_path_side(camera.mirror, cop, None)))
+        poses.append(catadioptric_parameters(camera))
+    return (wp.array(projections, dtype=ProjectionParameters, device=device),
+            wp.array(poses, dtype=CatadioptricParameters, device=device))
+
+
+def sweep_costs(center, rays, view_shape, depths, cameras, image_of_mirror, grey_images, *, window, cost, device=None,
+                threads=None, solver="aberth"):
+    """The cost volume of a plane sweep.
+
+    center: (3,) the view's centre, world; rays: (P, 3) world, P = h * w row-major reference pixels, each scaled
+    so that center + depth * ray is the scene point at that depth (NaN rows: pixels that see nothing); view_shape:
+    (h, w); depths: (D,); cameras: M CatadioptricCamera; image_of_mirror: (M,) which of ``grey_images`` (I, H, W)
+    float32 shows mirror m; window: odd side of the cost window (pixels); cost: a key of COST_KINDS.
+    Returns (cost (P, D) float32, NaN where undetermined; seen_by (P, D) int32: the mirrors that see the point).
+    """
+    wp = warp()
+    from ..kernels.stereo import sweep_cost_kernel
+
+    device = resolve_device(device)
+    height, width = view_shape
+    count, n_depths, n_mirrors = len(rays), len(depths), len(cameras)
+    cost_volume = np.full((count, n_depths), np.nan, dtype=np.float32)
+    seen_by = np.zeros((count, n_depths), dtype=np.int32)
+    half = window // 2
+    min_window = max(2, (window * window + 1) // 2)  # at least half the window seen by both mirrors of a pair
+
+    def run(start, stop, dev):
+        samples = launch_samples(center, rays, depths[start:stop], cameras, image_of_mirror, grey_images, dev, solver)
+        tile_cost = wp.empty((count, stop - start), dtype=wp.float32, device=dev)
+        tile_seen = wp.empty((count, stop - start), dtype=wp.int32, device=dev)
+        wp.launch(sweep_cost_kernel, dim=(count, stop - start),
+                  inputs=[samples, width, height, half, COST_KINDS[cost], min_window],
+                  outputs=[tile_cost, tile_seen], device=dev)
+        cost_volume[:, start:stop] = tile_cost.numpy()
+        seen_by[:, start:stop] = tile_seen.numpy()
+
+    tiles = depth_tiles(n_depths, count * n_mirrors, device, threads)
+    if device != "cpu" or len(tiles) == 1:
+        for start, stop in tiles:
+            run(start, stop, device)
+    else:
+        run(*tiles[0], "cpu")  # load (compile) the module once before threads launch
+        with ThreadPoolExecutor(max_workers=threads or cpu_threads()) as pool:
+            list(pool.map(lambda tile: run(tile[0], tile[1], "cpu"), tiles[1:]))
+    return cost_volume, seen_by
+
+
+def launch_samples(center, rays, depths, cameras, image_of_mirror, grey_images, device, solver="aberth"):
+    """sweep_samples_kernel on ``device``: the (P, D, M) Warp array of grey samples (NaN: mirror m shows no
+    reflection of the point in its image); arguments as for sweep_costs."""
+    wp = warp()
+    from ..kernels.stereo import sweep_samples_kernel
+
+    mirrors, poses = mirror_tables(cameras, device)
+    samples = wp.empty((len(rays), len(depths), len(cameras)), dtype=wp.float32, device=device)
+    wp.launch(sweep_samples_kernel, dim=samples.shape,
+              inputs=[wp.vec3d(*center), wp.array(rays, dtype=wp.vec3d, device=device),
+                      wp.array(np.asarray(depths, dtype=np.float64), dtype=wp.float64, device=device),
+                      mirrors, poses, wp.array(np.asarray(image_of_mirror, dtype=np.int32), device=device),
+                      wp.array(grey_images, dtype=wp.float32, device=device), SOLVER_NAMES[solver]],
+              outputs=[samples], device=device)
+    return samples
+
+
+def sweep_samples(center, rays, depths, cameras, image_of_mirror, grey_images, *, device=None, solver="aberth"):
+    """The grey samples (P, D, M) float32 that the sweep compares, on the host (NaN where mirror m shows no
+    reflection of center + depths[d] * rays[p] inside its image); arguments as for sweep_costs. For tests and
+    for looking at one sweep's samples."""
+    return launch_samples(center, rays, depths, cameras, image_of_mirror, grey_images, resolve_device(device),
+                          solver).numpy()
+
+
+def depth_tiles(n_depths, samples_per_depth, device, threads=None):
+    """[(start, stop)] tiles of the depth axis: on a GPU as few as fit GPU_TILE_SAMPLES; on the CPU a few per
+    thread (Warp runs one CPU launch on one thread)."""
+    if device != "cpu":
+        per_tile = max(1, GPU_TILE_SAMPLES // max(samples_per_depth, 1))
+    else:
+        per_tile = max(1, n_depths // (4 * (threads or cpu_threads())))
+    return [(start, min(start + per_tile, n_depths)) for start in range(0, n_depths, per_tile)]
