@@ -6,6 +6,7 @@ Commands:
   quadproj maps     remap (EXR), ST (EXR) or fixed-point (NPZ) maps from a camera file's image to a virtual view
   quadproj render   a camera file's image of an environment (EXR, HDR, PNG, ...) or a coloured point cloud
   quadproj unwarp   resample an image with maps (OpenImageIO st_warp or the Warp sampler)
+  quadproj stereo   one image of a mirror rig -> depth map (EXR), coloured point cloud (PLY), depth picture
   quadproj bench    the benchmark suite: every method on the same ground-truth points -> JSON, Markdown, plots
   quadproj info     versions and the devices Warp sees
 
@@ -281,6 +282,14 @@ def build_parser():
                              "...); warp: bilinear (default: triangle for oiio, bilinear for warp)")
     unwarp.add_argument("--device", default=None, help="--method warp: " + DEVICE_HELP)
     unwarp.set_defaults(run=unwarp_command)
+    from .stereo import STEREO_EXAMPLES, add_arguments as add_stereo_arguments, stereo_command
+
+    stereo = _camera_command(commands, "stereo", STEREO_EXAMPLES, help="depth map and point cloud by plane sweeping",
+                             description="Plane sweeping through a rig's mirrors (docs/stereo.md): a reference "
+                                         "view's depth from one image, by exact projection of every pixel and depth "
+                                         "into every mirror; writes depth.exr, points.ply and depth.png in --out.")
+    add_stereo_arguments(stereo, DEVICE_HELP)
+    stereo.set_defaults(run=stereo_command)
     from ..benchmark.options import add_arguments as add_bench_arguments
 
     bench = commands.add_parser("bench", help="benchmark suite -> bench.json, bench.md, plots",

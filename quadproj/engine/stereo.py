@@ -32,45 +32,73 @@ def mirror_tables(cameras, device):
 
 
 def sweep_costs(center, rays, view_shape, depths, cameras, image_of_mirror, grey_images, *, window, cost, device=None,
-                threads=None, solver="aberth"):
+                threads=None, solver="aberth", progress=False):
     """The cost volume of a plane sweep.
 
     center: (3,) the view's centre, world; rays: (P, 3) world, P = h * w row-major reference pixels, each scaled
     so that center + depth * ray is the scene point at that depth (NaN rows: pixels that see nothing); view_shape:
     (h, w); depths: (D,); cameras: M CatadioptricCamera; image_of_mirror: (M,) which of ``grey_images`` (I, H, W)
     float32 shows mirror m; window: odd side of the cost window (pixels); cost: a key of COST_KINDS.
+    progress: a tqdm bar over the depths.
     Returns (cost (P, D) float32, NaN where undetermined; seen_by (P, D) int32: the mirrors that see the point).
     """
-    wp = warp()
-    from ..kernels.stereo import sweep_cost_kernel
-
     device = resolve_device(device)
-    height, width = view_shape
     count, n_depths, n_mirrors = len(rays), len(depths), len(cameras)
     cost_volume = np.full((count, n_depths), np.nan, dtype=np.float32)
     seen_by = np.zeros((count, n_depths), dtype=np.int32)
-    half = window // 2
-    min_window = max(2, (window * window + 1) // 2)  # at least half the window seen by both mirrors of a pair
 
     def run(start, stop, dev):
         samples = launch_samples(center, rays, depths[start:stop], cameras, image_of_mirror, grey_images, dev, solver)
-        tile_cost = wp.empty((count, stop - start), dtype=wp.float32, device=dev)
-        tile_seen = wp.empty((count, stop - start), dtype=wp.int32, device=dev)
-        wp.launch(sweep_cost_kernel, dim=(count, stop - start),
-                  inputs=[samples, width, height, half, COST_KINDS[cost], min_window],
-                  outputs=[tile_cost, tile_seen], device=dev)
-        cost_volume[:, start:stop] = tile_cost.numpy()
-        seen_by[:, start:stop] = tile_seen.numpy()
+        cost_volume[:, start:stop], seen_by[:, start:stop] = launch_costs(samples, view_shape, window, cost)
 
     tiles = depth_tiles(n_depths, count * n_mirrors, device, threads)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_depths, desc="plane sweep", unit="depth")
+
+    def run_tile(tile, dev):
+        run(tile[0], tile[1], dev)
+        if bar is not None:
+            bar.update(tile[1] - tile[0])
+
     if device != "cpu" or len(tiles) == 1:
-        for start, stop in tiles:
-            run(start, stop, device)
+        for tile in tiles:
+            run_tile(tile, device)
     else:
-        run(*tiles[0], "cpu")  # load (compile) the module once before threads launch
+        run_tile(tiles[0], "cpu")  # load (compile) the module once before threads launch
         with ThreadPoolExecutor(max_workers=threads or cpu_threads()) as pool:
-            list(pool.map(lambda tile: run(tile[0], tile[1], "cpu"), tiles[1:]))
+            list(pool.map(lambda tile: run_tile(tile, "cpu"), tiles[1:]))
+    if bar is not None:
+        bar.close()
     return cost_volume, seen_by
+
+
+def launch_costs(samples, view_shape, window, cost):
+    """sweep_cost_kernel on a (P, D, M) Warp array of samples (on its device): (cost (P, D) float32, seen_by
+    (P, D) int32) on the host; arguments as for sweep_costs."""
+    wp = warp()
+    from ..kernels.stereo import sweep_cost_kernel
+
+    height, width = view_shape
+    dev, (count, n_depths, _) = samples.device, samples.shape
+    min_window = max(2, (window * window + 1) // 2)  # at least half the window seen by both mirrors of a pair
+    cost_out = wp.empty((count, n_depths), dtype=wp.float32, device=dev)
+    seen_out = wp.empty((count, n_depths), dtype=wp.int32, device=dev)
+    wp.launch(sweep_cost_kernel, dim=(count, n_depths), inputs=[samples, width, height, window // 2,
+                                                                COST_KINDS[cost], min_window],
+              outputs=[cost_out, seen_out], device=dev)
+    return cost_out.numpy(), seen_out.numpy()
+
+
+def costs_of_samples(samples, view_shape, *, window, cost, device=None):
+    """The cost volume (P, D) and seen_by (P, D) of host samples (P, D, M) float32 (NaN: not seen), by the
+    sweep's cost kernel: for sweeps whose projection runs elsewhere (the central approximation)."""
+    wp = warp()
+    samples = wp.array(np.ascontiguousarray(samples, dtype=np.float32), dtype=wp.float32,
+                       device=resolve_device(device))
+    return launch_costs(samples, view_shape, window, cost)
 
 
 def launch_samples(center, rays, depths, cameras, image_of_mirror, grey_images, device, solver="aberth"):

@@ -95,7 +95,7 @@ def _as_image(image, pinhole, name):
     return array
 
 
-def _grey(images):
+def grey(images):
     """(I, H, W) float32 grey values of (I, H, W, C) images: Rec. 709 luma for C = 3 or 4, else the mean."""
     if images.shape[-1] in (3, 4):
         return np.ascontiguousarray(images[..., :3] @ LUMA.astype(np.float32))
@@ -113,7 +113,8 @@ def _as_depths(depths):
 
 def plane_sweep(rig: CatadioptricRig | Sequence[tuple[CatadioptricCamera, ArrayLike]], image: ArrayLike | None,
                 view: _View, depths: ArrayLike, *, window: int = 5, cost: str = "zncc", keep_cost: bool = False,
-                rule: SweepRule = SweepRule(), device: Device = None, threads: int | None = None) -> SweepResult:
+                rule: SweepRule = SweepRule(), device: Device = None, threads: int | None = None,
+                progress: bool = False) -> SweepResult:
     """The depth map of ``view`` from one ``image`` (H, W, C) of the ``rig``'s mirrors (or ``rig`` a list of
     (CatadioptricCamera, image) pairs and ``image`` None: several mirror cameras, images of one size).
 
@@ -121,9 +122,21 @@ def plane_sweep(rig: CatadioptricRig | Sequence[tuple[CatadioptricCamera, ArrayL
     frame for a PerspectiveView, distance from its centre for the other views (metres). window: odd side of the
     cost window (pixels of the view); cost: "zncc" (1 - mean ZNCC over the pairs of mirrors) or "variance"
     (the variance of the samples across mirrors, mean over the window). keep_cost: also return the cost volume.
-    rule: the validity rule (SweepRule). device: any Warp device (None: CUDA when present); threads: CPU threads.
+    rule: the validity rule (SweepRule). device: any Warp device (None: CUDA when present); threads: CPU threads;
+    progress: a tqdm bar over the depths.
     Returns a SweepResult.
     """
+    cameras, image_of_mirror, images, depths, window = check_sweep(rig, image, view, depths, window, cost, rule)
+    rays, _seen = depth_rays(view)
+    volume, seen_by = sweep_costs(view.center, rays, (view.height, view.width), depths, cameras, image_of_mirror,
+                                  grey(images), window=window, cost=cost, device=device, threads=threads,
+                                  progress=progress)
+    return result_of_costs(volume, seen_by, view, rays, depths, rule, keep_cost,
+                           lambda points: mean_colours(cameras, image_of_mirror, images, points, device))
+
+
+def check_sweep(rig, image, view, depths, window, cost, rule):
+    """plane_sweep's checks: (cameras, image_of_mirror (M,), images (I, H, W, C) float32, depths (D,), window)."""
     if not isinstance(view, _View) or not hasattr(view, "directions"):
         raise InputError(f"view must be one of the quadproj.views views; got {type(view).__name__}")
     cameras, image_of_mirror, images = _as_mirror_images(rig, image)
@@ -137,16 +150,19 @@ def plane_sweep(rig: CatadioptricRig | Sequence[tuple[CatadioptricCamera, ArrayL
         raise InputError(f"cost must be one of {sorted(COST_KINDS)}; got {cost!r}")
     if not isinstance(rule, SweepRule):
         raise InputError(f"rule must be a quadproj.stereo.SweepRule; got {type(rule).__name__}")
-    rays, _seen = depth_rays(view)
-    volume, seen_by = sweep_costs(view.center, rays, (view.height, view.width), depths, cameras, image_of_mirror,
-                                  _grey(images), window=window, cost=cost, device=device, threads=threads)
+    return cameras, image_of_mirror, images, depths, window
+
+
+def result_of_costs(volume, seen_by, view, rays, depths, rule, keep_cost, colours_of):
+    """The SweepResult of a cost volume (P, D) and seen_by (P, D) of ``view`` (its depth rays (P, 3)):
+    winner_take_all, the world points and their colours (``colours_of(points (P, 3)) -> (P, C)``)."""
     depth, best_cost, confidence, valid = winner_take_all(volume, seen_by, depths, rule)
     points = view.center + depth[:, None] * rays
-    colors = mean_colours(cameras, image_of_mirror, images, points, device)
+    colors = colours_of(points)
     shape = (view.height, view.width)
     return SweepResult(depth.reshape(shape), valid.reshape(shape), confidence.reshape(shape),
                        best_cost.reshape(shape), points.reshape(shape + (3,)),
-                       colors.reshape(shape + (images.shape[-1],)), depths,
+                       colors.reshape(shape + (colors.shape[-1],)), depths,
                        volume.reshape(shape + (len(depths),)) if keep_cost else None)
 
 
