@@ -10,6 +10,7 @@ from quadproj.cli.main import main
 from quadproj.camera.files import save_camera
 from quadproj.io.images import read_image, write_image
 from quadproj.io.points import read_coloured_points
+from quadproj.maps.views import PerspectiveView
 from quadproj.stereo import plane_sweep, rigs, scenes
 from quadproj.stereo.central import CentralApproximation, closest_point_to_lines
 from quadproj.stereo.outputs import read_view_metadata, write_depth_exr, write_point_cloud
@@ -51,7 +52,7 @@ def test_point_cloud_has_the_determined_points(small, tmp_path):
     points, colours = read_coloured_points(tmp_path / "p.ply")
     assert count == result.valid.sum() == len(points)
     np.testing.assert_allclose(points, result.points[result.valid])
-    np.testing.assert_allclose(colours / 255.0, result.colors[result.valid], atol=0.5 / 255 + 1e-6)
+    np.testing.assert_allclose(colours, result.colors[result.valid], atol=0.5 / 255 + 1e-6)
 
 
 def test_stereo_command_writes_depth_near_the_truth(small, capsys):
@@ -64,7 +65,7 @@ def test_stereo_command_writes_depth_near_the_truth(small, capsys):
         assert (folder / "out" / name).stat().st_size > 0
     depth = read_image(folder / "out" / "depth.exr")[..., 0]
     meta = read_view_metadata(folder / "out" / "depth.exr")
-    view = quadproj.views.PerspectiveView(meta["width"], meta["height"], R=np.array(meta["R"]),
+    view = PerspectiveView(meta["width"], meta["height"], R=np.array(meta["R"]),
                                           center=meta["center"], K=np.array(meta["K"]))
     truth = scene.depth(view)
     kept = np.isfinite(depth)

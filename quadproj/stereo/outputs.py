@@ -80,8 +80,7 @@ def depth_picture(path, depth: FloatArray, *, title: str = "depth", label: str =
         import matplotlib.pyplot as plt
     except ImportError:
         raise InputError("depth pictures need matplotlib: pip install 'quadproj[plots]'") from None
-    colours = plt.get_cmap(cmap).copy()
-    colours.set_bad("0.6")
+    colours = plt.get_cmap(cmap).with_extremes(bad="0.6")
     height, width = depth.shape
     fig, ax = plt.subplots(figsize=(4.0 + 1.2, 4.0 * height / width + 0.6))
     shown = ax.imshow(np.ma.masked_invalid(depth), cmap=colours, vmin=vmin, vmax=vmax, interpolation="nearest")
