@@ -13,7 +13,7 @@ from quadproj.io.points import read_coloured_points
 from quadproj.maps.views import PerspectiveView
 from quadproj.stereo import plane_sweep, rigs, scenes
 from quadproj.stereo.central import CentralApproximation, closest_point_to_lines
-from quadproj.stereo.outputs import read_view_metadata, write_depth_exr, write_point_cloud
+from quadproj.stereo.outputs import read_depth_exr, write_depth_exr, write_point_cloud
 
 
 @pytest.fixture(scope="module")
@@ -33,17 +33,25 @@ def small(tmp_path_factory):
 def test_depth_exr_holds_depth_confidence_and_view(small, tmp_path):
     _folder, _rig, view, _scene, result = small
     write_depth_exr(tmp_path / "d.exr", result, view)
-    pixels = read_image(tmp_path / "d.exr")
+    pixels = read_image(tmp_path / "d.exr")  # any EXR reader: two float32 channels
     assert pixels.dtype == np.float32 and pixels.shape == (view.height, view.width, 2)
     np.testing.assert_array_equal(np.isnan(pixels[..., 0]), ~result.valid)
     np.testing.assert_allclose(pixels[..., 0][result.valid], result.depth[result.valid], rtol=1e-7)
     np.testing.assert_allclose(pixels[..., 1], result.confidence)
-    meta = read_view_metadata(tmp_path / "d.exr")
+    depth, confidence, meta = read_depth_exr(tmp_path / "d.exr")
+    np.testing.assert_array_equal(depth, pixels[..., 0])
+    np.testing.assert_array_equal(confidence, pixels[..., 1])
     assert meta["type"] == "PerspectiveView" and (meta["width"], meta["height"]) == (view.width, view.height)
     np.testing.assert_allclose(meta["K"], view.K)
     np.testing.assert_allclose(meta["R"], view.R)
     np.testing.assert_allclose(meta["center"], view.center)
     assert "z in the view" in meta["depth"]
+
+
+def test_reading_another_exr_as_depth_is_refused(tmp_path):
+    write_image(tmp_path / "other.exr", np.zeros((3, 4, 2), np.float32))
+    with pytest.raises(ValueError, match="channels|quadproj"):
+        read_depth_exr(tmp_path / "other.exr")
 
 
 def test_point_cloud_has_the_determined_points(small, tmp_path):
@@ -63,8 +71,7 @@ def test_stereo_command_writes_depth_near_the_truth(small, capsys):
     assert "determined" in capsys.readouterr().out
     for name in ("depth.exr", "points.ply", "depth.png"):
         assert (folder / "out" / name).stat().st_size > 0
-    depth = read_image(folder / "out" / "depth.exr")[..., 0]
-    meta = read_view_metadata(folder / "out" / "depth.exr")
+    depth, _confidence, meta = read_depth_exr(folder / "out" / "depth.exr")
     view = PerspectiveView(meta["width"], meta["height"], R=np.array(meta["R"]),
                                           center=meta["center"], K=np.array(meta["K"]))
     truth = scene.depth(view)

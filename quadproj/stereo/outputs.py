@@ -8,6 +8,7 @@ import numpy as np
 from ..core.array_types import FloatArray
 from ..core.errors import InputError
 from ..io.points import write_points
+from ..maps.exr_files import read_exr, write_exr
 from ..maps.views import _View
 from .sweep import SweepResult
 from .view_rays import depth_name
@@ -24,38 +25,24 @@ def view_metadata(view: _View) -> dict:
     return data
 
 
+DEPTH_CONVENTION = ("quadproj stereo depth: Z = depth in metres (z in the view frame for a PerspectiveView, distance "
+                    "from the view centre otherwise), NaN where undetermined; confidence = the cost margin")
+DEPTH_CHANNELS = ("Z", "confidence")
+
+
 def write_depth_exr(path, result: SweepResult, view: _View) -> None:
-    """``result``'s depth (channel Z, metres, NaN where undetermined) and confidence as a float32 EXR, the view
-    (view_metadata, JSON) in the header attribute VIEW_ATTRIBUTE."""
-    import OpenImageIO as oiio
-
-    from ..io.oiio_errors import oiio_error
-
-    pixels = np.dstack([result.depth, result.confidence]).astype(np.float32)
-    spec = oiio.ImageSpec(view.width, view.height, 2, oiio.FLOAT)
-    spec.channelnames = ("Z", "confidence")
-    spec.attribute(VIEW_ATTRIBUTE, json.dumps(view_metadata(view)))
-    output = oiio.ImageOutput.create(str(path))
-    if output is None or not output.open(str(path), spec):
-        raise InputError(f"{path}: cannot be written as EXR ({oiio_error(output)})")
-    ok = output.write_image(pixels)
-    output.close()
-    if not ok:
-        raise InputError(f"{path}: cannot be written ({oiio_error(output)})")
+    """``result``'s depth (channel Z, metres, NaN where undetermined) and confidence as a float32 EXR
+    (quadproj.maps.exr_files.write_exr), the view (view_metadata, JSON) in the header attribute VIEW_ATTRIBUTE."""
+    pixels = np.dstack([result.depth, result.confidence])
+    write_exr(path, pixels, DEPTH_CHANNELS, {"quadproj:convention": DEPTH_CONVENTION,
+                                             VIEW_ATTRIBUTE: json.dumps(view_metadata(view))})
 
 
-def read_view_metadata(path) -> dict:
-    """The view written by write_depth_exr into ``path``'s header (a dict as view_metadata)."""
-    import OpenImageIO as oiio
-
-    source = oiio.ImageInput.open(str(path))
-    if source is None:
-        raise InputError(f"{path}: cannot be read ({oiio.geterror()})")
-    text = source.spec().getattribute(VIEW_ATTRIBUTE)
-    source.close()
-    if text is None:
-        raise InputError(f"{path}: has no {VIEW_ATTRIBUTE} attribute (not written by quadproj stereo)")
-    return json.loads(text)
+def read_depth_exr(path) -> tuple[FloatArray, FloatArray, dict]:
+    """(depth (h, w), confidence (h, w), the view as view_metadata's dict) of a file of write_depth_exr; a
+    MapFileError (a ValueError) for any other file."""
+    pixels, view = read_exr(path, DEPTH_CHANNELS, DEPTH_CONVENTION, VIEW_ATTRIBUTE)
+    return pixels[..., 0], pixels[..., 1], view
 
 
 def write_point_cloud(path, result: SweepResult) -> int:

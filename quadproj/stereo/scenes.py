@@ -12,8 +12,7 @@ import numpy as np
 
 from ..camera.rig import CatadioptricRig
 from ..core.array_types import Device, Float32Array, FloatArray
-from ..core.errors import as_finite_float, as_finite_vector3
-from ..maps.remap import ScenePlane
+from ..maps.remap import ScenePlane, SceneSphere
 from ..maps.scene_render import trace_camera
 from ..maps.views import _View
 from .view_rays import depth_rays
@@ -48,19 +47,9 @@ class SolidTexture:
         return 0.5 + 0.5 * np.tanh(1.5 * waves.sum(axis=-1) / np.sqrt(self.waves))
 
 
-@dataclass
-class SceneBall:
-    """A ball of ``radius`` about ``center`` (world, metres) seen from outside: the near intersection (quadproj.maps'
-    SceneSphere is an environment seen from inside, the far one)."""
-
-    radius: float
-    center: FloatArray
-
-    def __post_init__(self):
-        self.radius = as_finite_float(self.radius, "radius")
-        if self.radius <= 0:
-            raise ValueError(f"radius must be positive; got {self.radius}")
-        self.center = as_finite_vector3(self.center, "center")
+class SceneBall(SceneSphere):
+    """A ball of ``radius`` about ``center`` (world, metres) seen from outside: the near intersection (its parent
+    SceneSphere is an environment seen from inside: the far one)."""
 
     def distance(self, origin, directions, rows=None):
         """Ray parameter t > 0 (N,) of the first hit from outside, NaN where the ray misses (or starts inside)."""
