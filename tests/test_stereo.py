@@ -5,7 +5,7 @@ import pytest
 
 import quadproj
 from quadproj.maps import ScenePlane
-from quadproj.maps.views import PerspectiveView
+from quadproj.maps.views import EquirectangularView, PerspectiveView
 from quadproj.engine.stereo import sweep_samples
 from quadproj.stereo import SweepRule, plane_sweep, rigs, scenes
 from quadproj.stereo.sweep import bilinear_colours
@@ -63,6 +63,20 @@ def test_points_and_colours_lie_on_the_scene(balls):
     assert np.all(distance <= 0.03 * np.linalg.norm(true_points - view.center, axis=1))
     # colours: the texture there (the mirrors' bilinear colours, blurred by the render's pixels)
     assert np.median(np.abs(result.colors[good] - scene.texture(true_points))) <= 0.08
+
+
+def test_a_panorama_view_sweeps_distance(balls):
+    """An equirectangular reference view: its depths are distances from its centre."""
+    rig, view, scene, image, _result = balls
+    R = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])  # view x (lon 0) = world -z, up = +y
+    pano = EquirectangularView(40, 24, R=R, center=view.center, lon_range=(-0.5, 0.5), lat_range=(-0.3, 0.3))
+    truth = scene.depth(pano)
+    rays, _ = depth_rays(pano)
+    np.testing.assert_allclose(np.linalg.norm(rays, axis=1), 1.0)  # distance: unit rays
+    result = plane_sweep(rig, image, pano, 1.0 / np.linspace(1 / 0.6, 1 / 2.5, 64), device="cpu")
+    assert result.valid.mean() >= 0.7
+    errors = np.abs(result.depth - truth)[result.valid] / truth[result.valid]
+    assert np.median(errors) <= 0.02 and np.mean(errors <= 0.05) >= 0.9
 
 
 def test_variance_cost_recovers_depth_too(balls):
