@@ -27,8 +27,8 @@ def add_arguments(command, device_help):
                          help="degrees: where the view looks (azimuth from world +x towards +y, elevation up) "
                               "(default: 0 -90, world -z)")
     command.add_argument("--fov", type=positive, nargs="+", default=None, metavar="DEG",
-                         help="field of view, degrees: perspective 'H' (default 60), equirectangular 'H V' "
-                              "(default 360 90)")
+                         help="field of view, degrees: perspective 'H', equirectangular 'H V' (default: perspective 60, "
+                              "equirectangular 360 90)")
     command.add_argument("--centre", type=number, nargs=3, default=None, metavar=("X", "Y", "Z"),
                          help="the view's centre, world metres (default: the mirrors' centroid)")
     command.add_argument("--depths", required=True, metavar="A:B:N",
