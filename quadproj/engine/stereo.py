@@ -10,7 +10,7 @@ from .camera import catadioptric_parameters
 from .parameters import check_cop, fast_path_side, projection_parameters
 
 COST_KINDS = {"zncc": 0, "variance": 1}
-"""The cost names of plane_sweep and their codes in kernels/stereo.py (COST_ZNCC, COST_VARIANCE)."""
+"""The cost names of plane_sweep and their codes in kernels/stereo_cost.py (COST_ZNCC, COST_VARIANCE)."""
 GPU_TILE_SAMPLES = 1 << 26
 """Samples (pixels x depths x mirrors, 4 bytes each) held on a GPU at once: depths are swept in tiles of this."""
 
@@ -79,7 +79,7 @@ def launch_costs(samples, view_shape, window, cost):
     """sweep_cost_kernel on a (P, D, M) Warp array of samples (on its device): (cost (P, D) float32, seen_by
     (P, D) int32) on the host; arguments as for sweep_costs."""
     wp = warp()
-    from ..kernels.stereo import sweep_cost_kernel
+    from ..kernels.stereo_cost import sweep_cost_kernel
 
     height, width = view_shape
     dev, (count, n_depths, _) = samples.device, samples.shape
