@@ -1,5 +1,9 @@
 """Zero-copy inputs (quadproj.core.interop) and chunked launches."""
+import gc
+import weakref
+
 import numpy as np
+import warp as wp
 import pytest
 
 import quadproj
@@ -89,3 +93,33 @@ def test_torch_and_cupy_inputs_are_used_in_place(library):
     out = forward_project_warp(source, COP, MIRROR)
     reference = quadproj.forward_project(points, COP, MIRROR, device="cpu")
     np.testing.assert_allclose(out["mirror_points"].numpy(), reference.mirror_points, atol=1e-12)
+
+
+class _CudaInterfaceOnly:
+    """An object exposing only ``__cuda_array_interface__`` (what CuPy or Numba arrays do)."""
+
+    def __init__(self, pointer, rows):
+        self.__cuda_array_interface__ = {"shape": (rows, 3), "typestr": "<f8", "data": (pointer, False),
+                                         "strides": None, "version": 3}
+
+
+def test_a_view_keeps_the_memory_it_shares_alive():
+    """A view made from a raw pointer holds its owner: a caller's temporary is not freed under it."""
+    owner = wp.array(np.ones((5, 3)), dtype=wp.float64, device="cpu")
+    alive = weakref.ref(owner)
+    view = as_warp_points(owner)
+    del owner
+    gc.collect()
+    assert alive() is not None and view.ptr == alive().ptr
+
+
+def test_a_cuda_interface_view_keeps_its_owner_alive():
+    holder = _CudaInterfaceOnly(12345, 5)
+    alive_holder = weakref.ref(holder)
+    try:
+        view_cuda = as_warp_points(holder)
+    except Exception as exc:  # no CUDA here: a Warp array on "cuda" cannot be made
+        pytest.skip(f"no CUDA device: {exc}")
+    del holder
+    gc.collect()
+    assert alive_holder() is not None and view_cuda.shape == (5,)

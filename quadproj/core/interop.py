@@ -4,6 +4,13 @@ JAX, numpy) or __cuda_array_interface__ (Numba, CuPy). Outputs stay Warp arrays;
 from .device import warp
 
 
+def _keeping_alive(view, owner):
+    """``view`` (a Warp array made from a raw pointer) holding a reference to ``owner``, the array whose memory
+    it shares: without it a caller's temporary (``as_warp_points(wp.array(...))``) is freed under the view."""
+    view._memory_owner = owner
+    return view
+
+
 def as_warp_points(points):
     """``points`` as a Warp array of vec3d on the device that holds them, sharing their memory.
 
@@ -17,8 +24,9 @@ def as_warp_points(points):
         if points.dtype == wp.vec3d and points.ndim == 1:
             return points
         if points.dtype == wp.float64 and points.ndim == 2 and points.shape[1] == 3 and points.is_contiguous:
-            return wp.array(ptr=points.ptr, shape=points.shape[0], dtype=wp.vec3d, device=points.device,
+            view = wp.array(ptr=points.ptr, shape=points.shape[0], dtype=wp.vec3d, device=points.device,
                             copy=False)
+            return _keeping_alive(view, points)
         raise ValueError(f"points must be {expected}; got a Warp array of {points.dtype.__name__} with shape "
                          f"{points.shape}")
     if hasattr(points, "__dlpack__"):
@@ -36,6 +44,7 @@ def as_warp_points(points):
         if typestr != "<f8" or len(shape) != 2 or shape[1] != 3 or interface.get("strides") not in (None, (24, 8)):
             raise ValueError(f"points must be {expected}; got typestr {typestr!r}, shape {shape}, strides "
                              f"{interface.get('strides')}")
-        return wp.array(ptr=interface["data"][0], shape=shape[0], dtype=wp.vec3d, device="cuda", copy=False)
+        view = wp.array(ptr=interface["data"][0], shape=shape[0], dtype=wp.vec3d, device="cuda", copy=False)
+        return _keeping_alive(view, points)
     raise ValueError(f"points must be {expected}; got {type(points).__name__} (use forward_project for numpy "
                      f"arrays and lists)")
