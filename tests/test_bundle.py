@@ -7,6 +7,7 @@ from scipy.spatial.transform import Rotation
 
 import quadproj
 from quadproj.calibration.bundle import Fix, Observations, _Problem, bundle_adjust, left_jacobian
+from quadproj.calibration.synthetic import observe, seen_twice, sphere_camera
 from quadproj.core.errors import ShapeError
 from quadproj.geometry.pinhole import rodrigues
 
@@ -19,14 +20,6 @@ def _scene(rng, count):
     return np.column_stack([radius * np.cos(azimuth), radius * np.sin(azimuth), rng.uniform(-2.0, 0.0, count)])
 
 
-def _sphere_camera():
-    """A pinhole 0.6 m above a sphere of radius 0.15 m, looking down at it: strongly non-central, so that the
-    scale of moving poses is well determined (near the shipped camera's focus the scale is nearly a gauge)."""
-    pinhole = quadproj.PinholeCamera([[1100.0, 0, 399.5], [0, 1100.0, 299.5], [0, 0, 1]], 800, 600,
-                                     R=np.diag([1.0, -1.0, -1.0]), t=[0.0, 0.0, 0.6])
-    return quadproj.CatadioptricCamera(quadproj.Mirror.sphere(0.15), pinhole)
-
-
 def _sphere_scene(rng, count):
     """Points (count, 3) 1 to 2.5 m around the sphere."""
     radius, azimuth = rng.uniform(1.0, 2.5, count), rng.uniform(0, 2 * np.pi, count)
@@ -37,28 +30,6 @@ def _poses(count):
     """Scene -> world poses of a camera that turns and moves between views (pose 0 the identity)."""
     return [(rodrigues([0.02 * f, -0.01 * f, 0.15 * f]), np.array([0.3 * f, -0.2 * f, 0.05 * f]))
             for f in range(count)]
-
-
-def _observe(cameras, points, poses, rng, noise=NOISE_PX):
-    """Observations of every point that projects (with Gaussian pixel noise) through every camera and pose."""
-    point, camera, pose, pixels = [], [], [], []
-    for c, cam in enumerate(cameras):
-        for f, (R, t) in enumerate(poses):
-            seen = cam.project(points @ R.T + t, device="cpu")
-            k = np.flatnonzero(seen.valid)
-            point.append(k), camera.append(np.full(len(k), c)), pose.append(np.full(len(k), f))
-            pixels.append(seen.pixels[k] + rng.normal(0, noise, (len(k), 2)))
-    return Observations(point=np.concatenate(point), pixels=np.concatenate(pixels),
-                        camera=np.concatenate(camera), pose=np.concatenate(pose))
-
-
-def _seen_twice(observations, points):
-    """The observations and points of the points seen at least twice, renumbered."""
-    keep = np.bincount(observations.point, minlength=len(points)) >= 2
-    rows = keep[observations.point]
-    renumber = np.cumsum(keep) - 1
-    return Observations(point=renumber[observations.point[rows]], pixels=observations.pixels[rows],
-                        camera=observations.camera[rows], pose=observations.pose[rows]), points[keep]
 
 
 def _chi_square(result, points, poses, poses0):
@@ -79,7 +50,7 @@ def test_points_recovered_to_the_noise_level():
     rng = np.random.default_rng(3)
     camera = quadproj.default_camera()
     points, poses = _scene(rng, 300), _poses(4)
-    observations, points = _seen_twice(_observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe([camera], points, poses, rng), points)
     start = points + rng.normal(0, 0.1, points.shape)
     result = bundle_adjust(camera, observations, start, poses, fix="poses")
     assert result.success and result.valid.all()
@@ -94,9 +65,9 @@ def test_points_recovered_to_the_noise_level():
 
 def test_points_and_poses_with_the_first_pose_fixed():
     rng = np.random.default_rng(4)
-    camera = _sphere_camera()
+    camera = sphere_camera()
     points, poses = _sphere_scene(rng, 200), _poses(5)
-    observations, points = _seen_twice(_observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe([camera], points, poses, rng), points)
     poses0 = [poses[0]] + [(rodrigues(rng.normal(0, 0.01, 3)) @ R, t + rng.normal(0, 0.02, 3))
                            for R, t in poses[1:]]
     result = bundle_adjust(camera, observations, points + rng.normal(0, 0.03, points.shape), poses0)
@@ -120,7 +91,7 @@ def test_three_mirror_rig_triangulates_one_shot():
                                                                 mirror_t=c) for c in centres])
     azimuth = rng.uniform(0, 2 * np.pi, 400)
     points = np.column_stack([1.5 * np.cos(azimuth), 1.5 * np.sin(azimuth), rng.uniform(-0.6, -0.1, 400)])
-    observations, truth = _seen_twice(_observe(rig.mirrors, points, [(np.eye(3), np.zeros(3))], rng), points)
+    observations, truth = seen_twice(observe(rig.mirrors, points, [(np.eye(3), np.zeros(3))], rng), points)
     counts = np.bincount(observations.point)
     assert len(truth) > 100 and (counts == 3).any()
     result = bundle_adjust(rig, observations, truth + rng.normal(0, 0.02, truth.shape))
@@ -134,7 +105,7 @@ def test_analytic_jacobian_matches_central_differences():
     rng = np.random.default_rng(6)
     camera = quadproj.default_camera()
     points, poses = _scene(rng, 6), _poses(3)
-    observations, points = _seen_twice(_observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe([camera], points, poses, rng), points)
     problem = _Problem([camera], observations, points, np.stack([R for R, _ in poses]),
                        np.stack([t for _, t in poses]), Fix(poses=(0,)), "cpu")
     x = problem.x0() + rng.normal(0, 0.02, problem.size)  # rotation increments away from 0: J_l(w) matters
@@ -157,7 +128,7 @@ def _small_problem():
     rng = np.random.default_rng(7)
     camera = quadproj.default_camera()
     points, poses = _scene(rng, 10), _poses(2)
-    return camera, *_seen_twice(_observe([camera], points, poses, rng), points), poses
+    return camera, *seen_twice(observe([camera], points, poses, rng), points), poses
 
 
 @pytest.mark.parametrize("change, error, message", [
