@@ -141,6 +141,7 @@ def _small_problem():
     (lambda a: a.update(points0=a["points0"][:, :2]), ShapeError, r"\(N, 3\)"),
     (lambda a: a.update(fix=Fix(poses=())), ValueError, "gauge"),
     (lambda a: a.update(fix="everything"), ValueError, "fix must be"),
+    (lambda a: a.update(fix="everything", poses0=None), ValueError, "fix must be"),
     (lambda a: a.update(loss="l1"), ValueError, "loss must be one of"),
     (lambda a: a.update(jacobian="3-point"), ValueError, "jacobian must be"),
     (lambda a: a.update(cameras_or_rig="camera"), ValueError, "CatadioptricCamera"),

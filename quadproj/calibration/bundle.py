@@ -150,15 +150,14 @@ def _poses_of(poses0):
 
 
 def _fix_of(fix, pose_count, poses_given):
-    if not poses_given:
-        return Fix(poses=(0,), points=() if fix in ("first_pose", "poses") else tuple(getattr(fix, "points", ())))
+    """The Fix that ``fix`` names; without poses0 the one identity pose is always held."""
     if fix == "first_pose":
-        return Fix(poses=(0,))
-    if fix == "poses":
-        return Fix(poses=tuple(range(pose_count)))
-    if isinstance(fix, Fix):
-        return fix
-    raise ValueError(f"fix must be 'first_pose', 'poses' or a quadproj.calibration.bundle.Fix; got {fix!r}")
+        fix = Fix(poses=(0,))
+    elif fix == "poses":
+        fix = Fix(poses=tuple(range(pose_count)))
+    elif not isinstance(fix, Fix):
+        raise ValueError(f"fix must be 'first_pose', 'poses' or a quadproj.calibration.bundle.Fix; got {fix!r}")
+    return fix if poses_given else Fix(poses=(0,), points=fix.points)
 
 
 class _Problem:
