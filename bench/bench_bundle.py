@@ -20,7 +20,7 @@ def problem(point_count, pose_count, seed=0):
     """(camera, observations, true points, true poses, start points, start poses)."""
     import numpy as np
 
-    from quadproj.calibration.synthetic import observe, seen_twice, sphere_camera
+    from quadproj.calibration.synthetic import observe_points, seen_twice, sphere_camera
     from quadproj.geometry.pinhole import rodrigues
 
     rng = np.random.default_rng(seed)
@@ -30,7 +30,7 @@ def problem(point_count, pose_count, seed=0):
                               rng.uniform(-1.0, 0.3, point_count)])
     poses = [(rodrigues([0.02 * np.sin(f), -0.02 * np.cos(f), 2 * np.pi * f / pose_count]),
               np.array([0.3 * np.cos(f), 0.3 * np.sin(f), 0.05 * f / pose_count])) for f in range(pose_count)]
-    observations, points = seen_twice(observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe_points([camera], points, poses, rng), points)
     start = points + rng.normal(0, 0.03, points.shape)
     poses0 = [poses[0]] + [(rodrigues(rng.normal(0, 0.006, 3)) @ R, t + rng.normal(0, 0.02, 3))
                            for R, t in poses[1:]]

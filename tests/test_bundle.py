@@ -7,7 +7,7 @@ from scipy.spatial.transform import Rotation
 
 import quadproj
 from quadproj.calibration.bundle import Fix, Observations, _Problem, bundle_adjust, left_jacobian
-from quadproj.calibration.synthetic import observe, seen_twice, sphere_camera
+from quadproj.calibration.synthetic import observe_points, seen_twice, sphere_camera
 from quadproj.core.errors import ShapeError
 from quadproj.geometry.pinhole import rodrigues
 
@@ -15,7 +15,7 @@ NOISE_PX = 0.1
 
 
 def _scene(rng, count):
-    """Points (count, 3) around the shipped camera's hyperbolic mirror (3 to 5 m from its axis; its rim is 2.3 m wide)."""
+    """Points (count, 3) around the shipped camera's hyperbolic mirror, 3 to 5 m from its axis (its rim: 2.3 m)."""
     radius, azimuth = rng.uniform(3.0, 5.0, count), rng.uniform(0, 2 * np.pi, count)
     return np.column_stack([radius * np.cos(azimuth), radius * np.sin(azimuth), rng.uniform(-2.0, 0.0, count)])
 
@@ -50,7 +50,7 @@ def test_points_recovered_to_the_noise_level():
     rng = np.random.default_rng(3)
     camera = quadproj.default_camera()
     points, poses = _scene(rng, 300), _poses(4)
-    observations, points = seen_twice(observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe_points([camera], points, poses, rng), points)
     start = points + rng.normal(0, 0.1, points.shape)
     result = bundle_adjust(camera, observations, start, poses, fix="poses")
     assert result.success and result.valid.all()
@@ -67,7 +67,7 @@ def test_points_and_poses_with_the_first_pose_fixed():
     rng = np.random.default_rng(4)
     camera = sphere_camera()
     points, poses = _sphere_scene(rng, 200), _poses(5)
-    observations, points = seen_twice(observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe_points([camera], points, poses, rng), points)
     poses0 = [poses[0]] + [(rodrigues(rng.normal(0, 0.01, 3)) @ R, t + rng.normal(0, 0.02, 3))
                            for R, t in poses[1:]]
     result = bundle_adjust(camera, observations, points + rng.normal(0, 0.03, points.shape), poses0)
@@ -91,7 +91,8 @@ def test_three_mirror_rig_triangulates_one_shot():
                                                                 mirror_t=c) for c in centres])
     azimuth = rng.uniform(0, 2 * np.pi, 400)
     points = np.column_stack([1.5 * np.cos(azimuth), 1.5 * np.sin(azimuth), rng.uniform(-0.6, -0.1, 400)])
-    observations, truth = seen_twice(observe(rig.mirrors, points, [(np.eye(3), np.zeros(3))], rng), points)
+    one_shot = observe_points(rig.mirrors, points, [(np.eye(3), np.zeros(3))], rng)
+    observations, truth = seen_twice(one_shot, points)
     counts = np.bincount(observations.point)
     assert len(truth) > 100 and (counts == 3).any()
     result = bundle_adjust(rig, observations, truth + rng.normal(0, 0.02, truth.shape))
@@ -105,7 +106,7 @@ def test_analytic_jacobian_matches_central_differences():
     rng = np.random.default_rng(6)
     camera = quadproj.default_camera()
     points, poses = _scene(rng, 6), _poses(3)
-    observations, points = seen_twice(observe([camera], points, poses, rng), points)
+    observations, points = seen_twice(observe_points([camera], points, poses, rng), points)
     problem = _Problem([camera], observations, points, np.stack([R for R, _ in poses]),
                        np.stack([t for _, t in poses]), Fix(poses=(0,)), "cpu")
     x = problem.x0() + rng.normal(0, 0.02, problem.size)  # rotation increments away from 0: J_l(w) matters
@@ -128,7 +129,7 @@ def _small_problem():
     rng = np.random.default_rng(7)
     camera = quadproj.default_camera()
     points, poses = _scene(rng, 10), _poses(2)
-    return camera, *seen_twice(observe([camera], points, poses, rng), points), poses
+    return camera, *seen_twice(observe_points([camera], points, poses, rng), points), poses
 
 
 @pytest.mark.parametrize("change, error, message", [

@@ -8,14 +8,10 @@ import pytest
 
 import quadproj
 from quadproj.calibration.detect import detect_corners, handedness, order_as_board
-from quadproj.calibration.synthetic import (BLACK, WHITE, board_corners, board_facing, render_checkerboard,
-                                            true_corners)
+from quadproj.calibration.synthetic import BLACK, WHITE, board_facing, render_checkerboard, true_corners
 from quadproj.geometry.pinhole import rodrigues
 
-try:
-    from quadproj.calibration.board import Checkerboard
-except ImportError:  # written in parallel; the stand-in has the same three fields
-    from quadproj.calibration.synthetic import _Checkerboard as Checkerboard
+from quadproj.calibration import Checkerboard
 
 pytest.importorskip("cv2")
 BOARD = Checkerboard(9, 6, 0.12)
@@ -55,7 +51,7 @@ def test_true_corners_lie_where_the_reflected_rays_meet_the_board(name):
     R, t = POSE
     distance = ((t - rays.origins) @ R[:, 2]) / (rays.directions @ R[:, 2])
     on_board = (rays.origins + distance[:, None] * rays.directions - t) @ R
-    np.testing.assert_allclose(on_board, board_corners(BOARD), atol=1e-6 * BOARD.square)
+    np.testing.assert_allclose(on_board, BOARD.corners, atol=1e-6 * BOARD.square)
 
 
 @pytest.mark.parametrize("name", CAMERAS)
@@ -94,8 +90,7 @@ def test_a_board_turned_by_a_half_turn_is_still_in_board_order():
     camera = CAMERAS["off_axis"]
     R, t = POSE
     turn = np.diag([-1.0, -1.0, 1.0])  # about the board's normal: same plane, corner 0 now at the other end
-    middle = np.array([(BOARD.columns - 1) * BOARD.square / 2, (BOARD.rows - 1) * BOARD.square / 2, 0.0])
-    turned = (R @ turn, t + R @ middle - R @ turn @ middle)
+    turned = (R @ turn, t + R @ BOARD.center - R @ turn @ BOARD.center)
     image = render_checkerboard(camera, BOARD, turned, samples=3)
     detected = detect_corners(image, BOARD, camera)
     truth = true_corners(camera, BOARD, turned)

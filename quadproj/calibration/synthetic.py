@@ -7,7 +7,6 @@ world, X_world = R X_board + t. The board is printed on its front, the side its 
 convention: a camera in front of the board sees its x axis to the right and its y axis down).
 """
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -15,6 +14,7 @@ from ..camera.catadioptric import CatadioptricCamera
 from ..geometry.mirror import Mirror
 from ..geometry.pinhole import PinholeCamera
 from ..core.array_types import ArrayLike, Float32Array, FloatArray
+from .board import Checkerboard
 from .bundle import Observations
 
 
@@ -27,8 +27,9 @@ def sphere_camera() -> CatadioptricCamera:
     return CatadioptricCamera(Mirror.sphere(0.15), pinhole)
 
 
-def observe(cameras: Sequence[CatadioptricCamera], points: ArrayLike, poses: Sequence[tuple[ArrayLike, ArrayLike]],
-            rng: np.random.Generator, noise_px: float = 0.1, device=None) -> Observations:
+def observe_points(cameras: Sequence[CatadioptricCamera], points: ArrayLike,
+                   poses: Sequence[tuple[ArrayLike, ArrayLike]],
+                   rng: np.random.Generator, noise_px: float = 0.1, device=None) -> Observations:
     """Observations of every point (P, 3), scene frame, that projects through every camera at every pose (scene ->
     world (R, t)), with Gaussian pixel noise of ``noise_px`` per coordinate."""
     points = np.asarray(points, dtype=np.float64)
@@ -58,23 +59,8 @@ BLACK, WHITE = 0.1, 0.9
 """The grey levels of the board's squares and of its white margin."""
 
 
-@dataclass(frozen=True)
-class _Checkerboard:
-    """A stand-in for quadproj.calibration.board.Checkerboard (written in parallel): ``columns`` x ``rows`` inner
-    corners, ``square`` metres; corner (i, j) at (i * square, j * square, 0), index j * columns + i."""
-
-    columns: int
-    rows: int
-    square: float
-
-
-def board_corners(board) -> FloatArray:
-    """The inner corners (rows * columns, 3), board frame: (i * square, j * square, 0) at index j * columns + i."""
-    j, i = np.mgrid[0:board.rows, 0:board.columns]
-    return np.column_stack([i.ravel() * board.square, j.ravel() * board.square, np.zeros(i.size)])
-
-
-def board_facing(board, center: ArrayLike, facing_from: ArrayLike = (0.0, 0.0, 0.0)) -> tuple[FloatArray, FloatArray]:
+def board_facing(board: Checkerboard, center: ArrayLike,
+                 facing_from: ArrayLike = (0.0, 0.0, 0.0)) -> tuple[FloatArray, FloatArray]:
     """A board pose (R, t), board -> world, with the board's middle at ``center`` (world) and its front towards
     ``facing_from`` (its z axis pointing away from that point, level: its x axis horizontal, its y axis as far
     down, world -z, as the plane allows)."""
@@ -86,8 +72,7 @@ def board_facing(board, center: ArrayLike, facing_from: ArrayLike = (0.0, 0.0, 0
         raise ValueError("board_facing: the board would lie flat (seen straight from above or below)")
     x /= np.linalg.norm(x)
     R = np.column_stack([x, np.cross(z, x), z])
-    middle = np.array([(board.columns - 1) * board.square / 2, (board.rows - 1) * board.square / 2, 0.0])
-    return R, center - R @ middle
+    return R, center - R @ board.center
 
 
 def true_corners(camera: CatadioptricCamera, board, pose: tuple[ArrayLike, ArrayLike],
@@ -95,7 +80,7 @@ def true_corners(camera: CatadioptricCamera, board, pose: tuple[ArrayLike, Array
     """The board's inner corners in the image (rows * columns, 2) by the exact forward projection; NaN rows
     where a corner shows no reflection."""
     R, t = np.asarray(pose[0], dtype=np.float64), np.asarray(pose[1], dtype=np.float64)
-    return camera.project(board_corners(board) @ R.T + t, device=device).pixels
+    return camera.project(board.corners @ R.T + t, device=device).pixels
 
 
 def checker_grey(board, xy: FloatArray, background: float, margin: float = 1.0) -> FloatArray:
