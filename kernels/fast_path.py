@@ -38,8 +38,9 @@ def make_fast_path(precision):
     mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
     lagrange_system, least_squares_multiplier = geometry.lagrange_system, geometry.least_squares_multiplier
     reflection_residual, segment_blocked = geometry.reflection_residual, geometry.segment_blocked
+    reflection_tolerance = geometry.reflection_tolerance
     tol = precision.tolerances
-    surface_tol, reflection_tol, clip_tol = tol.surface, tol.reflection, tol.clip
+    surface_tol, clip_tol = tol.surface, tol.clip
     converged_step, rim_slack, farthest_point = tol.converged_step, tol.rim_slack, tol.farthest_point
     func = func_decorator(precision)
 
@@ -178,7 +179,7 @@ def make_fast_path(precision):
             return int(NOT_CERTIFIED)
         if not (wp.dot(grad, cop - m) > zero and wp.dot(grad, point - m) > zero):
             return int(NOT_CERTIFIED)
-        if not (reflection_residual(m, cop, point, A, B) <= T(reflection_tol)):
+        if not (reflection_residual(m, cop, point, A, B) <= reflection_tolerance(m, cop, point)):
             return int(NOT_CERTIFIED)
         if far_outside:
             return int(CERTIFIED_BEYOND_RIM)

@@ -57,7 +57,7 @@ def make_forward(precision):
     DUPLICATE_TOL, IMAG_TOL, PAIR_WINDOW = tol.duplicate, tol.imag, tol.pair_window
     CLIP_MARGIN, CLUSTER_WINDOW, SIDE_TOL = tol.clip_margin, tol.cluster_window, tol.side
     SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
-    SURFACE_TOL, REFLECTION_TOL, CLIP_TOL = tol.surface, tol.reflection, tol.clip
+    SURFACE_TOL, CLIP_TOL = tol.surface, tol.clip
     TINY = tol.tiny
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
@@ -68,6 +68,7 @@ def make_forward(precision):
     aberth_roots, companion_qr_roots = roots.aberth_roots, roots.companion_qr_roots
     mirror_gradient, mirror_value = reflection.mirror_gradient, reflection.mirror_value
     polish_reflection, reflection_residual = reflection.polish_reflection, reflection.reflection_residual
+    reflection_tolerance = reflection.reflection_tolerance
     seeds_on_circle, segment_blocked = reflection.seeds_on_circle, reflection.segment_blocked
 
     @func
@@ -99,7 +100,8 @@ def make_forward(precision):
             return sols, lens, count, wp.max(fail, STATUS_OFF_MIRROR)
         side_cop = wp.dot(grad, cop - m)
         side_point = wp.dot(grad, point - m)
-        if not (side_cop * side_point > T(0.0) and reflection_residual(m, cop, point, A, B) <= T(REFLECTION_TOL)):
+        if not (side_cop * side_point > T(0.0)
+                and reflection_residual(m, cop, point, A, B) <= reflection_tolerance(m, cop, point)):
             return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
         if segment_blocked(m, cop, A, B, z_min, z_max) != 0:
             return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)
@@ -159,6 +161,27 @@ def make_forward(precision):
             seed = vec3(radius * wp.cos(angle), radius * wp.sin(angle), z)
             sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols, lens, count,
                                                        fail, 0)
+        return sols, lens, count, fail
+
+    @func
+    def seeds_next_to_surface(cop: vec3, point: vec3, A: T, B: T, C: T,
+                              z_min: T, z_max: T, sols: mat83, lens: vec8, count: int, fail: int):
+        """A reflection right next to a point or COP X within NEAR_DISTANCE of the mirror lies within about
+        |X - M| of X's foot point on the mirror, X - F(X) grad F / |grad F|^2 (first order: off by O(F^2)); the
+        polish converges from there. The seeds of the roots do not reach it: they err by the root's rounding
+        times a large condition number, and from a seed many times |X - M| away the polish heads away from X,
+        where the mirror's curvature outweighs the path length's (issue 12, F3: P 1e-10..1e-8 sizes from the
+        mirror; the COP's side by the symmetry of COP and P). One check_and_insert call site (stack space)."""
+        for k in range(2):
+            x = point
+            if k == 1:
+                x = cop
+            g = mirror_gradient(x, A, B)
+            g2 = wp.dot(g, g)
+            value = mirror_value(x, A, B, C)
+            if g2 > T(0.0) and wp.abs(value) <= T(NEAR_DISTANCE) * wp.sqrt(g2):
+                sols, lens, count, fail = check_and_insert(x - (value / g2) * g, cop, point, A, B, C, z_min, z_max,
+                                                           sols, lens, count, fail, 0)
         return sols, lens, count, fail
 
     @func
@@ -386,8 +409,12 @@ def make_forward(precision):
                             if seed_ok != 0:
                                 sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
                                                                            sols, lens, count, fail, 1)
-                                if roots_im[k] != T(0.0):
-                                    # a nearly real pair may be two close real roots on either side of the circle
+                                # a nearly real pair may be two close real roots on either side of the circle;
+                                # and within NEAR_DISTANCE of the COP or P the residual that ranks the two seeds
+                                # is the seed's error over that distance, not a sign of the better one (F3)
+                                near = wp.min(wp.min(wp.length(best - p_r), wp.length(other - p_r)),
+                                              wp.min(wp.length(best - cop_r), wp.length(other - cop_r)))
+                                if roots_im[k] != T(0.0) or near <= T(NEAR_DISTANCE):
                                     sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
                                                                                z_max, sols, lens, count, fail, 1)
                             # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
@@ -415,6 +442,7 @@ def make_forward(precision):
             sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                     z_min, z_max, sols, lens, count, fail)
 
+        sols, lens, count, fail = seeds_next_to_surface(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count, fail)
         if count == 0 and (in_plane or axial):
             # COP and P in one meridian plane: they may lie on one normal line (normal incidence), where FP vanishes
             sols, lens, count, fail = seeds_at_normal_incidence(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count,
@@ -428,6 +456,7 @@ def make_forward(precision):
 
     return SimpleNamespace(check_and_insert=check_and_insert,
                            seeds_from_e3=seeds_from_e3,
+                           seeds_next_to_surface=seeds_next_to_surface,
                            seeds_at_normal_incidence=seeds_at_normal_incidence,
                            ring_reflects=ring_reflects,
                            seeds_around_circle=seeds_around_circle,
@@ -439,6 +468,7 @@ def make_forward(precision):
 _float64 = make_forward(FLOAT64)
 check_and_insert = _float64.check_and_insert
 seeds_from_e3 = _float64.seeds_from_e3
+seeds_next_to_surface = _float64.seeds_next_to_surface
 seeds_at_normal_incidence = _float64.seeds_at_normal_incidence
 ring_reflects = _float64.ring_reflects
 seeds_around_circle = _float64.seeds_around_circle

@@ -7,14 +7,20 @@ import warp as wp
 
 from .precision import func_decorator
 
+DIRECTION_ROUNDING = 8.0
+"""A unit vector (X - M) / |X - M| computed in floating point errs by about eps |X| / |X - M| (the rounding of X and
+of M, amplified by 1 / |X - M|); reflection_tolerance allows this many times that."""
+
 
 @lru_cache(maxsize=None)
 def make_geometry(precision):
     """A namespace of ``@wp.func`` s in ``precision``: mirror_value, mirror_gradient, reflection_residual,
-    lagrange_system, least_squares_multiplier, other_intersection, segment_blocked."""
+    reflection_tolerance, lagrange_system, least_squares_multiplier, other_intersection, segment_blocked."""
     T = precision.scalar
     vec3, vec4, mat33, mat44 = precision.vec3, precision.vec4, precision.mat33, precision.mat44
     blocking_tol = precision.tolerances.blocking
+    reflection_tol = precision.tolerances.reflection
+    direction_rounding = DIRECTION_ROUNDING * precision.tolerances.eps
     func = func_decorator(precision)
 
     @func
@@ -38,6 +44,20 @@ def make_geometry(precision):
         n = wp.normalize(mirror_gradient(m, A, B))
         reflected = T(2.0) * wp.dot(to_cop, n) * n - to_cop
         return wp.length(to_point - reflected)
+
+    @func
+    def reflection_tolerance(m: vec3, cop: vec3, point: vec3):
+        """The largest reflection_residual that passes at M: the precision's reflection tolerance (radians) plus
+        the rounding of the two unit directions, DIRECTION_ROUNDING eps |X| / |X - M| for X = COP and P (it
+        dominates for a point within ~1e-7 sizes of M: P 2e-9 sizes from the mirror puts the exact M's residual at
+        ~1e-7, issue 12 F3). NaN (nothing passes) where M is COP or P."""
+        to_cop = wp.length(cop - m)
+        to_point = wp.length(point - m)
+        if not (to_cop > T(0.0) and to_point > T(0.0)):
+            return T(wp.nan)
+        size_m = wp.length(m)
+        rounding = (size_m + wp.length(cop)) / to_cop + (size_m + wp.length(point)) / to_point
+        return T(reflection_tol) + T(direction_rounding) * rounding
 
     @func
     def lagrange_system(m: vec3, lam: T, cop: vec3, point: vec3, A: T, B: T, C: T):
@@ -105,6 +125,7 @@ def make_geometry(precision):
         return int(0)
 
     return SimpleNamespace(mirror_value=mirror_value, mirror_gradient=mirror_gradient,
-                           reflection_residual=reflection_residual, lagrange_system=lagrange_system,
+                           reflection_residual=reflection_residual, reflection_tolerance=reflection_tolerance,
+                           lagrange_system=lagrange_system,
                            least_squares_multiplier=least_squares_multiplier,
                            other_intersection=other_intersection, segment_blocked=segment_blocked)

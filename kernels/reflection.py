@@ -64,12 +64,19 @@ def make_reflection(precision):
 
         Unknowns M and a Lagrange multiplier (re-estimated by least squares each step); equations
         grad L + lambda grad F = 0, F = 0. Stops early once the step is below the precision's polish_step x
-        (1 + |M|) (quadproj.core.tables). Returns M.
+        (1 + |M|) (quadproj.core.tables). A step is at most half the distance from M to the COP and to P: the
+        path length bends on that scale (|M - P| is a cone at P), so that from a seed a few times |M - P| away
+        (P within ~1e-8 sizes of the mirror, where a root's rounding moves its seed by more) an uncapped Newton
+        step overshoots by |M - P|^-2 and the polish diverges (issue 12, F3). Returns M.
         """
         for it in range(iterations):
             kkt, residual, lam, proj_cop, proj_point = fermat_system(m, cop, point, A, B, C)
             step = wp.inverse(kkt) * (-residual)
             dm = vec3(step[0], step[1], step[2])
+            reach = T(0.5) * wp.min(wp.length(m - cop), wp.length(m - point))
+            length = wp.length(dm)
+            if length > reach:
+                dm = dm * (reach / length)
             m = m + dm
             if wp.length(dm) <= T(POLISH_STEP) * (T(1.0) + wp.length(m)):
                 break
@@ -101,7 +108,8 @@ def make_reflection(precision):
         return d_m_d_point, d_m_d_cop, d_m_d_abc
 
     return SimpleNamespace(mirror_value=mirror_value, mirror_gradient=mirror_gradient,
-                           reflection_residual=reflection_residual, segment_blocked=geometry.segment_blocked,
+                           reflection_residual=reflection_residual, reflection_tolerance=geometry.reflection_tolerance,
+                           segment_blocked=geometry.segment_blocked,
                            seeds_on_circle=seeds_on_circle, fermat_system=fermat_system,
                            polish_reflection=polish_reflection, reflection_jacobians=reflection_jacobians)
 
@@ -110,6 +118,7 @@ _float64 = make_reflection(FLOAT64)
 mirror_value = _float64.mirror_value
 mirror_gradient = _float64.mirror_gradient
 reflection_residual = _float64.reflection_residual
+reflection_tolerance = _float64.reflection_tolerance
 segment_blocked = _float64.segment_blocked
 seeds_on_circle = _float64.seeds_on_circle
 fermat_system = _float64.fermat_system

@@ -6,18 +6,18 @@ fuzz_strategies.known_rows / known_scene (the Fn names match).
 
 F1 normal incidence (fixed)                     F14 oblate band far up the axis, far P
 F2 COP and P on the axis (fixed)                F15 float32 near grazing (fixed)
-F3 P within ~2e-9 sizes of the mirror           F16 baseline: COP next to the surface
-F4 P near a cylinder                            F17 unclipped cone in any unit (fixed)
-F5 COP near a cylinder                          F18 float32 on hyperboloids (fixed)
+F3 P within ~2e-9 sizes of the mirror (fixed)   F16 baseline: COP next to the surface (fixed)
+F4 P near a cylinder (fixed)                    F17 unclipped cone in any unit (fixed)
+F5 COP near a cylinder (fixed)                  F18 float32 on hyperboloids (fixed)
 F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing accuracy
 F7 prolate ellipsoids (h/a >= 20)               F20 COP within 1e-6 sizes of the surface
 F8 cylinders: scene or COP far along the axis   F21 axial COP inside a concave mirror
-F9 baseline: no seeds in a call (fixed)         F22 COP near a moved sphere (unfiltered)
+F9 baseline: no seeds in a call (fixed)         F22 COP near a moved sphere (fixed)
 F10 sizes below ~1e-154 (fixed)                 F23 wide cones: grazing accuracy
-F11 COP at a cone's apex (fixed)              F24 oblate ellipsoids: full solve misses
-F12 COP on the clipped-away quadric             F25 near ring of images: Aberth misses the nearest
+F11 COP at a cone's apex (fixed)                F24 oblate ellipsoids: full solve (fixed)
+F12 COP on the clipped-away quadric (fixed)     F25 near ring of images: Aberth misses the nearest
 F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
-                                                F27 COP next to a prolate ellipsoid
+                                                F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing accuracy
 """
 
@@ -89,8 +89,9 @@ def test_f2_cop_and_point_on_the_axis_of_a_convex_mirror():
 
 
 # F3 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it: Aberth says "
-                                       "NOT_A_REFLECTION where QR finds a valid reflection")
+# fixed 2026-12-16 (the law of reflection's tolerance allows the rounding of the two unit directions, eps |X| / |X - M|,
+# kernels/geometry.py: reflection_tolerance); it was F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it:
+# Aberth said NOT_A_REFLECTION where QR found a valid reflection (the exact M's residual is 1e-8..1e-7 in rounding)
 def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
     mirror = Mirror.ellipsoid(1.0, 1.3025845986285178, z_min=-1.0990911966453925)
     cop, point = [0.0, 0.0, 1.1199498899719376], [0.24595014928094852, 0.05224124172286262, 1.2607372906150756]
@@ -99,8 +100,9 @@ def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
 
 
 # F8 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F8: a cylinder clipped on one side 1e6 up the axis takes its size from "
-                                       "the clip bound (1e6): NO_REAL_ROOT (62% of traced points)")
+# fixed 2026-12-16 by the changes made for F3 (foot-point seeds next to the mirror, the polish's capped steps); it
+# was F8: a cylinder clipped on one side 1e6 up the axis takes its size from the clip bound (1e6):
+# NO_REAL_ROOT (62% of traced points)
 def test_f8_cylinder_with_a_far_clip_bound():
     mirror = Mirror(0.0, 0.0, 1.0, z_min=1e6)
     assert mirror.size == 1e6  # nothing to centre on: no centre, vertex or two-sided clip
@@ -123,19 +125,19 @@ TRACED_PAIRS = [
             "(CAMERA_RAY_BLOCKED); 42% of such traced points",
             Mirror.sphere(1.0), [0.3, 0.2, 3.0],
             [0.3270706161883419, -0.04377955737045071, 0.9439852567222456],
-            [0.3270706153442533, -0.04377955709957629, 0.9439852556891428], dict(fast_path=False)),
+            [0.3270706153442533, -0.04377955709957629, 0.9439852556891428], dict(fast_path=False), fixed=True),
     _traced("f4_point_near_a_cylinder",
             "F4: a point 1.6e-4 sizes from a cylinder: CAMERA_RAY_BLOCKED (0.07-3% of traced points within 0.05 "
             "sizes)",
             Mirror(0.0, 0.0, 1.0, z_min=-1.0, z_max=1.0), [2.5, 0.4, 0.3],
             [0.9955812725128024, 0.09561082119442932, 0.30018092981560535],
-            [0.9954186652435745, 0.09561213774778068, 0.30018091065133634]),
+            [0.9954186652435745, 0.09561213774778068, 0.30018091065133634], fixed=True),
     _traced("f5_cop_near_a_cylinder",
             "F5: a COP 4.4e-5 sizes outside a cylinder: CAMERA_RAY_BLOCKED (0.1-0.6% of traced points for COPs "
             "within 1e-3 sizes)",
             Mirror(0.0, 0.0, 1.0), [1.0000439963802876, 0.0, -0.4358386763657762],
             [1947.5505934625303, -8998.645076933246, -1.802450849290199],
-            [0.9999999793781299, -0.0002030855479905478, -0.43583870721081897]),
+            [0.9999999793781299, -0.0002030855479905478, -0.43583870721081897], fixed=True),
     _traced("f6_cop_just_below_a_paraboloid_vertex",
             "F6: a COP 1e-6 below a paraboloid's vertex: NOT_A_REFLECTION for a reflection next to the COP (3% of"
             " traced points)",
@@ -179,7 +181,7 @@ TRACED_PAIRS = [
             "fast path and full solve (67% of traced points; 22% at 1e-3 sizes, none at 3e-3)",
             Mirror.ellipsoid(1.2256151764169738, 4.5283119593981835), [0.0006000819058663112, 0.0, -4.528356699817691],
             [0.45211366263449204, -0.2126519582458658, -7.606323814383362],
-            [0.0006065570028471312, -3.1267533698214246e-06, -4.528311404832627]),
+            [0.0006065570028471312, -3.1267533698214246e-06, -4.528311404832627], fixed=True),
 ]
 
 
@@ -244,10 +246,7 @@ def test_f11_cop_at_a_cone_apex_wrong_valid():
 @pytest.mark.parametrize("mirror, cop, point", [
     pytest.param(Mirror.sphere(1.0, z_max=-0.16715929911051353), [0.0, 0.0, 1.0],  # COP at the cut-off pole
                  [-0.6490356735096128, -0.611578938531369, -0.4524627126053315],  # 7e-7 sizes inside the sphere
-                 marks=pytest.mark.xfail(strict=True, reason="F12: a COP on the quadric where the clip range has "
-                                                             "cut it away (a sphere's pole): QR calls a valid "
-                                                             "reflection CAMERA_RAY_BLOCKED"),
-                 id="F12_cop_on_the_clipped_away_quadric"),
+                 id="F12_cop_on_the_clipped_away_quadric"),  # fixed 2026-12-16 by the F3 changes: QR said CAMERA_RAY_BLOCKED
     pytest.param(Mirror(0.0, 0.16750383753098674, 0.16750383753098674),  # x^2 + y^2 = -0.1675 (z - 1)
                  [2.996765803618564e-08, 0.0, -1.6694168633244328], [0.0, 0.0, -1.6056100243725027],
                  id="F21_axial_cop_inside_a_paraboloid"),  # fixed 2026-12-16: QR said SOLVER_FAILED
@@ -297,8 +296,8 @@ def test_f15_float32_near_grazing():
 
 
 # F16 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F16: the numpy baseline with a COP 4e-7 sizes from a hyperboloid calls a "
-                                       "valid reflection CAMERA_RAY_BLOCKED (the kernel finds it)")
+# fixed 2026-12-16 by the changes made for F3 (in the kernels and the baseline alike); it
+# was F16: the numpy baseline with a COP 4e-7 sizes from a hyperboloid called a valid reflection CAMERA_RAY_BLOCKED
 def test_f16_baseline_with_a_cop_next_to_the_surface():
     mirror = Mirror(-0.046349527186367215, 0.0, -9010.533820372535, z_min=-4714.825906663544,
                     z_max=-1199.93167290558)
@@ -362,9 +361,8 @@ def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
 
 
 # F22 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F22: a COP 6.3e-6 sizes outside a sphere moved 2.94 down the axis: "
-                                       "CAMERA_RAY_BLOCKED, where the same scene at the origin is valid (1 traced "
-                                       "point in 400; not filtered)")
+# fixed 2026-12-16 by the changes made for F3; it was F22: a COP 6.3e-6 sizes outside a sphere moved
+# 2.94 down the axis: CAMERA_RAY_BLOCKED, where the same scene at the origin was valid
 def test_f22_cop_near_a_moved_sphere():
     mirror, offset = Mirror.sphere(1.0, center_z=-2.9364123791651546), np.array([0.0, 0.0, -2.9364123791651546])
     cop = np.array([0.9796465457586088, 0.1862042749952402, -2.8612741081937747])
@@ -376,9 +374,9 @@ def test_f22_cop_near_a_moved_sphere():
 
 
 # F24 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F24: an oblate ellipsoid (A = 36) moved 2 down the axis: the full solve says "
-                                       "CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the fast path, and the full "
-                                       "solve at the origin, find the reflection")
+# fixed 2026-12-16 by the changes made for F3; it was F24: an oblate
+# ellipsoid (A = 36) moved 2 down the axis: the full solve said CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the
+# fast path, and the full solve at the origin, found the reflection
 def test_f24_oblate_ellipsoid_full_solve():
     mirror = Mirror.ellipsoid(1.218844008230277, 0.20249837270259946, center_z=-2.0, z_max=-1.8330612584865096)
     cop, point = [0.0, 3.5781936435435515, -2.0], [-1.152852018097282, 3.6177621170445526, -4.689506060411651]

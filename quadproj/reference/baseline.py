@@ -50,6 +50,21 @@ def reflection_residual(m, cop, point, A, B):
     return np.linalg.norm(_unit(point - m) - reflected, axis=-1)
 
 
+DIRECTION_ROUNDING = 8.0  # as kernels/geometry.py
+
+
+def reflection_tolerance(m, cop, point):
+    """The largest residual that passes at M (as kernels/geometry.py): the reflection tolerance plus the rounding
+    of the two unit directions, DIRECTION_ROUNDING eps |X| / |X - M| for X = COP and P; NaN where M is COP or P."""
+    size_m = np.linalg.norm(m, axis=-1)
+    to_cop, to_point = np.linalg.norm(cop - m, axis=-1), np.linalg.norm(point - m, axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rounding = ((size_m + np.linalg.norm(cop, axis=-1)) / to_cop
+                    + (size_m + np.linalg.norm(point, axis=-1)) / to_point)
+    return np.where((to_cop > 0) & (to_point > 0), _REFLECTION_TOL + DIRECTION_ROUNDING * FLOAT64.eps * rounding,
+                    np.nan)
+
+
 def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
     """Newton on the Fermat (path length) stationarity with a least-squares multiplier; (M, 3) arrays."""
     eye = np.eye(3)
@@ -80,6 +95,10 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
             # rules judge it (a ring point of a concave mirror: the path length is flat along the ring)
             step[singular] = 0.0 * rhs[singular].sum(axis=1, keepdims=True)  # NaN where the residual is not finite
             dm = step[:, :3]  # a diverging polish overflows here; the validity rules reject what it gives
+            # at most half the distance to the COP and to P (kernels/reflection.py: polish_reflection)
+            reach = 0.5 * np.minimum(len_cop[:, 0, 0], len_point[:, 0, 0])
+            length = np.linalg.norm(dm, axis=1)
+            dm = np.where((length > reach)[:, None], dm * (reach / length)[:, None], dm)
             m[idx] = mm + dm
             active[idx] = np.linalg.norm(dm, axis=1) > FLOAT64.polish_step * (1 + np.linalg.norm(m[idx], axis=1))
     return m
@@ -189,7 +208,8 @@ def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max):
             np.abs(_mirror_value(m, A, B, C)) <= _SURFACE_TOL * np.linalg.norm(grad, axis=1))
         clipped = (m[:, 2] >= z_min - _CLIP_TOL) & (m[:, 2] <= z_max + _CLIP_TOL)
         same_side = _dot(grad, cop_r[rows] - m) * _dot(grad, p_r[rows] - m) > 0
-        law = same_side & (reflection_residual(m, cop_r[rows], p_r[rows], A, B) <= _REFLECTION_TOL)
+        law = same_side & (reflection_residual(m, cop_r[rows], p_r[rows], A, B)
+                           <= reflection_tolerance(m, cop_r[rows], p_r[rows]))
         cam_blocked = segment_blocked(m, cop_r[rows], A, B, z_min, z_max)
         pt_blocked = segment_blocked(m, p_r[rows], A, B, z_min, z_max)
     code = np.select([~on_surface, ~clipped, ~law, cam_blocked, pt_blocked],
@@ -232,6 +252,20 @@ def _real_roots(poly):
     with np.errstate(invalid="ignore"):
         real = np.abs(roots.imag) <= _IMAG_TOL * (1 + np.abs(roots.real))
     return np.where(real, roots.real, np.nan)
+
+
+def _seeds_next_to_surface(cop, point, A, B, C):
+    """Seeds (n, 2, 3) (NaN: none): the foot points, to first order, of the point and of the COP where either lies
+    within the near distance of the mirror (kernels/forward.py: seeds_next_to_surface). cop, point (n, 3)."""
+    seeds = np.full((len(point), 2, 3), np.nan)
+    for k, x in enumerate((point, cop)):
+        g = _gradient(x, A, B)
+        g2 = _dot(g, g)
+        value = _mirror_value(x, A, B, C)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            near = (g2 > 0) & (np.abs(value) <= _NEAR_DISTANCE * np.sqrt(g2))
+            seeds[near, k] = (x - (value / g2)[:, None] * g)[near]
+    return seeds
 
 
 def _normal_incidence_seeds(cop, point, A, B, C):
@@ -389,10 +423,15 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     e = [_evaluate(pc, z)[0] for pc in (pc1, pc2, pc3)]
     best, other, seed_ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
     complex_pair = roots.imag != 0
+    # near the COP or P the residual does not rank the two seeds (kernels/forward.py): both are polished
+    distance = lambda seed, x: np.linalg.norm(seed - x[:, None], axis=2)
+    with np.errstate(invalid="ignore"):
+        near = np.minimum(np.minimum(distance(best, p_r), distance(other, p_r)),
+                          np.minimum(distance(best, cop_r), distance(other, cop_r))) <= _NEAR_DISTANCE
     with np.errstate(divide="ignore", invalid="ignore"):
         near_pair = (c1[:, 1:2] != 0) & (np.abs(z + c1[:, 0:1] / c1[:, 1:2]) <= _PAIR_WINDOW)
     groups = [np.where((real & seed_ok)[..., None], best, np.nan),
-              np.where((real & seed_ok & complex_pair)[..., None], other, np.nan)]
+              np.where((real & seed_ok & (complex_pair | near))[..., None], other, np.nan)]
     fallback = real & (~seed_ok | near_pair)
     if fallback.any():
         rows, cols = np.nonzero(fallback)
@@ -407,6 +446,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         extra = np.full((n, 4, 3), np.nan)
         extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
         groups.append(extra)
+    groups.append(_seeds_next_to_surface(cop_r, p_r, A, B, C))  # no precheck is made near the COP or P anyway
     # three or more roots within 1e-2: none is accurate, so start the polish all around the circle (no precheck)
     close = (np.abs(roots.real[:, :, None] - roots.real[:, None, :]) + np.abs(roots.imag[:, None, :])
              <= _CLUSTER_WINDOW * (1 + np.abs(roots.real[:, :, None])))
