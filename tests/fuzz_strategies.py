@@ -503,13 +503,11 @@ def centring_shift(frame, m_caller, cop):
 # ---------------------------------------------------------------------------------------------------------------
 # known findings (tests/test_fuzz_findings.py has a strict xfail regression test for each): the regions kept out
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
-NEAR_POINT = 1e-8         # F3: P this close to the quadric (measured: 1-90% found below 2e-9, >= 99.7% at 1e-8)
-CYLINDER_NEAR_POINT = 0.1  # F4: P this close to a cylinder (measured: 0.07-3% missed up to 0.05 sizes)
-CYLINDER_NEAR_COP = 1e-2  # F5: COP this close to a cylinder (measured: 0.1-0.6% missed up to 1e-3 sizes)
+# (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder and F12 a COP on the clipped-away quadric
+# were fixed on 2026-12-16: no longer excluded)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; 0.6% missed at h/a = 20, 49% at 50)
 CYLINDER_OFFSET = 10.0    # F8: a cylinder (never moved to its scene) with the scene this many sizes along the axis
-CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off
 FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
@@ -541,14 +539,12 @@ def known_rows(scene, frame, points, mirror_points, valid):
     """Boolean (n,): rows in a known failing region, judged on P and, where ``valid``, on the reflection point
     (the traced truth, or the answer of whichever run found one).
 
-    (F1 normal incidence and F2 COP and P on the axis were fixed on 2026-12-16: no longer excluded.)
+    (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric and F4 P near a cylinder were fixed
+    on 2026-12-16: no longer excluded.)
     F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed,
        QR SOLVER_FAILED.
     F25 a COP within NEAR_RING of the axis inside the quadric and P within NEAR_RING of it: of the near ring of
        images, Aberth misses the nearest.
-    F3 P within NEAR_POINT sizes of the quadric (plus 10x the representation error of far-offset coefficients):
-       its reflection (next to P) is missed, by either solver or both.
-    F4 P within CYLINDER_NEAR_POINT sizes of a cylinder: reflections missed (CAMERA_RAY_BLOCKED).
     F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
        the full solve where the fast path or the baseline finds it, or the other way round.
     """
@@ -558,13 +554,6 @@ def known_rows(scene, frame, points, mirror_points, valid):
         known[:] = True
     if axial_inside(scene, frame, NEAR_RING):  # F25: P near the axis too: a near ring of images
         known |= np.hypot(p[:, 0], p[:, 1]) < NEAR_RING
-    near = surface_distance(frame, points)
-    # within the representation error of the caller's coefficients (far offsets) a point is on the surface too
-    with np.errstate(invalid="ignore", over="ignore"):
-        allowance = frame.surface_allowance(p) / np.linalg.norm(frame.value_gradient(p)[1], axis=1)
-    known |= near < NEAR_POINT + 10 * np.where(np.isfinite(allowance), allowance, 0.0)
-    if is_cylinder(frame.mirror):
-        known |= near < CYLINDER_NEAR_POINT
     if valid.any():
         known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION
     return known
@@ -580,12 +569,11 @@ def axial_inside(scene, frame, within=None):
 def known_scene(scene, frame):
     """The name of the scene-level known finding this scene falls in, or None.
 
-    F5 a COP within CYLINDER_NEAR_COP sizes of a cylinder; F6 a COP within PARABOLOID_NEAR_COP sizes outside a
-    paraboloid (below its vertex); F7 a prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with the scene
-    more than CYLINDER_OFFSET sizes along the axis (the library does not move a cylinder; with a one-sided clip
-    its size grows instead, filtered in ``scenes``), or the COP that far along it; (F11, a COP next to a cone's apex, was fixed on
-    2026-12-16); F12 a COP within CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away; F17
-    an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
+    (F5 a COP near a cylinder, F11 a COP next to a cone's apex and F12 a COP on the clipped-away quadric were
+    fixed on 2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F7 a
+    prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with the scene more than CYLINDER_OFFSET sizes along the
+    axis (the library does not move a cylinder; with a one-sided clip its size grows instead, filtered in
+    ``scenes``), or the COP that far along it; F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
     two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
     (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
     oblate than OBLATE_A; F27 a COP within PROLATE_NEAR_COP sizes of a prolate ellipsoid; F28 a COP within
@@ -594,8 +582,6 @@ def known_scene(scene, frame):
     """
     mirror, cop = frame.mirror, scene.cop()
     d = surface_distance(frame, cop[None])[0]
-    if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
-        return "F5"
     if mirror.A == 0.0 and mirror.B != 0.0 and d < PARABOLOID_NEAR_COP and not mirror.solid_contains(cop):
         return "F6"
     if 0.0 < mirror.A < PROLATE_A:
@@ -605,8 +591,6 @@ def known_scene(scene, frame):
         return "F8"
     if mirror.is_cone and d < CONE_NEAR_COP:
         return "F28"
-    if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
-        return "F12"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
     if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
