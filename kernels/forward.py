@@ -151,6 +151,15 @@ def make_forward(precision):
         return sols, lens, count, fail
 
     @func
+    def root_gets_seeds(z: T, imag: T, A: T, B: T, C: T, z_min: T, z_max: T):
+        """True where an unrefined root z (imaginary part ``imag``; cluster members are not refined) gets seeds:
+        real to IMAG_TOL, on a real circle of the quadric (rho2 >= -RIM_SLACK), within CLIP_MARGIN of the clip
+        range."""
+        rho2 = C - A * z * z - B * z
+        return (wp.abs(imag) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)) and rho2 >= T(-RIM_SLACK)
+                and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN))
+
+    @func
     def seeds_around_circle(z: T, rho2: T, cop: vec3, point: vec3, A: T,
                             B: T, C: T, z_min: T, z_max: T,
                             sols: mat83, lens: vec8, count: int, fail: int):
@@ -388,10 +397,23 @@ def make_forward(precision):
                 for k in range(degree):
                     z = roots_re[k]
                     if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)):
-                        # Newton on the polynomial, kept only where it lowers |F|
+                        # three or more roots within cluster_window: none is accurate (e.g. a cylinder seen at the
+                        # height of the point), so the polish starts all around the circle, once per cluster: from
+                        # its first member that gets seeds (one beyond a vertex, rho2 < 0, or off the rim does not)
+                        neighbours = int(0)
+                        first_of_cluster = int(1)
+                        for j in range(degree):
+                            close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
+                            if j != k and close <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(roots_re[k])):
+                                neighbours += 1
+                                z_j = roots_re[j]
+                                if j < k and root_gets_seeds(z_j, roots_im[j], A, B, C, z_min, z_max):
+                                    first_of_cluster = 0
+                        # Newton on the polynomial, kept only where it lowers |F|; not in a cluster, where |F| is
+                        # rounding noise and a step can carry all members past a vertex (rho2 < 0: no seeds)
                         for it in range(2):
                             value, slope = poly_eval(poly, degree, z)
-                            if slope != T(0.0):
+                            if slope != T(0.0) and neighbours < 2:
                                 z_new = z - value / slope
                                 value_new, slope_new = poly_eval(poly, degree, z_new)
                                 if wp.abs(value_new) < wp.abs(value):
@@ -409,12 +431,13 @@ def make_forward(precision):
                             if seed_ok != 0:
                                 sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
                                                                            sols, lens, count, fail, 1)
-                                # a nearly real pair may be two close real roots on either side of the circle;
-                                # and within NEAR_DISTANCE of the COP or P the residual that ranks the two seeds
-                                # is the seed's error over that distance, not a sign of the better one (F3)
+                                # a nearly real pair, or a root with a neighbour within cluster_window, may be two
+                                # close roots of images on either side of the circle (a near ring: F25); and within
+                                # NEAR_DISTANCE of the COP or P the residual that ranks the two seeds is the seed's
+                                # error over that distance, not a sign of the better one (F3)
                                 near = wp.min(wp.min(wp.length(best - p_r), wp.length(other - p_r)),
                                               wp.min(wp.length(best - cop_r), wp.length(other - cop_r)))
-                                if roots_im[k] != T(0.0) or near <= T(NEAR_DISTANCE):
+                                if roots_im[k] != T(0.0) or neighbours > 0 or near <= T(NEAR_DISTANCE):
                                     sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
                                                                                z_max, sols, lens, count, fail, 1)
                             # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
@@ -422,16 +445,6 @@ def make_forward(precision):
                             if seed_ok == 0 or near_pair:
                                 sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                                         z_min, z_max, sols, lens, count, fail)
-                            # three or more roots within cluster_window: none is accurate (e.g. a cylinder seen at the
-                            # height of the point), so start the polish all around the circle, once per cluster
-                            neighbours = int(0)
-                            first_of_cluster = int(1)
-                            for j in range(degree):
-                                close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
-                                if j != k and close <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(roots_re[k])):
-                                    neighbours += 1
-                                    if j < k:
-                                        first_of_cluster = 0
                             if neighbours >= 2 and first_of_cluster != 0:
                                 sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min,
                                                                               z_max,

@@ -26,13 +26,18 @@ mirror_gradient_float32 = make_geometry(FLOAT32).mirror_gradient
 CERTIFIED_REFLECTION = wp.constant(int(tables.Certified.REFLECTION))
 FLOAT32_TO_FLOAT64 = wp.constant(tables.FLOAT32_TO_FLOAT64)
 MIN_STIFFNESS = wp.constant(wp.float32(tables.FLOAT32_MIN_STIFFNESS))
+NEAR_POINT = wp.constant(wp.float32(tables.COP_CLEARANCE_FLOAT32))
 
 
 @func_decorator(FLOAT32)
 def float32_cannot_hold(m: wp.vec3f, cop: wp.vec3f, point: wp.vec3f, A: wp.float32, B: wp.float32):
     """True where float32 cannot hold the reflection point M (near grazing incidence, or where the path length
     barely changes along the mirror): cos x H below FLOAT32_MIN_STIFFNESS (quadproj.core.tables has H and the
-    measured error model)."""
+    measured error model); and for M within NEAR_POINT sizes of P, where float32 knows the direction to P only
+    to eps32 / |M - P| (1e-4 rad at 1e-3 sizes: its reflection tolerance), as the host does for a COP that close
+    (quadproj.core.tables.COP_CLEARANCE_FLOAT32)."""
+    if wp.length(point - m) < NEAR_POINT:
+        return True
     g = mirror_gradient_float32(m, A, B)
     n = wp.normalize(g)
     to_cop = cop - m

@@ -10,6 +10,10 @@ from .precision import func_decorator
 DIRECTION_ROUNDING = 8.0
 """A unit vector (X - M) / |X - M| computed in floating point errs by about eps |X| / |X - M| (the rounding of X and
 of M, amplified by 1 / |X - M|); reflection_tolerance allows this many times that."""
+MAX_DIRECTION_ROUNDING = 1e-2
+"""Directions rounded by more than this (radians) cannot test the law of reflection: where that allowance would
+exceed it (P or the COP within ~3.5e-13 sizes of M in float64, ~1e-4 in float32), nothing passes. Below it the
+allowance moves M by at most ~DIRECTION_ROUNDING eps |X| (the angle times |X - M|)."""
 
 
 @lru_cache(maxsize=None)
@@ -50,14 +54,17 @@ def make_geometry(precision):
         """The largest reflection_residual that passes at M: the precision's reflection tolerance (radians) plus
         the rounding of the two unit directions, DIRECTION_ROUNDING eps |X| / |X - M| for X = COP and P (it
         dominates for a point within ~1e-7 sizes of M: P 2e-9 sizes from the mirror puts the exact M's residual at
-        ~1e-7, issue 12 F3). NaN (nothing passes) where M is COP or P."""
+        ~1e-7, issue 12 F3). NaN (nothing passes) where M is COP or P, or that allowance exceeds
+        MAX_DIRECTION_ROUNDING."""
         to_cop = wp.length(cop - m)
         to_point = wp.length(point - m)
         if not (to_cop > T(0.0) and to_point > T(0.0)):
             return T(wp.nan)
         size_m = wp.length(m)
-        rounding = (size_m + wp.length(cop)) / to_cop + (size_m + wp.length(point)) / to_point
-        return T(reflection_tol) + T(direction_rounding) * rounding
+        allowance = T(direction_rounding) * ((size_m + wp.length(cop)) / to_cop + (size_m + wp.length(point)) / to_point)
+        if not (allowance <= T(MAX_DIRECTION_ROUNDING)):
+            return T(wp.nan)
+        return T(reflection_tol) + allowance
 
     @func
     def lagrange_system(m: vec3, lam: T, cop: vec3, point: vec3, A: T, B: T, C: T):

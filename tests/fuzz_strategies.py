@@ -503,8 +503,9 @@ def centring_shift(frame, m_caller, cop):
 # ---------------------------------------------------------------------------------------------------------------
 # known findings (tests/test_fuzz_findings.py has a strict xfail regression test for each): the regions kept out
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
-# (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder and F12 a COP on the clipped-away quadric
-# were fixed on 2026-12-16: no longer excluded)
+# (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder, F12 a COP on the clipped-away quadric, F21
+# an axial COP inside a concave mirror and F25 a near ring of images were fixed on 2026-12-16: no longer excluded)
+CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; 0.6% missed at h/a = 20, 49% at 50)
 CYLINDER_OFFSET = 10.0    # F8: a cylinder (never moved to its scene) with the scene this many sizes along the axis
@@ -514,12 +515,10 @@ BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the s
 FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers off by
                             # 2e-9..1e-3 sizes: 1e-4 of traced points at b/a = 4, 1% at 10)
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
-AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
 PROLATE_NEAR_COP = 2e-3   # F27: COP this close to a prolate ellipsoid (A < 1; measured: 0.3-67% missed up to 1e-3)
-NEAR_RING = 1e-4          # F25: COP (inside) and P both this close to the axis: images of nearly equal paths
 
 
 def surface_distance(frame, x_caller):
@@ -539,31 +538,15 @@ def known_rows(scene, frame, points, mirror_points, valid):
     """Boolean (n,): rows in a known failing region, judged on P and, where ``valid``, on the reflection point
     (the traced truth, or the answer of whichever run found one).
 
-    (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric and F4 P near a cylinder were fixed
-    on 2026-12-16: no longer excluded.)
-    F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed,
-       QR SOLVER_FAILED.
-    F25 a COP within NEAR_RING of the axis inside the quadric and P within NEAR_RING of it: of the near ring of
-       images, Aberth misses the nearest.
+    (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder, F21 an axial
+    COP inside a concave mirror and F25 a near ring of images were fixed on 2026-12-16: no longer excluded.)
     F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
        the full solve where the fast path or the baseline finds it, or the other way round.
     """
     known = np.zeros(len(points), bool)
-    p = frame.to_frame(points)
-    if axial_inside(scene, frame):
-        known[:] = True
-    if axial_inside(scene, frame, NEAR_RING):  # F25: P near the axis too: a near ring of images
-        known |= np.hypot(p[:, 0], p[:, 1]) < NEAR_RING
     if valid.any():
         known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION
     return known
-
-
-def axial_inside(scene, frame, within=None):
-    """F21: a COP within AXIAL_INSIDE sizes (or ``within``) of the axis, inside the quadric (F < 0: concave)."""
-    c = frame.to_frame(scene.cop()[None])
-    within = AXIAL_INSIDE if within is None else within
-    return math.hypot(c[0, 0], c[0, 1]) < within and frame.value_gradient(c)[0][0] < 0
 
 
 def known_scene(scene, frame):
@@ -577,7 +560,8 @@ def known_scene(scene, frame):
     two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
     (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
     oblate than OBLATE_A; F27 a COP within PROLATE_NEAR_COP sizes of a prolate ellipsoid; F28 a COP within
-    CONE_NEAR_COP sizes of a cone's surface.
+    CONE_NEAR_COP sizes of a cone's surface; F30 a COP within CYLINDER_NEAR_COP sizes of a cylinder (rays grazing
+    along a generator: valid answers up to 6e-4 sizes from the traced ones, the path length is that flat there).
     F10 (tiny sizes) is filtered in ``scenes``.
     """
     mirror, cop = frame.mirror, scene.cop()
@@ -586,6 +570,8 @@ def known_scene(scene, frame):
         return "F6"
     if 0.0 < mirror.A < PROLATE_A:
         return "F7"
+    if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
+        return "F30"
     if is_cylinder(mirror) and (abs(scene.offset) > CYLINDER_OFFSET * frame.size
                                 or abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
         return "F8"

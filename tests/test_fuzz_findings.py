@@ -15,10 +15,11 @@ F8 cylinders: scene or COP far along the axis   F21 axial COP inside a concave m
 F9 baseline: no seeds in a call (fixed)         F22 COP near a moved sphere (fixed)
 F10 sizes below ~1e-154 (fixed)                 F23 wide cones: grazing accuracy
 F11 COP at a cone's apex (fixed)                F24 oblate ellipsoids: full solve (fixed)
-F12 COP on the clipped-away quadric (fixed)     F25 near ring of images: Aberth misses the nearest
+F12 COP on the clipped-away quadric (fixed)     F25 near ring of images (fixed)
 F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
                                                 F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing accuracy
+                                                F30 COP next to a cylinder: grazing accuracy
 """
 
 import numpy as np
@@ -182,6 +183,12 @@ TRACED_PAIRS = [
             Mirror.ellipsoid(1.2256151764169738, 4.5283119593981835), [0.0006000819058663112, 0.0, -4.528356699817691],
             [0.45211366263449204, -0.2126519582458658, -7.606323814383362],
             [0.0006065570028471312, -3.1267533698214246e-06, -4.528311404832627], fixed=True),
+    _traced("f30_cop_next_to_a_cylinder_grazing_along_a_generator",
+            "F30: a COP 1.3e-6 sizes outside a cylinder, a ray in its plane grazing along the generator (cos 2.8e-7): a "
+            "valid answer 5.6e-4 sizes from the traced one (the path length is that flat along the generator; 29% of "
+            "such traced pairs over 1e-8)",
+            Mirror(0.0, 0.0, 1.0), [1.0000012589254117, 0.0, -3.0], [1.0000001218542345, 0.0, 1.9140175953851273],
+            [1.0, 0.0, 1.4803540094189112]),
 ]
 
 
@@ -347,9 +354,9 @@ def test_f20_cop_very_near_the_surface():
 
 
 # F21 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F21: a COP on the axis 1e-3 above a concave paraboloid's vertex (axial "
-                                       "equation, up to 1e-7 off the axis): the image at M is missed (found 3 images "
-                                       "from 1e-6 off the axis)")
+# fixed 2026-12-16 (only a COP exactly on the axis takes the axial equation: quadproj.core.tables FLOAT64.axial = 0;
+# and cluster members are not Newton-refined past a vertex); it was F21: a COP 2.7e-9 sizes off the axis, 1e-3 above a
+# concave paraboloid's vertex, took the axial equation: of the two images sqrt(offset) apart, one was missed
 def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
     mirror, cop = Mirror.paraboloid(0.40817894514043473), [4.452455842877518e-09, 0.0, 0.001]
     point = np.array([-1.0444035693496374, 1.2790254847128746e-16, 0.8681452250219439])
@@ -388,9 +395,9 @@ def test_f24_oblate_ellipsoid_full_solve():
 
 
 # F25 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F25: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth "
-                                       "returns the image at x = -1 (path 2.0000833) and misses the shorter one at "
-                                       "x = +1 (2.0000813) that QR finds")
+# fixed 2026-12-16 (a root with a neighbour within cluster_window polishes both of its seeds: the pair may hold images on
+# either side of the circle); it was F25: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth returned
+# the image at x = -1 (path 2.0000833) and missed the shorter one at x = +1 (2.0000813) that QR found
 def test_f25_near_ring_aberth_misses_the_nearest_image():
     mirror, cop, point = Mirror(0.0, 0.0, 1.0), [1e-5, 0.0, 4.75], [0.0, 0.0, 4.8073719980123855]
     qr = quadproj.forward_project([point], cop, mirror, device="cpu", solver="qr")

@@ -50,19 +50,20 @@ def reflection_residual(m, cop, point, A, B):
     return np.linalg.norm(_unit(point - m) - reflected, axis=-1)
 
 
-DIRECTION_ROUNDING = 8.0  # as kernels/geometry.py
+DIRECTION_ROUNDING, MAX_DIRECTION_ROUNDING = 8.0, 1e-2  # as kernels/geometry.py
 
 
 def reflection_tolerance(m, cop, point):
     """The largest residual that passes at M (as kernels/geometry.py): the reflection tolerance plus the rounding
-    of the two unit directions, DIRECTION_ROUNDING eps |X| / |X - M| for X = COP and P; NaN where M is COP or P."""
+    of the two unit directions, DIRECTION_ROUNDING eps |X| / |X - M| for X = COP and P; NaN where M is COP or P or
+    that allowance exceeds MAX_DIRECTION_ROUNDING (the directions cannot test the law of reflection)."""
     size_m = np.linalg.norm(m, axis=-1)
     to_cop, to_point = np.linalg.norm(cop - m, axis=-1), np.linalg.norm(point - m, axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        rounding = ((size_m + np.linalg.norm(cop, axis=-1)) / to_cop
-                    + (size_m + np.linalg.norm(point, axis=-1)) / to_point)
-    return np.where((to_cop > 0) & (to_point > 0), _REFLECTION_TOL + DIRECTION_ROUNDING * FLOAT64.eps * rounding,
-                    np.nan)
+        allowance = DIRECTION_ROUNDING * FLOAT64.eps * ((size_m + np.linalg.norm(cop, axis=-1)) / to_cop
+                                                        + (size_m + np.linalg.norm(point, axis=-1)) / to_point)
+        testable = (to_cop > 0) & (to_point > 0) & (allowance <= MAX_DIRECTION_ROUNDING)
+    return np.where(testable, _REFLECTION_TOL + allowance, np.nan)
 
 
 def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
@@ -81,7 +82,8 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
         a, b = _unit(d_cop), _unit(d_point)
         g = _gradient(mm, A, B)
         grad_l = a + b
-        lam = -_dot(grad_l, g) / _dot(g, g)
+        with np.errstate(invalid="ignore", divide="ignore"):  # g = 0 (a seed at a centre): NaN, rejected later
+            lam = -_dot(grad_l, g) / _dot(g, g)
         hess = (eye - a[:, :, None] * a[:, None, :]) / len_cop + (eye - b[:, :, None] * b[:, None, :]) / len_point
         hess = hess + lam[:, None, None] * hess_f
         kkt = np.zeros((len(idx), 4, 4))
@@ -409,12 +411,17 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     z = roots.real
     real = np.abs(roots.imag) <= _IMAG_TOL * (1 + np.abs(z))
     real &= ~both_on_axis[:, None]  # those rows have only the normal-incidence seeds
+    # three or more roots within 1e-2 (a cluster): none is accurate, and none is refined (kernels/forward.py)
+    close = (np.abs(roots.real[:, :, None] - roots.real[:, None, :]) + np.abs(roots.imag[:, None, :])
+             <= _CLUSTER_WINDOW * (1 + np.abs(roots.real[:, :, None])))
+    close &= ~np.eye(MAX_SOLUTIONS, dtype=bool)
+    in_cluster = close.sum(axis=2) >= 2
     for _ in range(2):
         value, slope = _evaluate(poly, z)
         with np.errstate(divide="ignore", invalid="ignore"):
             z_new = z - value / slope
         better = np.abs(_evaluate(poly, z_new)[0]) < np.abs(value)
-        z = np.where(better & np.isfinite(z_new), z_new, z)
+        z = np.where(better & np.isfinite(z_new) & ~in_cluster, z_new, z)
     rho2 = C - A * z * z - B * z
     real &= rho2 >= -_RIM_SLACK
     off_rim = real & ((z < z_min - _CLIP_MARGIN) | (z > z_max + _CLIP_MARGIN))
@@ -423,7 +430,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     e = [_evaluate(pc, z)[0] for pc in (pc1, pc2, pc3)]
     best, other, seed_ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
     complex_pair = roots.imag != 0
-    # near the COP or P the residual does not rank the two seeds (kernels/forward.py): both are polished
+    # both seeds are polished for a root with a neighbour (a near ring) or near the COP or P (kernels/forward.py)
     distance = lambda seed, x: np.linalg.norm(seed - x[:, None], axis=2)
     with np.errstate(invalid="ignore"):
         near = np.minimum(np.minimum(distance(best, p_r), distance(other, p_r)),
@@ -431,7 +438,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     with np.errstate(divide="ignore", invalid="ignore"):
         near_pair = (c1[:, 1:2] != 0) & (np.abs(z + c1[:, 0:1] / c1[:, 1:2]) <= _PAIR_WINDOW)
     groups = [np.where((real & seed_ok)[..., None], best, np.nan),
-              np.where((real & seed_ok & (complex_pair | near))[..., None], other, np.nan)]
+              np.where((real & seed_ok & (complex_pair | near | close.any(axis=2)))[..., None], other, np.nan)]
     fallback = real & (~seed_ok | near_pair)
     if fallback.any():
         rows, cols = np.nonzero(fallback)
@@ -447,12 +454,11 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
         groups.append(extra)
     groups.append(_seeds_next_to_surface(cop_r, p_r, A, B, C))  # no precheck is made near the COP or P anyway
-    # three or more roots within 1e-2: none is accurate, so start the polish all around the circle (no precheck)
-    close = (np.abs(roots.real[:, :, None] - roots.real[:, None, :]) + np.abs(roots.imag[:, None, :])
-             <= _CLUSTER_WINDOW * (1 + np.abs(roots.real[:, :, None])))
-    close &= ~np.eye(MAX_SOLUTIONS, dtype=bool)
-    first_of_cluster = ~np.any(np.tril(np.ones((MAX_SOLUTIONS, MAX_SOLUTIONS), bool), -1) & close, axis=2)
-    cluster = real & (close.sum(axis=2) >= 2) & first_of_cluster
+    # a cluster: start the polish all around the circle (no precheck),
+    # led by its first member that is seeded (one beyond a vertex or off the rim is not; kernels/forward.py)
+    first_of_cluster = ~np.any(np.tril(np.ones((MAX_SOLUTIONS, MAX_SOLUTIONS), bool), -1) & close & real[:, None, :],
+                               axis=2)
+    cluster = real & in_cluster & first_of_cluster
     if cluster.any():
         rows, cols = np.nonzero(cluster)
         angles = 2 * np.pi * np.arange(_CLUSTER_SEEDS) / _CLUSTER_SEEDS
