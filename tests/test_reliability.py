@@ -250,3 +250,31 @@ def test_the_rig_takes_a_scale_free_cone_length_from_each_cop():
         np.testing.assert_array_equal(rig_valid[m], alone.valid)
         np.testing.assert_allclose(rig_points[m][alone.valid] / scale, alone.mirror_points[alone.valid], rtol=0,
                                    atol=2e-9 * np.linalg.norm(cops[m] - [0.0, 0.0, apex]))
+
+
+# issue 12, fourth session (F3, F21 and what their fixes found) ------------------------------------------------
+def test_float32_hands_a_reflection_next_to_the_point_to_float64():
+    """P 1.7e-6 sizes from a paraboloid: float32 knows the direction to P only to eps32 / 6e-6, and kept an M 5.8e-4
+    sizes from the reflection (valid, by its rounding allowance) until such answers went to float64."""
+    mirror = Mirror(0.0, -919.7956239262471, -21150599.744846854)
+    cop, point = [0.0, 0.0, 22116.53903267705], [[815.7818321632826, 362.4331319471349, 23861.22932885378]]
+    r64 = quadproj.forward_project(point, cop, mirror, device="cpu")
+    r32 = quadproj.forward_project(point, cop, mirror, device="cpu", precision="float32")
+    assert r64.valid[0] and r32.valid[0]
+    distance, sine = reflection_error(r64.mirror_points[0], cop, point[0], mirror)
+    assert distance < 1e-12 and sine < 1e-6
+    assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-5 * mirror.centred()[1].size
+
+
+def test_a_cluster_of_roots_at_a_vertex_still_seeds_its_circle():
+    """A COP 1e-9 off a hyperboloid's axis (the general equation, FLOAT64.axial = 0), P far up near the axis: three
+    roots within 5e-5 at the vertex, Newton on the polynomial used to carry all three past it (rho2 < 0: no seeds)."""
+    mirror = Mirror.hyperboloid(1.0, 1.0, sheet="upper", z_rim=3.0)
+    cop = np.array([0.6e-9, 0.8e-9, 2.0])
+    point = np.array([-0.05745284439246069, 0.07693315379149072, 10.830906948287954])
+    m = np.array([0.0065072106349867735, -0.008713586671108376, 1.0000591334430795])  # traced backwards
+    distance, sine = reflection_error(m, cop, point, mirror)
+    assert distance < 1e-12 and sine < 1e-9
+    result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True)
+    errors = np.linalg.norm(result.mirror_points[0] - m, axis=1)
+    assert np.nanmin(errors) <= 2e-9 * mirror.size
