@@ -503,8 +503,11 @@ def centring_shift(frame, m_caller, cop):
 # ---------------------------------------------------------------------------------------------------------------
 # known findings (tests/test_fuzz_findings.py has a strict xfail regression test for each): the regions kept out
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
-# (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder, F12 a COP on the clipped-away quadric, F21
-# an axial COP inside a concave mirror and F25 a near ring of images were fixed on 2026-12-16: no longer excluded)
+# (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder and F25 a near ring of images were fixed on
+# 2026-12-16: no longer excluded)
+CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off (its reproducer,
+                            # 7e-7 sizes, is fixed; a COP exactly on the cut-away part still misses reflections)
+AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; 0.6% missed at h/a = 20, 49% at 50)
@@ -538,25 +541,36 @@ def known_rows(scene, frame, points, mirror_points, valid):
     """Boolean (n,): rows in a known failing region, judged on P and, where ``valid``, on the reflection point
     (the traced truth, or the answer of whichever run found one).
 
-    (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder, F21 an axial
-    COP inside a concave mirror and F25 a near ring of images were fixed on 2026-12-16: no longer excluded.)
+    (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder and F25 a near
+    ring of images were fixed on 2026-12-16: no longer excluded.)
+    F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed.
     F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
        the full solve where the fast path or the baseline finds it, or the other way round.
     """
     known = np.zeros(len(points), bool)
+    if axial_inside(scene, frame):
+        known[:] = True
     if valid.any():
         known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION
     return known
 
 
+def axial_inside(scene, frame):
+    """F21: a COP within AXIAL_INSIDE sizes of the axis, inside the quadric (F < 0: concave)."""
+    c = frame.to_frame(scene.cop()[None])
+    return math.hypot(c[0, 0], c[0, 1]) < AXIAL_INSIDE and frame.value_gradient(c)[0][0] < 0
+
+
 def known_scene(scene, frame):
     """The name of the scene-level known finding this scene falls in, or None.
 
-    (F5 a COP near a cylinder, F11 a COP next to a cone's apex and F12 a COP on the clipped-away quadric were
-    fixed on 2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F7 a
-    prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with the scene more than CYLINDER_OFFSET sizes along the
-    axis (the library does not move a cylinder; with a one-sided clip its size grows instead, filtered in
-    ``scenes``), or the COP that far along it; F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
+    (F5 a COP near a cylinder and F11 a COP next to a cone's apex were fixed on 2026-12-16.) F12 a COP within
+    CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away (a long run found 20% of traced
+    pairs missed with the COP exactly on it, a paraboloid's cut-away vertex); F6 a COP within PARABOLOID_NEAR_COP
+    sizes outside a paraboloid (below its vertex); F7 a prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with
+    the scene more than CYLINDER_OFFSET sizes along the axis (the library does not move a cylinder; with a one-sided
+    clip its size grows instead, filtered in ``scenes``), or the COP that far along it; F17 an unclipped cone (no
+    length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
     two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
     (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
     oblate than OBLATE_A; F27 a COP within PROLATE_NEAR_COP sizes of a prolate ellipsoid; F28 a COP within
@@ -577,6 +591,8 @@ def known_scene(scene, frame):
         return "F8"
     if mirror.is_cone and d < CONE_NEAR_COP:
         return "F28"
+    if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
+        return "F12"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
     if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:

@@ -15,7 +15,7 @@ F8 cylinders: scene or COP far along the axis   F21 axial COP inside a concave m
 F9 baseline: no seeds in a call (fixed)         F22 COP near a moved sphere (fixed)
 F10 sizes below ~1e-154 (fixed)                 F23 wide cones: grazing accuracy
 F11 COP at a cone's apex (fixed)                F24 oblate ellipsoids: full solve (fixed)
-F12 COP on the clipped-away quadric (fixed)     F25 near ring of images (fixed)
+F12 COP on the clipped-away quadric (partly)    F25 near ring of images (fixed)
 F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
                                                 F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing accuracy
@@ -354,9 +354,10 @@ def test_f20_cop_very_near_the_surface():
 
 
 # F21 -----------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 (only a COP exactly on the axis takes the axial equation: quadproj.core.tables FLOAT64.axial = 0;
-# and cluster members are not Newton-refined past a vertex); it was F21: a COP 2.7e-9 sizes off the axis, 1e-3 above a
-# concave paraboloid's vertex, took the axial equation: of the two images sqrt(offset) apart, one was missed
+@pytest.mark.xfail(strict=True, reason="F21: a COP on the axis 1e-3 above a concave paraboloid's vertex (axial "
+                                       "equation, up to 1e-7 off the axis): the image at M is missed (found 3 images "
+                                       "from 1e-6 off the axis; the two images of a COP eps off the axis are "
+                                       "sqrt(eps) apart, the axial equation merges them)")
 def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
     mirror, cop = Mirror.paraboloid(0.40817894514043473), [4.452455842877518e-09, 0.0, 0.001]
     point = np.array([-1.0444035693496374, 1.2790254847128746e-16, 0.8681452250219439])

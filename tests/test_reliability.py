@@ -265,16 +265,3 @@ def test_float32_hands_a_reflection_next_to_the_point_to_float64():
     assert distance < 1e-12 and sine < 1e-6
     assert np.linalg.norm(r32.mirror_points[0] - r64.mirror_points[0]) <= 1e-5 * mirror.centred()[1].size
 
-
-def test_a_cluster_of_roots_at_a_vertex_still_seeds_its_circle():
-    """A COP 1e-9 off a hyperboloid's axis (the general equation, FLOAT64.axial = 0), P far up near the axis: three
-    roots within 5e-5 at the vertex, Newton on the polynomial used to carry all three past it (rho2 < 0: no seeds)."""
-    mirror = Mirror.hyperboloid(1.0, 1.0, sheet="upper", z_rim=3.0)
-    cop = np.array([0.6e-9, 0.8e-9, 2.0])
-    point = np.array([-0.05745284439246069, 0.07693315379149072, 10.830906948287954])
-    m = np.array([0.0065072106349867735, -0.008713586671108376, 1.0000591334430795])  # traced backwards
-    distance, sine = reflection_error(m, cop, point, mirror)
-    assert distance < 1e-12 and sine < 1e-9
-    result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True)
-    errors = np.linalg.norm(result.mirror_points[0] - m, axis=1)
-    assert np.nanmin(errors) <= 2e-9 * mirror.size

@@ -110,9 +110,7 @@ FLOAT64 = Tolerances(
     polish_step=1e-14, tiny=1e-12, rim_slack=1e-9, farthest_point=1e150,
     duplicate=1e-8, imag=1e-3, pair_window=1e-2, clip_margin=1e-2, cluster_window=1e-2, side=1e-6, seed=1e-2,
     near_distance=1e-3, degree=1e-12,
-    axial=0.0, plane=1e-7)
-# axial 0: only a COP on the axis takes the axial equation. A COP eps off it splits an image of the axial solve in two,
-# sqrt(eps) apart (issue 12, F21: at 4e-9 sizes one of them was missed), and the general equation holds to 1e-200.
+    axial=1e-7, plane=1e-7)
 # float32 resolves 6e-8: residuals of a converged Newton are ~1e-7, so the validity tests are 100x looser, and
 # float32 roots are ~1e-4 accurate where float64's are ~1e-8: wider windows, looser pre-checks
 FLOAT32 = Tolerances(
