@@ -57,7 +57,7 @@ def make_forward(precision):
     DUPLICATE_TOL, IMAG_TOL, PAIR_WINDOW = tol.duplicate, tol.imag, tol.pair_window
     CLIP_MARGIN, CLUSTER_WINDOW, SIDE_TOL = tol.clip_margin, tol.cluster_window, tol.side
     SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
-    SURFACE_TOL, REFLECTION_TOL, CLIP_TOL = tol.surface, tol.reflection, tol.clip
+    SURFACE_TOL, CLIP_TOL = tol.surface, tol.clip
     TINY = tol.tiny
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
@@ -68,6 +68,7 @@ def make_forward(precision):
     aberth_roots, companion_qr_roots = roots.aberth_roots, roots.companion_qr_roots
     mirror_gradient, mirror_value = reflection.mirror_gradient, reflection.mirror_value
     polish_reflection, reflection_residual = reflection.polish_reflection, reflection.reflection_residual
+    reflection_tolerance = reflection.reflection_tolerance
     seeds_on_circle, segment_blocked = reflection.seeds_on_circle, reflection.segment_blocked
 
     @func
@@ -99,7 +100,8 @@ def make_forward(precision):
             return sols, lens, count, wp.max(fail, STATUS_OFF_MIRROR)
         side_cop = wp.dot(grad, cop - m)
         side_point = wp.dot(grad, point - m)
-        if not (side_cop * side_point > T(0.0) and reflection_residual(m, cop, point, A, B) <= T(REFLECTION_TOL)):
+        if not (side_cop * side_point > T(0.0)
+                and reflection_residual(m, cop, point, A, B) <= reflection_tolerance(m, cop, point)):
             return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
         if segment_blocked(m, cop, A, B, z_min, z_max) != 0:
             return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)
@@ -149,6 +151,15 @@ def make_forward(precision):
         return sols, lens, count, fail
 
     @func
+    def root_gets_seeds(z: T, imag: T, A: T, B: T, C: T, z_min: T, z_max: T):
+        """True where an unrefined root z (imaginary part ``imag``; cluster members are not refined) gets seeds:
+        real to IMAG_TOL, on a real circle of the quadric (rho2 >= -RIM_SLACK), within CLIP_MARGIN of the clip
+        range."""
+        rho2 = C - A * z * z - B * z
+        return (wp.abs(imag) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)) and rho2 >= T(-RIM_SLACK)
+                and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN))
+
+    @func
     def seeds_around_circle(z: T, rho2: T, cop: vec3, point: vec3, A: T,
                             B: T, C: T, z_min: T, z_max: T,
                             sols: mat83, lens: vec8, count: int, fail: int):
@@ -159,6 +170,27 @@ def make_forward(precision):
             seed = vec3(radius * wp.cos(angle), radius * wp.sin(angle), z)
             sols, lens, count, fail = check_and_insert(seed, cop, point, A, B, C, z_min, z_max, sols, lens, count,
                                                        fail, 0)
+        return sols, lens, count, fail
+
+    @func
+    def seeds_next_to_surface(cop: vec3, point: vec3, A: T, B: T, C: T,
+                              z_min: T, z_max: T, sols: mat83, lens: vec8, count: int, fail: int):
+        """A reflection right next to a point or COP X within NEAR_DISTANCE of the mirror lies within about
+        |X - M| of X's foot point on the mirror, X - F(X) grad F / |grad F|^2 (first order: off by O(F^2)); the
+        polish converges from there. The seeds of the roots do not reach it: they err by the root's rounding
+        times a large condition number, and from a seed many times |X - M| away the polish heads away from X,
+        where the mirror's curvature outweighs the path length's (issue 12, F3: P 1e-10..1e-8 sizes from the
+        mirror; the COP's side by the symmetry of COP and P). One check_and_insert call site (stack space)."""
+        for k in range(2):
+            x = point
+            if k == 1:
+                x = cop
+            g = mirror_gradient(x, A, B)
+            g2 = wp.dot(g, g)
+            value = mirror_value(x, A, B, C)
+            if g2 > T(0.0) and wp.abs(value) <= T(NEAR_DISTANCE) * wp.sqrt(g2):
+                sols, lens, count, fail = check_and_insert(x - (value / g2) * g, cop, point, A, B, C, z_min, z_max,
+                                                           sols, lens, count, fail, 0)
         return sols, lens, count, fail
 
     @func
@@ -365,10 +397,23 @@ def make_forward(precision):
                 for k in range(degree):
                     z = roots_re[k]
                     if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)):
-                        # Newton on the polynomial, kept only where it lowers |F|
+                        # three or more roots within cluster_window: none is accurate (e.g. a cylinder seen at the
+                        # height of the point), so the polish starts all around the circle, once per cluster: from
+                        # its first member that gets seeds (one beyond a vertex, rho2 < 0, or off the rim does not)
+                        neighbours = int(0)
+                        first_of_cluster = int(1)
+                        for j in range(degree):
+                            close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
+                            if j != k and close <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(roots_re[k])):
+                                neighbours += 1
+                                z_j = roots_re[j]
+                                if j < k and root_gets_seeds(z_j, roots_im[j], A, B, C, z_min, z_max):
+                                    first_of_cluster = 0
+                        # Newton on the polynomial, kept only where it lowers |F|; not in a cluster, where |F| is
+                        # rounding noise and a step can carry all members past a vertex (rho2 < 0: no seeds)
                         for it in range(2):
                             value, slope = poly_eval(poly, degree, z)
-                            if slope != T(0.0):
+                            if slope != T(0.0) and neighbours < 2:
                                 z_new = z - value / slope
                                 value_new, slope_new = poly_eval(poly, degree, z_new)
                                 if wp.abs(value_new) < wp.abs(value):
@@ -386,8 +431,13 @@ def make_forward(precision):
                             if seed_ok != 0:
                                 sols, lens, count, fail = check_and_insert(best, cop_r, p_r, A, B, C, z_min, z_max,
                                                                            sols, lens, count, fail, 1)
-                                if roots_im[k] != T(0.0):
-                                    # a nearly real pair may be two close real roots on either side of the circle
+                                # a nearly real pair, or a root with a neighbour within cluster_window, may be two
+                                # close roots of images on either side of the circle (a near ring: F25); and within
+                                # NEAR_DISTANCE of the COP or P the residual that ranks the two seeds is the seed's
+                                # error over that distance, not a sign of the better one (F3)
+                                near = wp.min(wp.min(wp.length(best - p_r), wp.length(other - p_r)),
+                                              wp.min(wp.length(best - cop_r), wp.length(other - cop_r)))
+                                if roots_im[k] != T(0.0) or neighbours > 0 or near <= T(NEAR_DISTANCE):
                                     sols, lens, count, fail = check_and_insert(other, cop_r, p_r, A, B, C, z_min,
                                                                                z_max, sols, lens, count, fail, 1)
                             # near c1 = 0 the plane is ill-conditioned: E3 gives y without it
@@ -395,16 +445,6 @@ def make_forward(precision):
                             if seed_ok == 0 or near_pair:
                                 sols, lens, count, fail = seeds_from_e3(z, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                                         z_min, z_max, sols, lens, count, fail)
-                            # three or more roots within cluster_window: none is accurate (e.g. a cylinder seen at the
-                            # height of the point), so start the polish all around the circle, once per cluster
-                            neighbours = int(0)
-                            first_of_cluster = int(1)
-                            for j in range(degree):
-                                close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
-                                if j != k and close <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(roots_re[k])):
-                                    neighbours += 1
-                                    if j < k:
-                                        first_of_cluster = 0
                             if neighbours >= 2 and first_of_cluster != 0:
                                 sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min,
                                                                               z_max,
@@ -415,6 +455,7 @@ def make_forward(precision):
             sols, lens, count, fail = seeds_from_e3(z_pair, A, B, C, d_y_poly, d_z, v, w, cop_r, p_r,
                                                     z_min, z_max, sols, lens, count, fail)
 
+        sols, lens, count, fail = seeds_next_to_surface(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count, fail)
         if count == 0 and (in_plane or axial):
             # COP and P in one meridian plane: they may lie on one normal line (normal incidence), where FP vanishes
             sols, lens, count, fail = seeds_at_normal_incidence(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count,
@@ -428,6 +469,7 @@ def make_forward(precision):
 
     return SimpleNamespace(check_and_insert=check_and_insert,
                            seeds_from_e3=seeds_from_e3,
+                           seeds_next_to_surface=seeds_next_to_surface,
                            seeds_at_normal_incidence=seeds_at_normal_incidence,
                            ring_reflects=ring_reflects,
                            seeds_around_circle=seeds_around_circle,
@@ -439,6 +481,7 @@ def make_forward(precision):
 _float64 = make_forward(FLOAT64)
 check_and_insert = _float64.check_and_insert
 seeds_from_e3 = _float64.seeds_from_e3
+seeds_next_to_surface = _float64.seeds_next_to_surface
 seeds_at_normal_incidence = _float64.seeds_at_normal_incidence
 ring_reflects = _float64.ring_reflects
 seeds_around_circle = _float64.seeds_around_circle
