@@ -10,10 +10,13 @@ from typing import Any, Literal
 import numpy as np
 
 from ..core.array_types import ArrayLike, BoolArray, Device, FloatArray, IntArray
-from ..core.errors import ShapeError, as_finite_vector3, as_points, as_rotation
+from ..core.device import resolve_device, warp
+from ..core.errors import ShapeError, as_finite_vector3, as_points, as_positive_int, as_rotation
+from ..core.interop import as_warp_points
 from ..core.rows import DEFAULT_CHUNK_POINTS, row_chunks
 from ..core.results import ForwardProjection
 from ..engine.camera import backproject, pixel_jacobians
+from ..engine.dense import project_device, project_numpy_io
 from ..engine.forward import forward_project
 from ..geometry.mirror import Mirror
 from ..geometry.pinhole import PinholeCamera
@@ -93,19 +96,38 @@ class CatadioptricCamera:
 
     def project(self, points_world: ArrayLike, *, device: Device = None, jacobians: bool = False,
                 precision: Literal["float64", "float32"] = "float64",
-                threads: int | None = None) -> CatadioptricProjection:
+                threads: int | None = None, fused: bool = True) -> CatadioptricProjection:
         """World points (N, 3) -> pixels: the exact reflection on the mirror, then the pinhole with distortion.
 
         Invalid where the mirror shows no reflection of the point (see forward_project), where that reflection is
         behind the camera (Status.BEHIND_CAMERA) or outside the image (Status.OUTSIDE_IMAGE). With ``jacobians``
         also d pixels / d points_world (N, 2, 3) and d pixels / d parameters (N, 2, 24, PARAMETER_NAMES): the
-        reflection point's derivatives come from the implicit function theorem in the forward kernel, the rest
-        by the chain rule in kernels/camera.py (on the CPU; the few flops per point do not pay a GPU round trip).
+        reflection point's derivatives come from the implicit function theorem, the rest by the chain rule in
+        kernels/camera.py.
+        ``points_world`` may also be a device array (a Warp array of vec3d, or a float64 (N, 3) array from
+        PyTorch, CuPy, JAX: DLPack / __cuda_array_interface__), used in place on its device; the results come
+        back as numpy arrays (``project_warp`` leaves them on the device).
+        ``fused`` True (default): one kernel per chunk does the whole walk, world point to pixel
+        (kernels/dense_project.py; the Jacobians a second launch on the same device). False: the reflection by
+        forward_project and the transforms and the pinhole in host numpy (the path before the fused kernel, for
+        cross-checks and benchmarks; on the CPU for the Jacobians). Both give the same answers (to ~1e-12 px:
+        the 3 x 3 transforms round in another order).
         ``precision`` "float32": the reflection by forward_project's float32 path (pixels within 1e-3 px of
-        float64's at 2000 px, docs/perf.md); no jacobians then. (The numpy baseline of the same camera:
-        quadproj.reference.baseline_camera.project_numpy.) ``threads``: CPU threads, as for forward_project.
+        float64's at 2000 px, docs/perf.md), on the host path; no jacobians then. (The numpy baseline of the
+        same camera: quadproj.reference.baseline_camera.project_numpy.) ``threads``: CPU threads, as for
+        forward_project.
         """
+        if _is_device_array(points_world):
+            return _projection_to_numpy(self.project_warp(points_world, jacobians=jacobians, threads=threads))
         points_world = as_points(points_world, "points_world")
+        if fused and precision == "float64":
+            if not isinstance(jacobians, (bool, np.bool_)):
+                raise ValueError(f"jacobians must be True or False; got {jacobians!r}")
+            if threads is not None:
+                as_positive_int(threads, "threads")
+            host = project_numpy_io(points_world, self, resolve_device(device), jacobians=bool(jacobians),
+                                    threads=threads)
+            return CatadioptricProjection(**host)
         result = forward_project(self.to_mirror(points_world), self.center_in_mirror_frame(), self.mirror,
                                  device=device, jacobians=jacobians, precision=precision, threads=threads)
         projection = self.image_of(result)
@@ -113,6 +135,26 @@ class CatadioptricCamera:
             return projection
         return projection.with_jacobians(*pixel_jacobians(self, points_world, result, projection.mirror_points,
                                                           threads=threads))
+
+    def project_warp(self, points_world: Any, *, jacobians: bool = False, threads: int | None = None,
+                     block_dim: int = 256) -> dict[str, Any]:
+        """``project`` on device-resident world points, results left on that device (the pattern of
+        forward_project_warp): no host copies, for GPU pipelines.
+
+        points_world: a Warp array of vec3d, or a float64 (N, 3) C-contiguous array from PyTorch, CuPy, JAX or
+        anything with ``__dlpack__`` / ``__cuda_array_interface__``, used in place (core.interop.as_warp_points).
+        Returns a dict of Warp arrays on the points' device: pixels (N,) vec2d, mirror_points (N,) vec3d (world),
+        valid (N,) uint8, status (N,) int32 (quadproj.Status); with ``jacobians`` also d_pixels_d_points (N,)
+        2 x 3 matrices and d_pixels_d_params (N, 24) vec2d (column c: d pixel / d PARAMETER_NAMES[c]). NaN where
+        not valid. ``threads``: CPU threads (CPU arrays); ``block_dim``: CUDA threads per block.
+        """
+        if not isinstance(jacobians, (bool, np.bool_)):
+            raise ValueError(f"jacobians must be True or False; got {jacobians!r}")
+        if threads is not None:
+            as_positive_int(threads, "threads")
+        out = project_device(as_warp_points(points_world), self, jacobians=bool(jacobians), threads=threads,
+                             block_dim=as_positive_int(block_dim, "block_dim"))
+        return {name: value for name, value in out.items() if name != "mirror_jacobians"}
 
     def project_chunks(self, points_world: ArrayLike, *, chunk_points: int = DEFAULT_CHUNK_POINTS,
                        **options: Any) -> Iterator[tuple[int, int, CatadioptricProjection]]:
@@ -152,3 +194,25 @@ class CatadioptricCamera:
         if pixels.ndim != 2 or pixels.shape[1] != 2:
             raise ShapeError("pixels", "(N, 2)", tuple(pixels.shape))
         return Rays(*backproject(self, pixels, device))
+
+
+def _is_device_array(points: Any) -> bool:
+    """True for arrays that project takes in place on their device (Warp, or DLPack / __cuda_array_interface__
+    producers other than numpy); numpy arrays and lists go the host way."""
+    if isinstance(points, (np.ndarray, list, tuple)):
+        return False
+    if type(points).__module__.startswith("warp"):
+        return isinstance(points, warp().array)
+    return hasattr(points, "__cuda_array_interface__") or hasattr(points, "__dlpack__")
+
+
+def _projection_to_numpy(out: dict[str, Any]) -> CatadioptricProjection:
+    """A CatadioptricProjection of project_warp's Warp arrays, copied to the host."""
+    n = out["valid"].shape[0]
+    jacobians = {}
+    if "d_pixels_d_points" in out:
+        jacobians = dict(d_pixels_d_points=out["d_pixels_d_points"].numpy().reshape(n, 2, 3),
+                         d_pixels_d_params=np.transpose(out["d_pixels_d_params"].numpy().reshape(n, -1, 2),
+                                                        (0, 2, 1)))
+    return CatadioptricProjection(out["pixels"].numpy().reshape(n, 2), out["valid"].numpy().astype(bool),
+                                  out["mirror_points"].numpy().reshape(n, 3), out["status"].numpy(), **jacobians)
