@@ -5,7 +5,7 @@ tables (lut.py), resampling (unwarp.py), synthetic renders (render.py) and EXR m
 surfaces, st_map and fixed-point maps.
 """
 from .remap import (CPU_TILE_ROWS, GPU_TILE_PIXELS, INTER_BITS, RayMap, RemapMaps, SceneRange, ScenePlane,
-                    SceneSphere, ray_map, remap_maps, st_map, to_fixed_point)
+                    SceneSphere, ray_map, remap_maps, remap_maps_warp, st_map, to_fixed_point)
 
-__all__ = ["remap_maps", "RemapMaps", "ray_map", "RayMap", "SceneSphere", "ScenePlane", "SceneRange", "st_map",
+__all__ = ["remap_maps", "remap_maps_warp", "RemapMaps", "ray_map", "RayMap", "SceneSphere", "ScenePlane", "SceneRange", "st_map",
            "to_fixed_point", "INTER_BITS", "CPU_TILE_ROWS", "GPU_TILE_PIXELS"]

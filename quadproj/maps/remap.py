@@ -10,13 +10,15 @@ source (plus a validity mask).
 """
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from ..camera.catadioptric import CatadioptricCamera, CatadioptricProjection
-from ..core.array_types import ArrayLike, BoolArray, Device, Float32Array, FloatArray, NDArray
+from ..core.array_types import ArrayLike, BoolArray, Device, Float32Array, FloatArray, IntArray, NDArray
 from ..core.errors import as_finite_float, as_finite_vector3
+from ..core.device import resolve_device
+from ..engine.dense import map_arguments, map_outputs
 from .views import _View
 
 
@@ -83,11 +85,13 @@ class SceneRange:
 @dataclass
 class RemapMaps:
     """map_x, map_y: (H, W) float32 source pixel coordinates (cv2.remap convention), NaN where invalid;
-    valid: (H, W) bool."""
+    valid: (H, W) bool; status: (H, W) int32 quadproj.Status of each target pixel (INVALID_POINT where its ray
+    misses the scene) from the fused kernel, None from an ``engine`` callable."""
 
     map_x: Float32Array
     map_y: Float32Array
     valid: BoolArray
+    status: IntArray | None = None
 
 
 CPU_TILE_ROWS = 64
@@ -98,8 +102,6 @@ def _tile_rows(tile_rows, width, device):
     """The rows per tile: ``tile_rows`` checked, or the default for ``device`` (resolved as forward_project
     does)."""
     if tile_rows is None:
-        from ..core.device import resolve_device
-
         if resolve_device(device) == "cpu":
             return CPU_TILE_ROWS
         return max(CPU_TILE_ROWS, GPU_TILE_PIXELS // max(int(width), 1))
@@ -111,16 +113,83 @@ def _tile_rows(tile_rows, width, device):
 def remap_maps(camera: CatadioptricCamera, view: _View, scene: SceneSphere | ScenePlane | SceneRange, *,
                tile_rows: int | None = None, device: Device = None, progress: bool = False,
                engine: Literal["warp"] | Callable[[CatadioptricCamera, FloatArray], CatadioptricProjection] = "warp",
-               ) -> RemapMaps:
+               threads: int | None = None) -> RemapMaps:
     """Maps that take the catadioptric ``camera``'s image to ``view`` for the scene surface ``scene``.
 
     Works in tiles of ``tile_rows`` target rows (memory bounded by the tile; default: 64 rows on the CPU, about
     a million pixels on a GPU, where each tile's launch and copies cost more than on the CPU). ``progress``
     shows a tqdm bar.
-    ``engine`` "warp" projects with the Warp kernels on ``device``; a callable ``engine(camera, points_world)``
-    returning a CatadioptricProjection projects with it instead, on the CPU (for benchmarks and cross-checks:
-    quadproj.reference.baseline_camera.project_numpy, the numpy baseline).
+    ``engine`` "warp": one fused kernel per tile on ``device`` (kernels/dense_project.py: pixel -> view ray ->
+    scene point -> reflection -> pinhole -> map_x, map_y, valid, status), CPU tiles split over ``threads``; a
+    SceneRange's range image may be a device array (Warp, DLPack, __cuda_array_interface__), used in place.
+    A callable ``engine(camera, points_world)`` returning a CatadioptricProjection projects with it instead,
+    the view rays and the scene in host numpy (for benchmarks and cross-checks: the numpy baseline
+    quadproj.reference.baseline_camera.project_numpy; ``lambda c, p: c.project(p, fused=False)`` is the host
+    path before the fused kernel). ``remap_maps_warp`` leaves the maps on the device.
     """
+    _check_map_inputs(camera, view, scene, engine)
+    if engine == "warp":
+        return _fused_maps(camera, view, scene, tile_rows, device, progress, threads)
+    tile_rows = _tile_rows(tile_rows, view.width, "cpu")
+    map_x = np.full((view.height, view.width), np.nan, dtype=np.float32)
+    map_y = np.full((view.height, view.width), np.nan, dtype=np.float32)
+    valid = np.zeros((view.height, view.width), dtype=bool)
+    for start in _tile_starts(view.height, tile_rows, progress):
+        rows = np.arange(start, min(start + int(tile_rows), view.height))
+        pixels = view.pixel_grid(rows)
+        directions, seen = view.directions(pixels)
+        t = scene.distance(view.center, directions, rows)
+        points = view.center + t[:, None] * directions
+        ok = seen & np.isfinite(t)
+        points = np.where(ok[:, None], points, np.nan)
+        result = engine(camera, points)
+        good = (result.valid & ok).reshape(len(rows), view.width)
+        source = result.pixels.reshape(len(rows), view.width, 2)
+        map_x[rows] = np.where(good, source[..., 0], np.nan)
+        map_y[rows] = np.where(good, source[..., 1], np.nan)
+        valid[rows] = good
+    return RemapMaps(map_x, map_y, valid)
+
+
+def remap_maps_warp(camera: CatadioptricCamera, view: _View, scene: SceneSphere | ScenePlane | SceneRange, *,
+                    tile_rows: int | None = None, device: Device = None, progress: bool = False,
+                    threads: int | None = None) -> dict[str, Any]:
+    """``remap_maps`` with the maps left on ``device`` (the pattern of forward_project_warp): a dict of Warp
+    arrays of shape (H, W): map_x, map_y float32 (NaN where not valid), valid uint8, status int32
+    (quadproj.Status). ``wp.to_torch``, ``cupy.from_dlpack`` or ``np.from_dlpack`` (CPU) view them without a
+    copy. A SceneRange's range image on ``device`` is used in place. One fused launch per tile."""
+    _check_map_inputs(camera, view, scene, "warp")
+    device = resolve_device(device)
+    arguments = map_arguments(camera, view, scene, device)
+    tile_rows = _tile_rows(tile_rows, view.width, device)
+    out = map_outputs(view.height * view.width, device)
+    for start in _tile_starts(view.height, tile_rows, progress):
+        stop = min(start + tile_rows, view.height)
+        arguments.launch(start * view.width, (stop - start) * view.width, out, 0, device, threads)
+    return {name: array.reshape((view.height, view.width)) for name, array in out.items()}
+
+
+def _fused_maps(camera, view, scene, tile_rows, device, progress, threads):
+    """remap_maps with engine "warp": the fused kernel per tile into tile buffers on ``device``, each tile
+    copied into the host maps."""
+    device = resolve_device(device)
+    arguments = map_arguments(camera, view, scene, device)
+    tile_rows = _tile_rows(tile_rows, view.width, device)
+    shape = (view.height, view.width)
+    host = dict(map_x=np.empty(shape, np.float32), map_y=np.empty(shape, np.float32),
+                valid=np.empty(shape, bool), status=np.empty(shape, np.int32))
+    tile = map_outputs(min(tile_rows, view.height) * view.width, device)
+    for start in _tile_starts(view.height, tile_rows, progress):
+        stop = min(start + tile_rows, view.height)
+        count = (stop - start) * view.width
+        arguments.launch(start * view.width, count, tile, start * view.width, device, threads)
+        for name, target in host.items():
+            target[start:stop] = tile[name].numpy()[:count].reshape(stop - start, view.width)
+    return RemapMaps(**host)
+
+
+def _check_map_inputs(camera, view, scene, engine):
+    """ValueError for a bad engine, camera, view or scene (a range image of another shape than the view)."""
     if engine != "warp" and not callable(engine):
         raise ValueError(f"engine must be 'warp' or a callable (camera, points_world); got {engine!r}")
     if not isinstance(camera, CatadioptricCamera):
@@ -129,33 +198,19 @@ def remap_maps(camera: CatadioptricCamera, view: _View, scene: SceneSphere | Sce
         raise ValueError(f"view must be one of the quadproj.maps.views classes; got {type(view).__name__}")
     if not hasattr(scene, "distance"):
         raise ValueError(f"scene must be SceneSphere, ScenePlane or SceneRange; got {type(scene).__name__}")
-    if isinstance(scene, SceneRange) and np.shape(scene.range_image) != (view.height, view.width):
+    if isinstance(scene, SceneRange) and tuple(np.shape(scene.range_image)) != (view.height, view.width):
         raise ValueError(f"range_image must have the view's shape ({view.height}, {view.width}); "
-                         f"got {np.shape(scene.range_image)}")
-    tile_rows = _tile_rows(tile_rows, view.width, device if engine == "warp" else "cpu")
-    map_x = np.full((view.height, view.width), np.nan, dtype=np.float32)
-    map_y = np.full((view.height, view.width), np.nan, dtype=np.float32)
-    valid = np.zeros((view.height, view.width), dtype=bool)
-    starts = range(0, view.height, int(tile_rows))
+                         f"got {tuple(np.shape(scene.range_image))}")
+
+
+def _tile_starts(height, tile_rows, progress):
+    """The first rows of the tiles, under a tqdm bar with ``progress``."""
+    starts = range(0, height, int(tile_rows))
     if progress:
         from tqdm import tqdm
 
         starts = tqdm(starts, desc="remap maps", unit="tile")
-    for start in starts:
-        rows = np.arange(start, min(start + int(tile_rows), view.height))
-        pixels = view.pixel_grid(rows)
-        directions, seen = view.directions(pixels)
-        t = scene.distance(view.center, directions, rows)
-        points = view.center + t[:, None] * directions
-        ok = seen & np.isfinite(t)
-        points = np.where(ok[:, None], points, np.nan)
-        result = camera.project(points, device=device) if engine == "warp" else engine(camera, points)
-        good = (result.valid & ok).reshape(len(rows), view.width)
-        source = result.pixels.reshape(len(rows), view.width, 2)
-        map_x[rows] = np.where(good, source[..., 0], np.nan)
-        map_y[rows] = np.where(good, source[..., 1], np.nan)
-        valid[rows] = good
-    return RemapMaps(map_x, map_y, valid)
+    return starts
 
 
 @dataclass
