@@ -11,7 +11,11 @@ from quadproj.reference.baseline_camera import project_numpy
 
 from .test_camera import make_camera
 
-PIXEL_TOL = 1e-12 * 800  # relative to the image size: the 3 x 3 transforms may round in another order
+PIXEL_TOL = 1e-10
+"""px. The fused kernel's 3 x 3 transforms round in another order than numpy's (BLAS) matrix products: with the
+mirror at the world origin the mirror points come out identical and the pixels within 1e-12 px (1 ulp); with a
+posed mirror each mirror-frame point differs by an ulp or so, which the solve carries into its answer (measured
+<= 5e-12 px on the concave hyperboloid, 2026-12-16)."""
 
 
 def scene_points(cat, n=3000, seed=3):
@@ -50,7 +54,9 @@ def test_fused_project_equals_the_host_path(name, posed):
     fused = cat.project(points, device="cpu")
     host = cat.project(points, device="cpu", fused=False)
     assert fused.valid.sum() > 500, "too few visible points to compare"
-    assert_same_projection(fused, host)
+    assert_same_projection(fused, host, tol=PIXEL_TOL if posed else 1e-12)
+    if not posed:  # the same points into the same solve: the same reflections, bit for bit
+        np.testing.assert_array_equal(fused.mirror_points, host.mirror_points)
     statuses = set(fused.status.tolist())
     assert Status.INVALID_POINT in statuses and len(statuses) >= 3
 

@@ -19,7 +19,10 @@ from ..core.array_types import ArrayLike, BoolArray, Device, Float32Array, Float
 from ..core.errors import as_finite_float, as_finite_vector3
 from ..core.device import resolve_device
 from ..engine.dense import map_arguments, map_outputs
-from .views import _View
+from .views import CylindricalView, EquirectangularView, PerspectiveView, StereographicView, _View
+
+FUSED_VIEWS = (PerspectiveView, EquirectangularView, CylindricalView, StereographicView)
+"""The views whose rays the fused remap kernel computes itself (kernels/views.py)."""
 
 
 @dataclass
@@ -128,9 +131,13 @@ def remap_maps(camera: CatadioptricCamera, view: _View, scene: SceneSphere | Sce
     path before the fused kernel). ``remap_maps_warp`` leaves the maps on the device.
     """
     _check_map_inputs(camera, view, scene, engine)
-    if engine == "warp":
+    if engine == "warp" and _fused_kernel_knows(view, scene):
         return _fused_maps(camera, view, scene, tile_rows, device, progress, threads)
-    tile_rows = _tile_rows(tile_rows, view.width, "cpu")
+    if engine == "warp":  # a view or scene of the caller's own: its rays in numpy, the projection fused
+        tile_rows = _tile_rows(tile_rows, view.width, device)
+        engine = lambda cat, points: cat.project(points, device=device, threads=threads)  # noqa: E731
+    else:
+        tile_rows = _tile_rows(tile_rows, view.width, "cpu")
     map_x = np.full((view.height, view.width), np.nan, dtype=np.float32)
     map_y = np.full((view.height, view.width), np.nan, dtype=np.float32)
     valid = np.zeros((view.height, view.width), dtype=bool)
@@ -159,6 +166,9 @@ def remap_maps_warp(camera: CatadioptricCamera, view: _View, scene: SceneSphere 
     (quadproj.Status). ``wp.to_torch``, ``cupy.from_dlpack`` or ``np.from_dlpack`` (CPU) view them without a
     copy. A SceneRange's range image on ``device`` is used in place. One fused launch per tile."""
     _check_map_inputs(camera, view, scene, "warp")
+    if not _fused_kernel_knows(view, scene):
+        raise ValueError(f"remap_maps_warp takes the views of quadproj.maps.views and SceneSphere, ScenePlane or "
+                         f"SceneRange; got {type(view).__name__} and {type(scene).__name__} (use remap_maps)")
     device = resolve_device(device)
     arguments = map_arguments(camera, view, scene, device)
     tile_rows = _tile_rows(tile_rows, view.width, device)
@@ -186,6 +196,12 @@ def _fused_maps(camera, view, scene, tile_rows, device, progress, threads):
         for name, target in host.items():
             target[start:stop] = tile[name].numpy()[:count].reshape(stop - start, view.width)
     return RemapMaps(**host)
+
+
+def _fused_kernel_knows(view, scene):
+    """True where kernels/views.py and kernels/scenes.py hold the view's and the scene's arithmetic (these
+    classes exactly: a subclass may change it)."""
+    return type(view) in FUSED_VIEWS and type(scene) in (SceneSphere, ScenePlane, SceneRange)
 
 
 def _check_map_inputs(camera, view, scene, engine):
