@@ -155,3 +155,21 @@ def test_empty_input():
     cat = camera_of("sphere")
     assert cat.project(np.empty((0, 3)), device="cpu").pixels.shape == (0, 2)
     assert cat.project_warp(np.empty((0, 3)))["valid"].shape == (0,)
+
+
+def test_fused_rig_equals_its_one_launch_host_path():
+    """CatadioptricRig.project: one fused launch per mirror against the rig kernel plus the pinhole in numpy."""
+    from .test_rig_and_files import four_sphere_rig
+
+    rig = four_sphere_rig(dist=[-0.05, 0.01, 0.001, 0.0, 0.0])
+    rig.mirrors[1].mirror_R = quadproj.geometry.pinhole.rodrigues([0.1, -0.2, 0.05])  # one posed mirror
+    points = np.random.default_rng(4).uniform(-3, 3, (6000, 3)) + [0, 0, 1.5]
+    points[::97] = np.nan
+    fused, host = rig.project(points, device="cpu"), rig.project(points, device="cpu", fused=False)
+    assert fused.pixels.shape == (4, len(points), 2) and fused.valid.any(axis=1).all()
+    for m in range(4):
+        np.testing.assert_array_equal(fused.status[m], host.status[m])
+        np.testing.assert_array_equal(fused.valid[m], host.valid[m])
+        np.testing.assert_allclose(fused.pixels[m][fused.valid[m]], host.pixels[m][host.valid[m]], rtol=0,
+                                   atol=PIXEL_TOL)
+        assert np.all(np.isnan(fused.mirror_points[m][~fused.valid[m]]))

@@ -58,11 +58,19 @@ class CatadioptricRig:
         self.mirrors = cameras
         self.camera = first
 
-    def project(self, points_world: ArrayLike, *, device: Device = None) -> RigProjection:
+    def project(self, points_world: ArrayLike, *, device: Device = None, threads: int | None = None,
+                fused: bool = True) -> RigProjection:
         """World points (N, 3) -> their image in every mirror: a RigProjection with leading axis M.
 
-        All mirrors go through one kernel launch per batch (forward_project_mirrors)."""
+        ``fused`` True (default): per mirror one fused kernel (CatadioptricCamera.project, kernels/dense_project.py)
+        does the whole walk, world point to pixel. False: all mirrors' reflections in one launch
+        (forward_project_mirrors), then the pinhole in host numpy (the path before the fused kernel; the same
+        answers to ~1e-11 px). ``threads``: CPU threads (fused only)."""
         points_world = as_points(points_world, "points_world")
+        if fused:
+            parts = [cat.project(points_world, device=device, threads=threads) for cat in self.mirrors]
+            return RigProjection(*(np.stack([getattr(part, name) for part in parts])
+                                   for name in ("pixels", "valid", "mirror_points", "status")))
         points = np.stack([cat.to_mirror(points_world) for cat in self.mirrors])
         cops = [cat.to_mirror(self.camera.center[None])[0] for cat in self.mirrors]
         mirror_points, valid, status = forward_project_mirrors(points, cops, [c.mirror for c in self.mirrors],
