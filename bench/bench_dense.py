@@ -13,8 +13,9 @@ scene points of the equirectangular view (world frame for project, the mirror fr
 every row projects the same points. Before the timings each kernel's first call on a small input is timed apart
 (compile, or load from the kernel cache), then each row is the median of ``--repeats`` warm runs (wall time,
 synchronised on a GPU). "device" rows take and leave Warp arrays on ``--device``; the others go from numpy to
-numpy. The table printed last gives rate, ratio to forward_project (numpy -> numpy) and the largest difference
-from the host path. Results also go to --json (default bench/results/DATE-DEVICE-dense.json).
+numpy. The table printed last gives the rate per wall second and per CPU second of this process (user + system,
+all threads: on a shared machine the work done; on a GPU mostly the host's waiting), each with its ratio to
+forward_project (numpy -> numpy), and the largest difference from the host path. Results also go to --json (default bench/results/DATE-DEVICE-dense.json).
 """
 import argparse
 import json
@@ -66,18 +67,27 @@ def interleaved_timings(wp, records, calls, repeats):
     machine's load changes between rounds, not between rows. Sets each record's seconds (median) and rate."""
     for fn in calls:
         fn()
-    times = [[] for _ in calls]
+    times, cpu_times = [[] for _ in calls], [[] for _ in calls]
     for round_ in range(repeats):
-        for fn, spent in zip(calls, times):
+        for fn, spent, cpu_spent in zip(calls, times, cpu_times):
             wp.synchronize()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _process_cpu_seconds()
             fn()
             wp.synchronize()
             spent.append(time.perf_counter() - t0)
+            cpu_spent.append(_process_cpu_seconds() - c0)
         print(f"round {round_ + 1} of {repeats}: " + ", ".join(f"{t[-1]:.2f}" for t in times) + " s", flush=True)
-    for record, spent in zip(records, times):
-        record["seconds"] = statistics.median(spent)
-        record["rate"] = record["count"] / record["seconds"]
+    for record, spent, cpu_spent in zip(records, times, cpu_times):
+        record["seconds"], record["cpu_seconds"] = statistics.median(spent), statistics.median(cpu_spent)
+        record["rate"], record["rate_per_cpu_second"] = (record["count"] / record["seconds"],
+                                                         record["count"] / record["cpu_seconds"])
+
+
+def _process_cpu_seconds():
+    """User + system CPU seconds of this process, all threads: on a shared, overloaded machine the work done,
+    where wall time also counts the other processes' share of the cores."""
+    t = os.times()
+    return t.user + t.system
 
 
 def main(argv=None):
@@ -139,21 +149,27 @@ def main(argv=None):
         if not np.array_equal(old.valid, new.valid):
             diff = float("inf")  # validity differs: no number says it
         label = f"{name} {view.width}x{view.height}"
+        # (view=view: each lambda keeps this loop's view; a bare name would see the last one when it runs)
         row(label, "host", "numpy -> numpy", pixels, "px",
-            lambda: remap_maps(cat, view, scene, engine=lambda c, p: c.project(p, device=device, fused=False)), 0.0)
-        row(label, "fused", "numpy -> numpy", pixels, "px", lambda: remap_maps(cat, view, scene, device=device), diff)
-        row(label, "fused", "device", pixels, "px", lambda: remap_maps_warp(cat, view, scene, device=device))
+            lambda view=view: remap_maps(cat, view, scene,
+                                         engine=lambda c, p: c.project(p, device=device, fused=False)), 0.0)
+        row(label, "fused", "numpy -> numpy", pixels, "px",
+            lambda view=view: remap_maps(cat, view, scene, device=device), diff)
+        row(label, "fused", "device", pixels, "px",
+            lambda view=view: remap_maps_warp(cat, view, scene, device=device))
     interleaved_timings(wp, records, calls, args.repeats)
     forward_rate = records[0]["rate"]
     print(f"\nsame run, {device} ({wp.get_device(device).name}), {time.strftime('%Y-%m-%d')}; first calls: "
           + ", ".join(f"{k} {v:.1f} s" for k, v in compile_s.items()) + f"; {n} points ({pano[1].width}x"
           f"{pano[1].height} scene points); ratio = rate / forward_project numpy -> numpy")
-    print("| job | path | in/out | rate | ratio | max diff from host path (px) |")
-    print("| --- | --- | --- | --- | --- | --- |")
+    forward_per_cpu = records[0]["rate_per_cpu_second"]
+    print("| job | path | in/out | rate (wall) | ratio | per CPU second | ratio | max diff from host path (px) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for r in records:
         diff = "" if r["max_diff_px"] is None else f"{r['max_diff_px']:.1e}"
         print(f"| {r['job']} | {r['path']} | {r['io']} | {r['rate']:.3g} {r['unit']}/s | "
-              f"{r['rate'] / forward_rate:.2f} | {diff} |")
+              f"{r['rate'] / forward_rate:.2f} | {r['rate_per_cpu_second']:.3g} | "
+              f"{r['rate_per_cpu_second'] / forward_per_cpu:.2f} | {diff} |")
     out = args.json or os.path.join(os.path.dirname(os.path.abspath(__file__)), "results",
                                     f"{time.strftime('%Y-%m-%d')}-{device.replace(':', '')}-dense.json")
     with open(out, "w") as handle:

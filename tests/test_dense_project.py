@@ -138,6 +138,15 @@ def test_device_arrays_go_in_and_stay_on_the_device():
     np.testing.assert_array_equal(through_dlpack.status, reference.status)
     np.testing.assert_array_equal(through_dlpack.pixels, reference.pixels)
 
+    class CpuTensor(DlpackOnly):
+        """A CPU array that numpy converts too (as a CPU torch tensor): project converts it as before."""
+
+        def __array__(self, dtype=None, copy=None):
+            return np.asarray(self.array, dtype=dtype)
+
+    single = points.astype(np.float32)
+    np.testing.assert_array_equal(cat.project(CpuTensor(single)).pixels, cat.project(single).pixels)
+
 
 @pytest.mark.parametrize("call, message", [
     (lambda cat: cat.project_warp(np.zeros((4, 3), dtype=np.float32)), "float64"),

@@ -197,13 +197,19 @@ class CatadioptricCamera:
 
 
 def _is_device_array(points: Any) -> bool:
-    """True for arrays that project takes in place on their device (Warp, or DLPack / __cuda_array_interface__
-    producers other than numpy); numpy arrays and lists go the host way."""
+    """True for arrays that project takes in place on their device: Warp arrays, __cuda_array_interface__ or
+    DLPack producers on a GPU, and DLPack producers that numpy cannot convert. numpy arrays, lists and CPU arrays
+    that numpy converts (a CPU torch tensor of any dtype) go the host way, as before."""
     if isinstance(points, (np.ndarray, list, tuple)):
         return False
     if type(points).__module__.startswith("warp"):
         return isinstance(points, warp().array)
-    return hasattr(points, "__cuda_array_interface__") or hasattr(points, "__dlpack__")
+    if hasattr(points, "__cuda_array_interface__"):
+        return True
+    if not hasattr(points, "__dlpack__"):
+        return False
+    on_cpu = hasattr(points, "__dlpack_device__") and points.__dlpack_device__()[0] == 1  # kDLCPU
+    return not (on_cpu and hasattr(points, "__array__"))
 
 
 def _projection_to_numpy(out: dict[str, Any]) -> CatadioptricProjection:
