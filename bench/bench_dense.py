@@ -10,12 +10,13 @@ The shipped default camera (800 x 600, hyperbolic mirror); scene: a sphere of 1e
 views as bench/bench_maps.py: equirectangular 2048 x 1024 (latitude -45..90 deg) and perspective 1024 x 768
 (f = 512 px, 20 deg up); ``--scale`` multiplies their sides. The points of project and forward_project are the
 scene points of the equirectangular view (world frame for project, the mirror frame for forward_project), so
-every row projects the same points. Before the timings each kernel's first call on a small input is timed apart
-(compile, or load from the kernel cache), then each row is the median of ``--repeats`` warm runs (wall time,
-synchronised on a GPU). "device" rows take and leave Warp arrays on ``--device``; the others go from numpy to
+those rows and the equirectangular maps project the same points. Before the timings each kernel's first call on
+a small input is timed apart (compile, or load from the kernel cache); then each row runs once untimed and
+``--repeats`` rounds time every row in turn (median; wall time, synchronised on a GPU). "device" rows take and leave Warp arrays on ``--device``; the others go from numpy to
 numpy. The table printed last gives the rate per wall second and per CPU second of this process (user + system,
 all threads: on a shared machine the work done; on a GPU mostly the host's waiting), each with its ratio to
-forward_project (numpy -> numpy), and the largest difference from the host path. Results also go to --json (default bench/results/DATE-DEVICE-dense.json).
+forward_project (numpy -> numpy), and the largest difference from the host path. Results also go to --json
+(default bench/results/DATE-DEVICE-dense.json).
 """
 import argparse
 import json

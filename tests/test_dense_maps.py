@@ -66,7 +66,8 @@ def test_fused_maps_equal_the_host_path(view, scene):
     assert fused.status.shape == fused.valid.shape
     assert np.all(fused.status[fused.valid] == Status.VALID) and np.all(fused.status[~fused.valid] != Status.VALID)
     if isinstance(scene, SceneRange):  # rays with no range are invalid points
-        assert np.all(fused.status[0, :6] == Status.INVALID_POINT) and np.all(fused.status[2, :2] == Status.INVALID_POINT)
+        assert np.all(fused.status[0, :6] == Status.INVALID_POINT)
+        assert np.all(fused.status[2, :2] == Status.INVALID_POINT)
 
 
 def test_fused_maps_agree_with_the_numpy_baseline():

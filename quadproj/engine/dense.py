@@ -188,10 +188,15 @@ def _range_on_device(image, shape, device):
     """A range image (H, W) as a float64 Warp array on ``device``: device arrays in place, anything else copied
     from numpy; ValueError for another shape or dtype."""
     wp = warp()
-    if isinstance(image, wp.array) or hasattr(image, "__cuda_array_interface__") or (
-            hasattr(image, "__dlpack__") and not isinstance(image, np.ndarray)):
-        array = image if isinstance(image, wp.array) else wp.from_dlpack(image) if hasattr(image, "__dlpack__") \
-            else wp.array(image, device=device)
+    on_a_device = isinstance(image, wp.array) or hasattr(image, "__cuda_array_interface__") or (
+        hasattr(image, "__dlpack__") and not isinstance(image, np.ndarray))
+    if on_a_device:
+        if isinstance(image, wp.array):
+            array = image
+        elif hasattr(image, "__dlpack__"):
+            array = wp.from_dlpack(image)
+        else:  # __cuda_array_interface__ alone (Numba): Warp reads it in place
+            array = wp.array(image, device=device)
         if array.dtype != wp.float64 or tuple(array.shape) != tuple(shape):
             raise ValueError(f"range_image must be float64 with the view's shape {tuple(shape)}; got "
                              f"{wp.types.type_repr(array.dtype)} {tuple(array.shape)}")

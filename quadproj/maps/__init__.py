@@ -7,5 +7,5 @@ surfaces, st_map and fixed-point maps.
 from .remap import (CPU_TILE_ROWS, GPU_TILE_PIXELS, INTER_BITS, RayMap, RemapMaps, SceneRange, ScenePlane,
                     SceneSphere, ray_map, remap_maps, remap_maps_warp, st_map, to_fixed_point)
 
-__all__ = ["remap_maps", "remap_maps_warp", "RemapMaps", "ray_map", "RayMap", "SceneSphere", "ScenePlane", "SceneRange", "st_map",
-           "to_fixed_point", "INTER_BITS", "CPU_TILE_ROWS", "GPU_TILE_PIXELS"]
+__all__ = ["remap_maps", "remap_maps_warp", "RemapMaps", "ray_map", "RayMap", "SceneSphere", "ScenePlane", "SceneRange",
+           "st_map", "to_fixed_point", "INTER_BITS", "CPU_TILE_ROWS", "GPU_TILE_PIXELS"]
