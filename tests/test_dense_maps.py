@@ -145,3 +145,18 @@ def test_a_float32_device_range_image_is_refused():
     image = wp.zeros((view.height, view.width), dtype=wp.float32, device="cpu")
     with pytest.raises(ValueError, match="range_image must be float64"):
         remap_maps_warp(CAMERA, view, SceneRange(image), device="cpu")
+
+
+@pytest.mark.skipif(not quadproj.core.device.warp().get_cuda_devices(), reason="no CUDA device")
+def test_fused_maps_on_cuda_equal_the_cpu():
+    """On a GPU (skipped where none): every view x scene, maps from the device against the CPU's."""
+    for view, scene in CASES_VS:
+        cpu = remap_maps(CAMERA, view, scene, device="cpu")
+        gpu = remap_maps(CAMERA, view, scene, device="cuda", tile_rows=9)
+        # (the GPU's sin, cos and fused multiply-adds round otherwise: a pixel at a rim may flip)
+        both = cpu.valid & gpu.valid
+        assert (cpu.valid == gpu.valid).mean() >= 0.999 and both.sum() > 0.05 * both.size
+        np.testing.assert_allclose(gpu.map_x[both], cpu.map_x[both], rtol=0, atol=1e-3)
+        np.testing.assert_allclose(gpu.map_y[both], cpu.map_y[both], rtol=0, atol=1e-3)
+        on_device = remap_maps_warp(CAMERA, view, scene, device="cuda")
+        np.testing.assert_array_equal(on_device["valid"].numpy().astype(bool), gpu.valid)

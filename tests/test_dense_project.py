@@ -182,3 +182,25 @@ def test_fused_rig_equals_its_one_launch_host_path():
         np.testing.assert_allclose(fused.pixels[m][fused.valid[m]], host.pixels[m][host.valid[m]], rtol=0,
                                    atol=PIXEL_TOL)
         assert np.all(np.isnan(fused.mirror_points[m][~fused.valid[m]]))
+
+
+def _cuda_present():
+    return bool(quadproj.core.device.warp().get_cuda_devices())
+
+
+@pytest.mark.skipif(not _cuda_present(), reason="no CUDA device")
+def test_fused_project_on_cuda_equals_the_cpu():
+    """On a GPU (skipped where none): the fused kernel, from numpy and device-resident, against the CPU's."""
+    wp = quadproj.core.device.warp()
+    cat = camera_of("hyperboloid_convex")
+    points = scene_points(cat)
+    cpu = cat.project(points, device="cpu", jacobians=True)
+    gpu = cat.project(points, device="cuda", jacobians=True)
+    # (the GPU's fused multiply-adds round otherwise than the CPU: answers to 1e-9 px, a rim point may flip)
+    both = cpu.valid & gpu.valid
+    assert (cpu.valid == gpu.valid).mean() >= 0.999 and both.sum() > 500
+    np.testing.assert_allclose(gpu.pixels[both], cpu.pixels[both], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(gpu.d_pixels_d_points[both], cpu.d_pixels_d_points[both], rtol=1e-6, atol=1e-6)
+    out = cat.project_warp(wp.array(points, dtype=wp.vec3d, device="cuda"))
+    assert str(out["pixels"].device).startswith("cuda")
+    np.testing.assert_array_equal(out["valid"].numpy().astype(bool), gpu.valid)
