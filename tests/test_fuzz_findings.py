@@ -4,21 +4,21 @@ tests/fuzz_strategies.py, or a backward-traced ground truth), and fails today. W
 XPASSes, strict turns that into a failure: drop the mark, and narrow the matching region in
 fuzz_strategies.known_rows / known_scene (the Fn names match).
 
-F1 normal incidence (fixed)                     F14 oblate band far up the axis, far P
+F1 normal incidence (fixed)                     F14 oblate band far up the axis, far P (fixed)
 F2 COP and P on the axis (fixed)                F15 float32 near grazing (fixed)
-F3 P within ~2e-9 sizes of the mirror           F16 baseline: COP next to the surface
-F4 P near a cylinder                            F17 unclipped cone in any unit (fixed)
-F5 COP near a cylinder                          F18 float32 on hyperboloids (fixed)
-F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing accuracy
-F7 prolate ellipsoids (h/a >= 20)               F20 COP within 1e-6 sizes of the surface
-F8 cylinders: scene or COP far along the axis   F21 axial COP inside a concave mirror
-F9 baseline: no seeds in a call (fixed)         F22 COP near a moved sphere (unfiltered)
-F10 sizes below ~1e-154 (fixed)                 F23 wide cones: grazing accuracy
-F11 COP at a cone's apex (fixed)              F24 oblate ellipsoids: full solve misses
-F12 COP on the clipped-away quadric             F25 near ring of images: Aberth misses the nearest
-F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
-                                                F27 COP next to a prolate ellipsoid
-                                                F28 COP next to a cone: grazing accuracy
+F3 P within ~2e-9 sizes of the mirror           F16 baseline: COP next to the surface (fixed)
+   (the ellipsoid from inside: fixed)           F17 unclipped cone in any unit (fixed)
+F4 P near a cylinder                            F18 float32 on hyperboloids (fixed)
+F5 COP near a cylinder                          F19 flat hyperboloids: grazing accuracy
+F6 COP just below a paraboloid's vertex         F20 COP within 1e-6 sizes of the surface
+F7 prolate ellipsoids (h/a >= 20) (fixed)       F21 axial COP inside a concave mirror
+F8 cylinders: scene or COP far along the axis   F22 COP near a moved sphere (fixed)
+   (one-sided far clip: fixed)                  F23 wide cones: grazing accuracy
+F9 baseline: no seeds in a call (fixed)         F24 oblate ellipsoids: full solve misses (fixed)
+F10 sizes below ~1e-154 (fixed)                 F25 near ring of images: Aberth misses the nearest
+F11 COP at a cone's apex (fixed)                F26 full solve far up the axis (fixed)
+F12 COP on the clipped-away quadric             F27 COP next to a prolate ellipsoid (fixed)
+F13 reflection points far out (unclipped)       F28 COP next to a cone: grazing accuracy
 """
 
 import numpy as np
@@ -89,8 +89,8 @@ def test_f2_cop_and_point_on_the_axis_of_a_convex_mirror():
 
 
 # F3 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it: Aberth says "
-                                       "NOT_A_REFLECTION where QR finds a valid reflection")
+# fixed 2026-12-16 (a prolate ellipsoid's size is its half height, Mirror.size); it was F3 (the ellipsoid case):
+# an ellipsoid seen from inside, P 1.9e-9 sizes inside it: Aberth said NOT_A_REFLECTION where QR found a valid one
 def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
     mirror = Mirror.ellipsoid(1.0, 1.3025845986285178, z_min=-1.0990911966453925)
     cop, point = [0.0, 0.0, 1.1199498899719376], [0.24595014928094852, 0.05224124172286262, 1.2607372906150756]
@@ -99,11 +99,11 @@ def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
 
 
 # F8 ------------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F8: a cylinder clipped on one side 1e6 up the axis takes its size from "
-                                       "the clip bound (1e6): NO_REAL_ROOT (62% of traced points)")
+# fixed 2026-12-16 (a cylinder clipped on one side is centred at its rim: Mirror.centred); it was F8: a cylinder
+# clipped on one side 1e6 up the axis took its size from the clip bound (1e6): NO_REAL_ROOT (62% of traced points)
 def test_f8_cylinder_with_a_far_clip_bound():
     mirror = Mirror(0.0, 0.0, 1.0, z_min=1e6)
-    assert mirror.size == 1e6  # nothing to centre on: no centre, vertex or two-sided clip
+    assert mirror.centred() == (1e6, Mirror(0.0, 0.0, 1.0, z_min=0.0))  # the kernels' mirror: size 1
     cop = [2.5, 0.4, 1e6 + 0.3]
     point = np.array([4.6307675471547585, 2.8980942752994006, 1000003.114506136])
     m = np.array([0.9462014532240752, 0.32357813572095395, 1000001.0236432494])
@@ -147,7 +147,7 @@ TRACED_PAIRS = [
             "(26% of traced points; 49% full solve)",
             Mirror.ellipsoid(1.0, 50.0), [1.5, 0.2, 100.0],
             [0.4488995746760104, -0.7265921842318792, 32.112484490505686],
-            [0.41822210478266675, -0.5597566052564547, 35.768799740238904]),
+            [0.41822210478266675, -0.5597566052564547, 35.768799740238904], fixed=True),
     _traced("f8_cylinder_scene_far_along_the_axis",
             "F8: an unclipped cylinder with the scene 1e3 sizes up the axis (never moved): 37% of traced points "
             "valid, 0% at 1e4",
@@ -179,7 +179,7 @@ TRACED_PAIRS = [
             "fast path and full solve (67% of traced points; 22% at 1e-3 sizes, none at 3e-3)",
             Mirror.ellipsoid(1.2256151764169738, 4.5283119593981835), [0.0006000819058663112, 0.0, -4.528356699817691],
             [0.45211366263449204, -0.2126519582458658, -7.606323814383362],
-            [0.0006065570028471312, -3.1267533698214246e-06, -4.528311404832627]),
+            [0.0006065570028471312, -3.1267533698214246e-06, -4.528311404832627], fixed=True),
 ]
 
 
@@ -271,8 +271,9 @@ def test_f13_far_reflection_point():
 
 
 # F14 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F14: a thin band of an oblate ellipsoid (A = 158) 100 up the axis, P 1.1e6 "
-                                       "sizes away: NO_REAL_ROOT (valid with the same scene at the origin)")
+# fixed 2026-12-16 (Mirror.centred moves an ellipsoid to its centre, not a vertex, where |B| = 2 a^2/h is no length
+# of it); it was F14: a thin band of an oblate ellipsoid (A = 158) 100 up the axis, P 1.1e6 sizes away: NO_REAL_ROOT
+# (valid with the same scene at the origin)
 def test_f14_oblate_band_far_point():
     mirror = Mirror(158.48931924611142, -31697.863849222285, -1584892.272976076, z_min=100.02412291864763,
                     z_max=100.06099079149313)
@@ -297,8 +298,9 @@ def test_f15_float32_near_grazing():
 
 
 # F16 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F16: the numpy baseline with a COP 4e-7 sizes from a hyperboloid calls a "
-                                       "valid reflection CAMERA_RAY_BLOCKED (the kernel finds it)")
+# fixed 2026-12-16 (a clipped band of a hyperboloid is centred where its size is smallest: the middle of its clip
+# range); it was F16: the numpy baseline with a COP 4e-7 sizes from a hyperboloid calls a valid reflection
+# CAMERA_RAY_BLOCKED (the kernel finds it)
 def test_f16_baseline_with_a_cop_next_to_the_surface():
     mirror = Mirror(-0.046349527186367215, 0.0, -9010.533820372535, z_min=-4714.825906663544,
                     z_max=-1199.93167290558)
@@ -362,9 +364,9 @@ def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
 
 
 # F22 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F22: a COP 6.3e-6 sizes outside a sphere moved 2.94 down the axis: "
-                                       "CAMERA_RAY_BLOCKED, where the same scene at the origin is valid (1 traced "
-                                       "point in 400; not filtered)")
+# fixed 2026-12-16 (Mirror.centred moves a sphere to its centre, not its nearer vertex); it was F22: a COP 6.3e-6
+# sizes outside a sphere moved 2.94 down the axis: CAMERA_RAY_BLOCKED, where the same scene at the origin is valid
+# (1 traced point in 400; not filtered)
 def test_f22_cop_near_a_moved_sphere():
     mirror, offset = Mirror.sphere(1.0, center_z=-2.9364123791651546), np.array([0.0, 0.0, -2.9364123791651546])
     cop = np.array([0.9796465457586088, 0.1862042749952402, -2.8612741081937747])
@@ -376,9 +378,9 @@ def test_f22_cop_near_a_moved_sphere():
 
 
 # F24 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F24: an oblate ellipsoid (A = 36) moved 2 down the axis: the full solve says "
-                                       "CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the fast path, and the full "
-                                       "solve at the origin, find the reflection")
+# fixed 2026-12-16 (Mirror.centred moves an ellipsoid to its centre, not a vertex, where |B| = 2 a^2/h is no length
+# of it); it was F24: an oblate ellipsoid (A = 36) moved 2 down the axis: the full solve says CAMERA_RAY_BLOCKED
+# (QR: NOT_A_REFLECTION) where the fast path, and the full solve at the origin, find the reflection
 def test_f24_oblate_ellipsoid_full_solve():
     mirror = Mirror.ellipsoid(1.218844008230277, 0.20249837270259946, center_z=-2.0, z_max=-1.8330612584865096)
     cop, point = [0.0, 3.5781936435435515, -2.0], [-1.152852018097282, 3.6177621170445526, -4.689506060411651]
@@ -401,10 +403,10 @@ def test_f25_near_ring_aberth_misses_the_nearest_image():
 
 
 # F26 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F26: an ellipsoid (h/a = 4.5) 2.2e4 sizes up the axis, COP 100 canonical "
-                                       "units above it: the full solve says CAMERA_RAY_BLOCKED where the fast path, "
-                                       "the numpy baseline and the same scene at the origin find the reflection "
-                                       "(not filtered)")
+# fixed 2026-12-16 (Mirror.centred moves an ellipsoid to its centre; a prolate one's size is its half height); it
+# was F26: an ellipsoid (h/a = 4.5) 2.2e4 sizes up the axis, COP 100 canonical units above it: the full solve says
+# CAMERA_RAY_BLOCKED where the fast path, the numpy baseline and the same scene at the origin find the reflection
+# (not filtered)
 def test_f26_full_solve_far_up_the_axis():
     mirror = Mirror(0.050419880750662456, -2.4619082397784404, -30.05259075800327, z_min=24.412975225644306)
     cop = [4.7996390137928663e-11, 0.0, 24.4384765625]

@@ -199,12 +199,17 @@ class Mirror:
         return self.centred()[1]._own_length() == 0.0
 
     def _own_length(self) -> float:
-        """The largest of sqrt|C|, |B|, the finite effective clip heights and the rim radii there (0 if none)."""
+        """The largest of sqrt|C|, |B|, the finite effective clip heights and the rim radii there, and for an
+        ellipsoid the heights of its kept poles (a prolate one reaches farther along the axis than sqrt C: issue
+        12, F7, F27); 0 if none."""
         parts = [math.sqrt(abs(self.C)), abs(self.B)]
-        for z in self.effective_bounds():
+        z_min, z_max = self.effective_bounds()
+        for z in (z_min, z_max):
             if math.isfinite(z):
                 parts.append(abs(z))
                 parts.append(math.sqrt(max(self.radius_squared(z), 0.0)))
+        if self.A > 0.0:
+            parts += [abs(pole) for pole in self.extent() if z_min <= pole <= z_max]
         return max(parts)
 
     def equation(self) -> str:
@@ -219,10 +224,13 @@ class Mirror:
 
     def centred(self):
         """(z0, mirror): the same surface in a frame moved by z0 along the axis (z = z' + z0). z0 is, of the
-        surface's centre, its vertices and the middle of a finite clip range, the one nearest to z = 0 (so a
-        mirror near the origin stays put and one far along the axis comes to the origin). The kernels work
-        there, so that a mirror far from the origin keeps its precision. The moved mirror has the
-        effective_bounds (a bound that cuts nothing becomes +-inf)."""
+        surface's centre, its vertices, the apex of a cone, the middle of a finite clip range and a cylinder's
+        one finite clip bound, the one where the moved mirror's size is smallest (ties: the one nearest to
+        z = 0, so that a mirror near the origin stays put), and the apex wherever it exists. There the
+        coefficients and the tolerances measure the surface itself: at a vertex of an ellipsoid |B| = 2 a^2 / h
+        is no length of it (issue 12, F14, F22, F24, F26), and a cylinder clipped far along the axis is no
+        larger (F8). The kernels work there, so that a mirror far from the origin keeps its precision. The moved
+        mirror has the effective_bounds (a bound that cuts nothing becomes +-inf)."""
         z_min, z_max = self.effective_bounds()
         candidates = []  # (z, "centre" | "vertex" | "middle")
         if self.is_cone:
@@ -239,17 +247,25 @@ class Mirror:
                 candidates.append((self.C / self.B, "vertex"))
             if math.isfinite(z_min) and math.isfinite(z_max):
                 candidates.append((0.5 * (z_min + z_max), "middle"))
-        for z0, kind in sorted(candidates, key=lambda c: abs(c[0])):
+            elif self.A == 0.0 and self.B == 0.0:  # a cylinder clipped on one side: to its rim (F8)
+                candidates += [(z, "rim") for z in (z_min, z_max) if math.isfinite(z)]
+        unmoved = (0.0, Mirror(self.A, self.B, self.C, z_min, z_max))
+        moved = []
+        for z0, kind in candidates:
             if z0 == 0.0:
-                break
+                moved.append(unmoved)
+                continue
             B = 0.0 if kind in ("centre", "apex") else 2.0 * self.A * z0 + self.B
             C = 0.0 if kind in ("vertex", "apex") else self.C - self.A * z0 * z0 - self.B * z0
             try:
-                return z0, Mirror(self.A, B, C, z_min - z0, z_max - z0)
+                moved.append((z0, Mirror(self.A, B, C, z_min - z0, z_max - z0)))
             except ValueError:
-                # the move rounded a thin clipped band (a cap next to the far vertex) away: try the next one
+                # the move rounded a thin clipped band (a cap next to the far vertex) away: not this one
                 continue
-        return 0.0, Mirror(self.A, self.B, self.C, z_min, z_max)
+        if not moved:
+            return unmoved
+        smallest = min(mirror._own_length() for _, mirror in moved)
+        return min((c for c in moved if c[1]._own_length() <= smallest * (1.0 + 1e-6)), key=lambda c: abs(c[0]))
 
     def convex_solid_side(self) -> float | None:
         """Whether the clipped mirror lies on the boundary of a convex solid K (the certified fast path's
