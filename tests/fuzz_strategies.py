@@ -279,10 +279,6 @@ def scenes(draw, families=FAMILIES, cop_kinds=COP_KINDS):
         assume(False)
     frame = Frame(mirror)
     assume(frame.working is not None)  # a mirror whose kept part is a point up to rounding
-    # F8 (test_fuzz_findings.py): a mirror with no centre, vertex or two-sided clip to centre it on (a
-    # cylinder or near-cylinder clipped on one side) far along the axis takes its size from the far clip bound,
-    # and every tolerance with it. Excluded: library size > 4x the size about the nearest clip bound
-    assume(frame.size <= 4 * frame.intrinsic_size)
     assume(known_scene(scene, frame) is None)
     if cop_kind == "near_surface":
         assume(frame.allow_C + frame.allow_B * 5 < 1e-3 * 1e-6)
@@ -326,19 +322,6 @@ class Frame:
                                   centred.z_min / self.size, centred.z_max / self.size)
         except ValueError:
             self.working = None
-        # the size the mirror has about the best of its centring candidates or its finite clip bounds: larger
-        # library sizes (a cylinder clipped on one side, far along the axis) are F8 of test_fuzz_findings.py
-        sizes = [self.size]
-        for z in mirror.effective_bounds():
-            if math.isfinite(z):
-                Z = _frac(z)
-                try:
-                    moved = Mirror(mirror.A, float(2 * A * Z + B), float(C - A * Z * Z - B * Z), mirror.z_min - z,
-                                   mirror.z_max - z)
-                except ValueError:  # the moved coefficients round to a surface without a point there
-                    continue
-                sizes.append(moved.size)
-        self.intrinsic_size = min(sizes)
 
     def to_frame(self, x):
         return (np.asarray(x, float) - [0.0, 0.0, self.z0]) / self.size
@@ -507,8 +490,7 @@ NEAR_POINT = 1e-8         # F3: P this close to the quadric (measured: 1-90% fou
 CYLINDER_NEAR_POINT = 0.1  # F4: P this close to a cylinder (measured: 0.07-3% missed up to 0.05 sizes)
 CYLINDER_NEAR_COP = 1e-2  # F5: COP this close to a cylinder (measured: 0.1-0.6% missed up to 1e-3 sizes)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
-PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; 0.6% missed at h/a = 20, 49% at 50)
-CYLINDER_OFFSET = 10.0    # F8: a cylinder (never moved to its scene) with the scene this many sizes along the axis
+CYLINDER_OFFSET = 10.0    # F8: a clipped cylinder with the COP this many sizes along the axis from its centre
 CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off
 FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
@@ -518,9 +500,7 @@ FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
-OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
-PROLATE_NEAR_COP = 2e-3   # F27: COP this close to a prolate ellipsoid (A < 1; measured: 0.3-67% missed up to 1e-3)
 NEAR_RING = 1e-4          # F25: COP (inside) and P both this close to the axis: images of nearly equal paths
 
 
@@ -581,14 +561,13 @@ def known_scene(scene, frame):
     """The name of the scene-level known finding this scene falls in, or None.
 
     F5 a COP within CYLINDER_NEAR_COP sizes of a cylinder; F6 a COP within PARABOLOID_NEAR_COP sizes outside a
-    paraboloid (below its vertex); F7 a prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with the scene
-    more than CYLINDER_OFFSET sizes along the axis (the library does not move a cylinder; with a one-sided clip
-    its size grows instead, filtered in ``scenes``), or the COP that far along it; (F11, a COP next to a cone's apex, was fixed on
+    paraboloid (below its vertex); F8 a clipped cylinder with the COP more than CYLINDER_OFFSET sizes along the
+    axis from its centre (F7 prolate ellipsoids, F24 oblate ones, F27 a COP next to a prolate one, F8 for an
+    unclipped cylinder or one clipped on one side, and F11, a COP next to a cone's apex, were fixed on
     2026-12-16); F12 a COP within CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away; F17
     an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
     two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
-    (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
-    oblate than OBLATE_A; F27 a COP within PROLATE_NEAR_COP sizes of a prolate ellipsoid; F28 a COP within
+    (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F28 a COP within
     CONE_NEAR_COP sizes of a cone's surface.
     F10 (tiny sizes) is filtered in ``scenes``.
     """
@@ -598,10 +577,8 @@ def known_scene(scene, frame):
         return "F5"
     if mirror.A == 0.0 and mirror.B != 0.0 and d < PARABOLOID_NEAR_COP and not mirror.solid_contains(cop):
         return "F6"
-    if 0.0 < mirror.A < PROLATE_A:
-        return "F7"
-    if is_cylinder(mirror) and (abs(scene.offset) > CYLINDER_OFFSET * frame.size
-                                or abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
+    if (is_cylinder(mirror) and mirror.effective_bounds() != (-math.inf, math.inf)
+            and abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
         return "F8"
     if mirror.is_cone and d < CONE_NEAR_COP:
         return "F28"
@@ -615,10 +592,6 @@ def known_scene(scene, frame):
         return "F20"
     if mirror.is_cone and mirror.A < WIDE_CONE_A:
         return "F23"
-    if mirror.A > OBLATE_A:
-        return "F24"
-    if 0.0 < mirror.A < 1.0 and d < PROLATE_NEAR_COP:
-        return "F27"
     return None
 
 

@@ -111,7 +111,8 @@ def test_f8_cylinder_with_a_far_clip_bound():
     assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9
 
 
-# F3-F8, F19, F23, F27: traced pairs -------------------------------------------------------------------------
+# F3-F8, F19, F23, F27: traced pairs (``fixed``: the reproducer passes; for F5 since 2026-12-16, an unclipped
+# cylinder solved at the COP's height, Mirror.working_frame: F5 stays open in the fuzz, CYLINDER_NEAR_COP) -------
 def _traced(name, reason, mirror, cop, point, m, options=None, fixed=False):
     marks = () if fixed else pytest.mark.xfail(strict=True, reason=reason)
     return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name, marks=marks)
@@ -135,7 +136,7 @@ TRACED_PAIRS = [
             "within 1e-3 sizes)",
             Mirror(0.0, 0.0, 1.0), [1.0000439963802876, 0.0, -0.4358386763657762],
             [1947.5505934625303, -8998.645076933246, -1.802450849290199],
-            [0.9999999793781299, -0.0002030855479905478, -0.43583870721081897]),
+            [0.9999999793781299, -0.0002030855479905478, -0.43583870721081897], fixed=True),
     _traced("f6_cop_just_below_a_paraboloid_vertex",
             "F6: a COP 1e-6 below a paraboloid's vertex: NOT_A_REFLECTION for a reflection next to the COP (3% of"
             " traced points)",
@@ -153,7 +154,7 @@ TRACED_PAIRS = [
             "valid, 0% at 1e4",
             Mirror(0.0, 0.0, 1.0), [2.5, 0.4, 1000.3],
             [4.087400898829051, 3.1315560789567702, 1000.2804680666821],
-            [0.9316895492161743, 0.363255535238435, 1000.2946865477342]),
+            [0.9316895492161743, 0.363255535238435, 1000.2946865477342], fixed=True),
     _traced("f19_flat_hyperboloid_grazing_accuracy",
             "F19: a flat hyperboloid (b/a = 10) seen from its centre: a grazing answer 2.2e-9 sizes from the "
             "traced truth (up to 1e-3 sizes; 1% of traced points)",
@@ -392,9 +393,10 @@ def test_f24_oblate_ellipsoid_full_solve():
 
 
 # F25 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F25: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth "
-                                       "returns the image at x = -1 (path 2.0000833) and misses the shorter one at "
-                                       "x = +1 (2.0000813) that QR finds")
+# this reproducer passes since 2026-12-16 (an unclipped cylinder is solved at the COP's height,
+# Mirror.working_frame); F25 stays open in the fuzz (fuzz_strategies.NEAR_RING); it was: a COP 1e-5 off the axis
+# inside a cylinder, P on the axis: Aberth returned the image at x = -1 (path 2.0000833) and missed the shorter one
+# at x = +1 (2.0000813) that QR finds
 def test_f25_near_ring_aberth_misses_the_nearest_image():
     mirror, cop, point = Mirror(0.0, 0.0, 1.0), [1e-5, 0.0, 4.75], [0.0, 0.0, 4.8073719980123855]
     qr = quadproj.forward_project([point], cop, mirror, device="cpu", solver="qr")

@@ -20,18 +20,10 @@ the square underflowed and check_cop raised ZeroDivisionError)."""
 
 
 def kernel_frame(cop, mirror):
-    """(z0, centred, scale) for a call: the centring move and the centred mirror (Mirror.centred), and the length
-    (caller's unit) that every length is divided by and every tolerance is a fraction of. That is the centred
-    mirror's size, or for a mirror with no length of its own (Mirror.is_scale_free: a cone clipped only at its
-    apex) the distance of ``cop`` (3,) from the apex: the scene seen from the COP is then the same in any unit
-    (F17). ``cop`` may be None only for a mirror with a length."""
-    z0, centred = mirror.centred()
-    if not mirror.is_scale_free:
-        return z0, centred, centred.size
-    if cop is None:
-        raise ValueError("a mirror with no length of its own (Mirror.is_scale_free) takes its length scale from "
-                         "the COP: pass cop")
-    return z0, centred, math.hypot(*(np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]))  # no underflow
+    """(z0, centred, scale) for a call from ``cop`` (3,): Mirror.working_frame (the centring move, the centred
+    mirror, and the length every length is divided by and every tolerance is a fraction of). ``cop`` may be
+    None only for a mirror with a length."""
+    return mirror.working_frame(None if cop is None else np.asarray(cop, dtype=np.float64))
 
 
 def check_cop(cop, mirror):

@@ -267,6 +267,25 @@ class Mirror:
         smallest = min(mirror._own_length() for _, mirror in moved)
         return min((c for c in moved if c[1]._own_length() <= smallest * (1.0 + 1e-6)), key=lambda c: abs(c[0]))
 
+    def working_frame(self, cop: Vector3 | None = None) -> tuple[float, Self, float]:
+        """(z0, centred, scale): the frame a projection from ``cop`` (3,) works in. The centring move and the
+        centred mirror (``centred``), and the length (caller's unit) that every length is divided by and every
+        tolerance is a fraction of: the centred mirror's size. A mirror with no length of its own
+        (``is_scale_free``: a cone clipped only at its apex) takes the distance of ``cop`` from its apex (the
+        scene seen from the COP is then the same in any unit, F17), and one with no place along its axis (a
+        cylinder clipped nowhere) is moved to the COP's height (where the scene is, F8). ``cop`` may be None
+        only for a mirror with a length (an unclipped cylinder then stays put)."""
+        z0, centred = self.centred()
+        if cop is not None and self.A == 0.0 and self.B == 0.0 and centred.effective_bounds() == (-math.inf,
+                                                                                               math.inf):
+            z0 = float(cop[2])
+        if not self.is_scale_free:
+            return z0, centred, centred.size
+        if cop is None:
+            raise ValueError("a mirror with no length of its own (Mirror.is_scale_free) takes its length scale "
+                             "from the COP: pass cop")
+        return z0, centred, math.hypot(float(cop[0]), float(cop[1]), float(cop[2]) - z0)  # no underflow
+
     def convex_solid_side(self) -> float | None:
         """Whether the clipped mirror lies on the boundary of a convex solid K (the certified fast path's
         condition, docs/fast_path.md): None where it does not (one-sheet hyperboloid, cone, cylinder, or both

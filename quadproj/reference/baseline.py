@@ -55,6 +55,12 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
     eye = np.eye(3)
     hess_f = np.diag([2.0, 2.0, 2.0 * A])
     active = np.ones(len(m), bool)
+    with np.errstate(all="ignore"):  # a diverging polish overflows; the validity rules reject what it gives
+        return _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active)
+
+
+def _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active):
+    """The Newton steps of polish_reflection (seeds m (M, 3) updated in place while ``active``)."""
     for _ in range(iterations):
         if not active.any():
             break
@@ -72,16 +78,15 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
         kkt = np.zeros((len(idx), 4, 4))
         kkt[:, :3, :3], kkt[:, :3, 3], kkt[:, 3, :3] = hess, g, g
         rhs = np.concatenate([-(grad_l + lam[:, None] * g), -_mirror_value(mm, A, B, C)[:, None]], axis=1)
-        with np.errstate(all="ignore"):
-            singular = ~(np.abs(np.linalg.det(kkt)) > 1e-300)
-            kkt[singular] = np.eye(4)
-            step = np.linalg.solve(kkt, rhs[..., None])[..., 0]
-            # as the kernel (Warp inverts a singular matrix to zero): no step, the seed stays and the validity
-            # rules judge it (a ring point of a concave mirror: the path length is flat along the ring)
-            step[singular] = 0.0 * rhs[singular].sum(axis=1, keepdims=True)  # NaN where the residual is not finite
-            dm = step[:, :3]  # a diverging polish overflows here; the validity rules reject what it gives
-            m[idx] = mm + dm
-            active[idx] = np.linalg.norm(dm, axis=1) > FLOAT64.polish_step * (1 + np.linalg.norm(m[idx], axis=1))
+        singular = ~(np.abs(np.linalg.det(kkt)) > 1e-300)
+        kkt[singular] = np.eye(4)
+        step = np.linalg.solve(kkt, rhs[..., None])[..., 0]
+        # as the kernel (Warp inverts a singular matrix to zero): no step, the seed stays and the validity
+        # rules judge it (a ring point of a concave mirror: the path length is flat along the ring)
+        step[singular] = 0.0 * rhs[singular].sum(axis=1, keepdims=True)  # NaN where the residual is not finite
+        dm = step[:, :3]
+        m[idx] = mm + dm
+        active[idx] = np.linalg.norm(dm, axis=1) > FLOAT64.polish_step * (1 + np.linalg.norm(m[idx], axis=1))
     return m
 
 
@@ -316,10 +321,11 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     if n == 0:
         shape = (0, MAX_SOLUTIONS) if all_solutions else (0,)
         return ForwardProjection(np.zeros(shape + (3,)), np.zeros(shape, bool), np.zeros(0, np.int32))
-    z_shift, mirror = mirror.centred()  # work at the mirror's centre (see Mirror.centred)
+    z_shift, mirror, size = mirror.working_frame(cop)  # work at the mirror's centre, in its size (the kernels' frame)
+    if size == 0.0:
+        raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
     points = points - [0.0, 0.0, z_shift]
     cop = cop - [0.0, 0.0, z_shift]
-    size = mirror.size
     A, B, C = mirror.A, mirror.B / size, mirror.C / size ** 2
     z_min, z_max = mirror.z_min / size, mirror.z_max / size
     status = np.full(n, int(Status.NO_REAL_ROOT), dtype=np.int32)
