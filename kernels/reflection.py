@@ -19,6 +19,11 @@ def make_reflection(precision):
     func = func_decorator(precision)
     tol = precision.tolerances
     TINY, RIM_SLACK, POLISH_STEP = tol.tiny, tol.rim_slack, tol.polish_step
+    REFINE_STEP = 10.0 * tol.eps ** 0.5  # refine_reflection's finite-difference step (x (1 + |M|))
+    # polish_reflection refines a candidate whose reflection residual lies between these (radians): above a few
+    # ulps (a polish that stalled), below 100x the validity tolerance (a candidate, not a stray seed)
+    REFINE_FROM, REFINE_UP_TO = 64.0 * tol.eps, 100.0 * tol.reflection
+    NEAR_DISTANCE = tol.near_distance  # and not next to the COP or the point (its finite differences would be)
     geometry = make_geometry(precision)
     mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
     reflection_residual, lagrange_system = geometry.reflection_residual, geometry.lagrange_system
@@ -58,13 +63,67 @@ def make_reflection(precision):
         return kkt, residual, lam, proj_cop, proj_point
 
     @func
+    def onto_mirror(m: vec3, A: T, B: T, C: T):
+        """M moved along the gradient onto F = 0 (three Newton steps; M next to the surface)."""
+        for it in range(3):
+            g = mirror_gradient(m, A, B)
+            m = m - mirror_value(m, A, B, C) / wp.dot(g, g) * g
+        return m
+
+    @func
+    def reflection_miss(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """unit(P - M) - reflect(unit(COP - M)) about the normal at M (its length: reflection_residual)."""
+        to_cop = wp.normalize(cop - m)
+        n = wp.normalize(mirror_gradient(m, A, B))
+        return wp.normalize(point - m) - (T(2.0) * wp.dot(to_cop, n) * n - to_cop)
+
+    @func
+    def refine_reflection(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
+        """Gauss-Newton on the miss vector of the reflected camera ray (reflection_miss), M kept on the mirror
+        and moved in its tangent plane, Jacobian by finite differences: unlike Fermat's equations it does not
+        subtract nearly opposite unit vectors, so it reaches the point to ~1e-12 sizes near grazing incidence
+        where the polish stalls at 1e-9..5e-6 (numbers of tests/test_fuzz_findings.py F19, F23, F28). Four
+        steps; a step that does not shrink the miss is not taken."""
+        m = onto_mirror(m, A, B, C)
+        miss = reflection_miss(m, cop, point, A, B)
+        for it in range(4):
+            n = wp.normalize(mirror_gradient(m, A, B))
+            helper = vec3(T(1.0), T(0.0), T(0.0))
+            if wp.abs(n[0]) > T(0.9):
+                helper = vec3(T(0.0), T(1.0), T(0.0))
+            e1 = wp.normalize(wp.cross(n, helper))
+            e2 = wp.cross(n, e1)
+            h = T(REFINE_STEP) * (T(1.0) + wp.length(m))
+            j1 = (reflection_miss(onto_mirror(m + h * e1, A, B, C), cop, point, A, B) - miss) / h
+            j2 = (reflection_miss(onto_mirror(m + h * e2, A, B, C), cop, point, A, B) - miss) / h
+            # least squares for the tangent step (s, t): the 2x2 normal equations
+            a11 = wp.dot(j1, j1)
+            a12 = wp.dot(j1, j2)
+            a22 = wp.dot(j2, j2)
+            det = a11 * a22 - a12 * a12
+            if not (det > T(0.0)):
+                break
+            b1 = -wp.dot(j1, miss)
+            b2 = -wp.dot(j2, miss)
+            trial = onto_mirror(m + ((a22 * b1 - a12 * b2) / det) * e1 + ((a11 * b2 - a12 * b1) / det) * e2, A, B, C)
+            trial_miss = reflection_miss(trial, cop, point, A, B)
+            if not (wp.length(trial_miss) < wp.length(miss)):
+                break
+            m = trial
+            miss = trial_miss
+        return m
+
+    @func
     def polish_reflection(m: vec3, cop: vec3, point: vec3, A: T, B: T,
                           C: T, iterations: int):
         """Newton on the stationarity of the path length |M - COP| + |M - P| on the mirror (Fermat).
 
         Unknowns M and a Lagrange multiplier (re-estimated by least squares each step); equations
         grad L + lambda grad F = 0, F = 0. Stops early once the step is below the precision's polish_step x
-        (1 + |M|) (quadproj.core.tables). Returns M.
+        (1 + |M|) (quadproj.core.tables). Near grazing incidence the KKT matrix is nearly singular and the
+        rounding of unit(M - COP) + unit(M - P), two nearly opposite vectors, makes Newton walk at random around
+        M (up to 5e-6 sizes away, reflection residual 1e-13..1e-11: issue 12, F19, F23, F28); a candidate whose
+        residual is above a few ulps is then finished by refine_reflection. Returns M.
         """
         for it in range(iterations):
             kkt, residual, lam, proj_cop, proj_point = fermat_system(m, cop, point, A, B, C)
@@ -73,6 +132,10 @@ def make_reflection(precision):
             m = m + dm
             if wp.length(dm) <= T(POLISH_STEP) * (T(1.0) + wp.length(m)):
                 break
+        miss = reflection_residual(m, cop, point, A, B)
+        near = wp.min(wp.length(cop - m), wp.length(point - m)) <= T(NEAR_DISTANCE)
+        if miss > T(REFINE_FROM) and miss < T(REFINE_UP_TO) and wp.length(m) < T(1e6) and not near:
+            m = refine_reflection(m, cop, point, A, B, C)
         return m
 
     @func
@@ -103,7 +166,8 @@ def make_reflection(precision):
     return SimpleNamespace(mirror_value=mirror_value, mirror_gradient=mirror_gradient,
                            reflection_residual=reflection_residual, segment_blocked=geometry.segment_blocked,
                            seeds_on_circle=seeds_on_circle, fermat_system=fermat_system,
-                           polish_reflection=polish_reflection, reflection_jacobians=reflection_jacobians)
+                           polish_reflection=polish_reflection, refine_reflection=refine_reflection,
+                           reflection_jacobians=reflection_jacobians)
 
 
 _float64 = make_reflection(FLOAT64)
@@ -114,4 +178,5 @@ segment_blocked = _float64.segment_blocked
 seeds_on_circle = _float64.seeds_on_circle
 fermat_system = _float64.fermat_system
 polish_reflection = _float64.polish_reflection
+refine_reflection = _float64.refine_reflection
 reflection_jacobians = _float64.reflection_jacobians

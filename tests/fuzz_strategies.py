@@ -580,18 +580,12 @@ def known_scene(scene, frame):
     if (is_cylinder(mirror) and mirror.effective_bounds() != (-math.inf, math.inf)
             and abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
         return "F8"
-    if mirror.is_cone and d < CONE_NEAR_COP:
-        return "F28"
     if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
         return "F12"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
-    if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
-        return "F19"
     if d < VERY_NEAR_COP:
         return "F20"
-    if mirror.is_cone and mirror.A < WIDE_CONE_A:
-        return "F23"
     return None
 
 

@@ -9,16 +9,16 @@ F2 COP and P on the axis (fixed)                F15 float32 near grazing (fixed)
 F3 P within ~2e-9 sizes of the mirror           F16 baseline: COP next to the surface (fixed)
    (the ellipsoid from inside: fixed)           F17 unclipped cone in any unit (fixed)
 F4 P near a cylinder                            F18 float32 on hyperboloids (fixed)
-F5 COP near a cylinder                          F19 flat hyperboloids: grazing accuracy
+F5 COP near a cylinder                          F19 flat hyperboloids: grazing (fixed)
 F6 COP just below a paraboloid's vertex         F20 COP within 1e-6 sizes of the surface
 F7 prolate ellipsoids (h/a >= 20) (fixed)       F21 axial COP inside a concave mirror
 F8 cylinders: scene or COP far along the axis   F22 COP near a moved sphere (fixed)
-   (one-sided far clip: fixed)                  F23 wide cones: grazing accuracy
+   (one-sided far clip: fixed)                  F23 wide cones: grazing (fixed)
 F9 baseline: no seeds in a call (fixed)         F24 oblate ellipsoids: full solve misses (fixed)
 F10 sizes below ~1e-154 (fixed)                 F25 near ring of images: Aberth misses the nearest
 F11 COP at a cone's apex (fixed)                F26 full solve far up the axis (fixed)
 F12 COP on the clipped-away quadric             F27 COP next to a prolate ellipsoid (fixed)
-F13 reflection points far out (unclipped)       F28 COP next to a cone: grazing accuracy
+F13 reflection points far out (unclipped)       F28 COP next to a cone: grazing (fixed)
 """
 
 import numpy as np
@@ -111,8 +111,10 @@ def test_f8_cylinder_with_a_far_clip_bound():
     assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9
 
 
-# F3-F8, F19, F23, F27: traced pairs (``fixed``: the reproducer passes; for F5 since 2026-12-16, an unclipped
-# cylinder solved at the COP's height, Mirror.working_frame: F5 stays open in the fuzz, CYLINDER_NEAR_COP) -------
+# F3-F8, F19, F23, F27, F28: traced pairs (``fixed``: the reproducer passes; F19, F23, F28 since 2026-12-16: a
+# polish that stalls near grazing incidence is refined on the reflection's miss vector, kernels/reflection.py:
+# refine_reflection; F5's since an unclipped cylinder is solved at the COP's height, Mirror.working_frame: F5
+# stays open in the fuzz, CYLINDER_NEAR_COP) ---------------------------------------------------------------------
 def _traced(name, reason, mirror, cop, point, m, options=None, fixed=False):
     marks = () if fixed else pytest.mark.xfail(strict=True, reason=reason)
     return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name, marks=marks)
@@ -160,13 +162,13 @@ TRACED_PAIRS = [
             "traced truth (up to 1e-3 sizes; 1% of traced points)",
             Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0],
             [-189.9104444957622, 91.64911543560201, 21.10443104460112],
-            [-170.9624940790887, 82.50500069448506, 19.009273926517928]),
+            [-170.9624940790887, 82.50500069448506, 19.009273926517928], fixed=True),
     _traced("f23_wide_cone_grazing_accuracy",
             "F23: a wide cone (half angle 1.5 rad, A = -199): grazing answers up to 4.2e-7 sizes from the traced "
             "truth (16 of 400 traced points over 1e-9)",
             Mirror.cone(1.4999999999999998, nappe="lower", z_rim=-1.8836084673959108), [0.20027120807835802, 0.0, 0.0],
             [-0.5074173537882195, 119.61508817326197, -8.482140323851265],
-            [0.0688240616190151, 22.217480132252025, -1.575556703855771]),
+            [0.0688240616190151, 22.217480132252025, -1.575556703855771], fixed=True),
     _traced("f28_cop_next_to_a_cone_grazing_along_a_generator",
             "F28: a COP 1.2e-4 sizes from a cone's surface, a ray grazing along a generator (cos 4.6e-6): a valid "
             "answer 4.3e-6 sizes from the traced one (the law of reflection holds to 1e-8 there, the point only to "
@@ -174,7 +176,7 @@ TRACED_PAIRS = [
             Mirror(-1.0, 0.0, 0.0, z_max=0.8203126285661853),
             [-1.2410300266556393, -2.7038515428521372, -2.975035267752313],
             [-0.01776411006297085, -0.03870294462624413, -0.04258042378748328],
-            [-0.22423932421162396, -0.4885537253047942, -0.5375574546335286]),
+            [-0.22423932421162396, -0.4885537253047942, -0.5375574546335286], fixed=True),
     _traced("f27_cop_next_to_a_prolate_ellipsoid",
             "F27: a COP 1e-5 sizes outside a prolate ellipsoid (h/a = 3.7) next to its pole: CAMERA_RAY_BLOCKED, "
             "fast path and full solve (67% of traced points; 22% at 1e-3 sizes, none at 3e-3)",

@@ -26,6 +26,8 @@ _DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = FLOAT64.duplicate, FLOAT64.side, FLOAT64.
 _BLOCKING_TOL, _TINY, _RIM_SLACK = FLOAT64.blocking, FLOAT64.tiny, FLOAT64.rim_slack
 _POLISH_STEP = FLOAT64.polish_step
 _POLISH_ITERATIONS = POLISH_ITERATIONS
+_REFINE_STEP = 10.0 * FLOAT64.eps ** 0.5  # as kernels/reflection.py
+_REFINE_FROM, _REFINE_UP_TO = 64.0 * FLOAT64.eps, 100.0 * FLOAT64.reflection
 AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
 
 
@@ -56,7 +58,53 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
     hess_f = np.diag([2.0, 2.0, 2.0 * A])
     active = np.ones(len(m), bool)
     with np.errstate(all="ignore"):  # a diverging polish overflows; the validity rules reject what it gives
-        return _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active)
+        m = _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active)
+        # a stalled polish near grazing incidence (kernels/reflection.py: polish_reflection) is refined
+        miss = reflection_residual(m, cop, point, A, B)
+        near = np.minimum(np.linalg.norm(cop - m, axis=1), np.linalg.norm(point - m, axis=1)) <= _NEAR_DISTANCE
+        stalled = np.nonzero((miss > _REFINE_FROM) & (miss < _REFINE_UP_TO) & (np.linalg.norm(m, axis=1) < 1e6)
+                             & ~near)[0]
+        if len(stalled):
+            m[stalled] = refine_reflection(m[stalled], cop[stalled], point[stalled], A, B, C)
+    return m
+
+
+def _onto_mirror(m, A, B, C):
+    for _ in range(3):
+        g = _gradient(m, A, B)
+        m = m - (_mirror_value(m, A, B, C) / _dot(g, g))[:, None] * g
+    return m
+
+
+def _reflection_miss(m, cop, point, A, B):
+    to_cop, n = _unit(cop - m), _unit(_gradient(m, A, B))
+    return _unit(point - m) - (2 * _dot(to_cop, n)[:, None] * n - to_cop)
+
+
+def refine_reflection(m, cop, point, A, B, C):
+    """Gauss-Newton on the miss vector of the reflected camera ray in the tangent plane, M kept on the mirror,
+    Jacobian by finite differences (as kernels/reflection.py: refine_reflection); (K, 3) arrays."""
+    m = _onto_mirror(m, A, B, C)
+    miss = _reflection_miss(m, cop, point, A, B)
+    active = np.ones(len(m), bool)
+    for _ in range(4):
+        n = _unit(_gradient(m, A, B))
+        helper = np.where((np.abs(n[:, 0]) > 0.9)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+        e1 = _unit(np.cross(n, helper))
+        e2 = np.cross(n, e1)
+        h = (_REFINE_STEP * (1 + np.linalg.norm(m, axis=1)))[:, None]
+        j1 = (_reflection_miss(_onto_mirror(m + h * e1, A, B, C), cop, point, A, B) - miss) / h
+        j2 = (_reflection_miss(_onto_mirror(m + h * e2, A, B, C), cop, point, A, B) - miss) / h
+        a11, a12, a22 = _dot(j1, j1), _dot(j1, j2), _dot(j2, j2)
+        det = a11 * a22 - a12 * a12
+        b1, b2 = -_dot(j1, miss), -_dot(j2, miss)
+        trial = _onto_mirror(m + ((a22 * b1 - a12 * b2) / det)[:, None] * e1
+                             + ((a11 * b2 - a12 * b1) / det)[:, None] * e2, A, B, C)
+        trial_miss = _reflection_miss(trial, cop, point, A, B)
+        active &= (det > 0) & (np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(miss, axis=1))
+        m = np.where(active[:, None], trial, m)
+        miss = np.where(active[:, None], trial_miss, miss)
+    return m
 
 
 def _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active):
