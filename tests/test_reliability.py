@@ -250,3 +250,19 @@ def test_the_rig_takes_a_scale_free_cone_length_from_each_cop():
         np.testing.assert_array_equal(rig_valid[m], alone.valid)
         np.testing.assert_allclose(rig_points[m][alone.valid] / scale, alone.mirror_points[alone.valid], rtol=0,
                                    atol=2e-9 * np.linalg.norm(cops[m] - [0.0, 0.0, apex]))
+
+
+# the kernels' frame (issue 12, F7, F8, F14, F22, F24, F26, F27; fixed 2026-12-16) ---------------------------------
+def test_the_kernels_frame_is_where_the_mirror_is_smallest():
+    """Mirror.centred takes the candidate origin with the smallest size: a sphere's centre, not its nearer vertex
+    (size 2r there); a near-paraboloid's vertex, not its centre 5e8 away; a one-sided cylinder's rim. An
+    ellipsoid's size counts its kept poles; an unclipped cylinder is solved at the COP's height."""
+    z0, centred = Mirror.sphere(1.0, center_z=-2.9364123791651546).centred()
+    assert z0 == -2.9364123791651546 and centred == Mirror(1.0, 0.0, 1.0) and centred.size == 1.0
+    z0, centred = Mirror(1e-9, 1.0, 0.0, z_min=-2.0).centred()
+    assert z0 == 0.0 and centred.size == 2.0  # the clip height below the vertex
+    assert Mirror(0.0, 0.0, 1.0, z_min=1e6).centred() == (1e6, Mirror(0.0, 0.0, 1.0, z_min=0.0))
+    assert Mirror.ellipsoid(1.0, 50.0).size == 50.0 and Mirror.ellipsoid(50.0, 1.0).size == 50.0
+    assert Mirror.ellipsoid(1.0, 50.0, z_min=-1.0, z_max=1.0).size < 1.01  # a band about the equator: its rims
+    z0, centred, scale = Mirror(0.0, 0.0, 4.0).working_frame(np.array([3.0, 0.0, 1e3]))
+    assert z0 == 1e3 and scale == 2.0

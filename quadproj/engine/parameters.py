@@ -5,7 +5,6 @@ scale (``kernel_frame``: the moved mirror's size, or for a mirror with no length
 from its apex), in float64, before anything reaches a kernel; ``z_shift`` and ``inv_scale`` take the caller's
 points there.
 """
-import math
 
 import numpy as np
 
