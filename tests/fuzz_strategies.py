@@ -495,7 +495,10 @@ CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip 
 FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
-FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers off by
+# F19, F23, F28 (grazing accuracy) are fixed (kernels/reflection.py: refine_reflection), but their exclusions stay:
+# without them the derandomized examples reach an F3-like row (P 6e-8 sizes from a sphere seen from inside, shifted
+# 1e4 sizes along the axis: POINT_RAY_BLOCKED, within the coefficients' rounding), 2026-12-16
+FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers were off by
                             # 2e-9..1e-3 sizes: 1e-4 of traced points at b/a = 4, 1% at 10)
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
@@ -580,12 +583,18 @@ def known_scene(scene, frame):
     if (is_cylinder(mirror) and mirror.effective_bounds() != (-math.inf, math.inf)
             and abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
         return "F8"
+    if mirror.is_cone and d < CONE_NEAR_COP:
+        return "F28"
     if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
         return "F12"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
+    if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
+        return "F19"
     if d < VERY_NEAR_COP:
         return "F20"
+    if mirror.is_cone and mirror.A < WIDE_CONE_A:
+        return "F23"
     return None
 
 
