@@ -279,10 +279,6 @@ def scenes(draw, families=FAMILIES, cop_kinds=COP_KINDS):
         assume(False)
     frame = Frame(mirror)
     assume(frame.working is not None)  # a mirror whose kept part is a point up to rounding
-    # F8 (test_fuzz_findings.py): a mirror with no centre, vertex or two-sided clip to centre it on (a
-    # cylinder or near-cylinder clipped on one side) far along the axis takes its size from the far clip bound,
-    # and every tolerance with it. Excluded: library size > 4x the size about the nearest clip bound
-    assume(frame.size <= 4 * frame.intrinsic_size)
     assume(known_scene(scene, frame) is None)
     if cop_kind == "near_surface":
         assume(frame.allow_C + frame.allow_B * 5 < 1e-3 * 1e-6)
@@ -326,19 +322,6 @@ class Frame:
                                   centred.z_min / self.size, centred.z_max / self.size)
         except ValueError:
             self.working = None
-        # the size the mirror has about the best of its centring candidates or its finite clip bounds: larger
-        # library sizes (a cylinder clipped on one side, far along the axis) are F8 of test_fuzz_findings.py
-        sizes = [self.size]
-        for z in mirror.effective_bounds():
-            if math.isfinite(z):
-                Z = _frac(z)
-                try:
-                    moved = Mirror(mirror.A, float(2 * A * Z + B), float(C - A * Z * Z - B * Z), mirror.z_min - z,
-                                   mirror.z_max - z)
-                except ValueError:  # the moved coefficients round to a surface without a point there
-                    continue
-                sizes.append(moved.size)
-        self.intrinsic_size = min(sizes)
 
     def to_frame(self, x):
         return (np.asarray(x, float) - [0.0, 0.0, self.z0]) / self.size
@@ -510,18 +493,18 @@ CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip 
 AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
-PROLATE_A = 0.005         # F7: ellipsoids with 0 < A below this (h/a > 14; 0.6% missed at h/a = 20, 49% at 50)
-CYLINDER_OFFSET = 10.0    # F8: a cylinder (never moved to its scene) with the scene this many sizes along the axis
+CYLINDER_OFFSET = 10.0    # F8: a clipped cylinder with the COP this many sizes along the axis from its centre
 FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
-FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers off by
+# F19, F23, F28 (grazing accuracy) are fixed (kernels/reflection.py: refine_reflection), but their exclusions stay:
+# without them the derandomized examples reach an F3-like row (P 6e-8 sizes from a sphere seen from inside, shifted
+# 1e4 sizes along the axis: POINT_RAY_BLOCKED, within the coefficients' rounding), 2026-12-16
+FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers were off by
                             # 2e-9..1e-3 sizes: 1e-4 of traced points at b/a = 4, 1% at 10)
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
-OBLATE_A = 30.0           # F24: ellipsoids with A above this (h/a < 0.18): the full solve misses reflections
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
-PROLATE_NEAR_COP = 2e-3   # F27: COP this close to a prolate ellipsoid (A < 1; measured: 0.3-67% missed up to 1e-3)
 
 
 def surface_distance(frame, x_caller):
@@ -564,30 +547,27 @@ def axial_inside(scene, frame):
 def known_scene(scene, frame):
     """The name of the scene-level known finding this scene falls in, or None.
 
-    (F5 a COP near a cylinder and F11 a COP next to a cone's apex were fixed on 2026-12-16.) F12 a COP within
+    (F5 a COP near a cylinder, F7 prolate ellipsoids, F24 oblate ones, F27 a COP next to a prolate one, F8 for an
+    unclipped cylinder or one clipped on one side, and F11, a COP next to a cone's apex, were fixed on
+    2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F8 a clipped
+    cylinder with the COP more than CYLINDER_OFFSET sizes along the axis from its centre; F12 a COP within
     CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away (a long run found 20% of traced
-    pairs missed with the COP exactly on it, a paraboloid's cut-away vertex); F6 a COP within PARABOLOID_NEAR_COP
-    sizes outside a paraboloid (below its vertex); F7 a prolate ellipsoid (0 < A < PROLATE_A); F8 a cylinder with
-    the scene more than CYLINDER_OFFSET sizes along the axis (the library does not move a cylinder; with a one-sided
-    clip its size grows instead, filtered in ``scenes``), or the COP that far along it; F17 an unclipped cone (no
-    length of its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a
-    two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric
-    (the near-surface COPs of the strategy start there); F23 a cone wider than WIDE_CONE_A; F24 an ellipsoid more
-    oblate than OBLATE_A; F27 a COP within PROLATE_NEAR_COP sizes of a prolate ellipsoid; F28 a COP within
-    CONE_NEAR_COP sizes of a cone's surface; F30 a COP within CYLINDER_NEAR_COP sizes of a cylinder (rays grazing
-    along a generator: valid answers up to 6e-4 sizes from the traced ones, the path length is that flat there).
+    pairs missed with the COP exactly on it, a paraboloid's cut-away vertex); F17 an unclipped cone (no length of
+    its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a two-sheet hyperboloid flatter than
+    FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric (the near-surface COPs of the strategy
+    start there); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface;
+    F30 a COP within CYLINDER_NEAR_COP sizes of a cylinder (rays grazing along a generator: valid answers up to
+    6e-4 sizes from the traced ones, the path length is that flat there).
     F10 (tiny sizes) is filtered in ``scenes``.
     """
     mirror, cop = frame.mirror, scene.cop()
     d = surface_distance(frame, cop[None])[0]
     if mirror.A == 0.0 and mirror.B != 0.0 and d < PARABOLOID_NEAR_COP and not mirror.solid_contains(cop):
         return "F6"
-    if 0.0 < mirror.A < PROLATE_A:
-        return "F7"
     if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
         return "F30"
-    if is_cylinder(mirror) and (abs(scene.offset) > CYLINDER_OFFSET * frame.size
-                                or abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
+    if (is_cylinder(mirror) and mirror.effective_bounds() != (-math.inf, math.inf)
+            and abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
         return "F8"
     if mirror.is_cone and d < CONE_NEAR_COP:
         return "F28"
@@ -601,10 +581,6 @@ def known_scene(scene, frame):
         return "F20"
     if mirror.is_cone and mirror.A < WIDE_CONE_A:
         return "F23"
-    if mirror.A > OBLATE_A:
-        return "F24"
-    if 0.0 < mirror.A < 1.0 and d < PROLATE_NEAR_COP:
-        return "F27"
     return None
 
 

@@ -4,21 +4,21 @@ tests/fuzz_strategies.py, or a backward-traced ground truth), and fails today. W
 XPASSes, strict turns that into a failure: drop the mark, and narrow the matching region in
 fuzz_strategies.known_rows / known_scene (the Fn names match).
 
-F1 normal incidence (fixed)                     F14 oblate band far up the axis, far P
+F1 normal incidence (fixed)                     F14 oblate band far up the axis, far P (fixed)
 F2 COP and P on the axis (fixed)                F15 float32 near grazing (fixed)
 F3 P within ~2e-9 sizes of the mirror (fixed)   F16 baseline: COP next to the surface (fixed)
 F4 P near a cylinder (fixed)                    F17 unclipped cone in any unit (fixed)
 F5 COP near a cylinder (fixed)                  F18 float32 on hyperboloids (fixed)
-F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing accuracy
-F7 prolate ellipsoids (h/a >= 20)               F20 COP within 1e-6 sizes of the surface
-F8 cylinders: scene or COP far along the axis   F21 axial COP inside a concave mirror
-F9 baseline: no seeds in a call (fixed)         F22 COP near a moved sphere (fixed)
-F10 sizes below ~1e-154 (fixed)                 F23 wide cones: grazing accuracy
-F11 COP at a cone's apex (fixed)                F24 oblate ellipsoids: full solve (fixed)
-F12 COP on the clipped-away quadric (partly)    F25 near ring of images (fixed)
-F13 reflection points far out (unclipped)       F26 full solve far up the axis (unfiltered)
-                                                F27 COP next to a prolate ellipsoid (fixed)
-                                                F28 COP next to a cone: grazing accuracy
+F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing (fixed)
+F7 prolate ellipsoids (h/a >= 20) (fixed)       F20 COP within 1e-6 sizes of the surface
+F8 cylinders: COP far along the axis            F21 axial COP inside a concave mirror
+   (unclipped, one-sided clip: fixed)           F22 COP near a moved sphere (fixed)
+F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
+F10 sizes below ~1e-154 (fixed)                 F24 oblate ellipsoids: full solve (fixed)
+F11 COP at a cone's apex (fixed)                F25 near ring of images (fixed)
+F12 COP on the clipped-away quadric (partly)    F26 full solve far up the axis (fixed)
+F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
+                                                F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing accuracy
 """
 
@@ -90,9 +90,10 @@ def test_f2_cop_and_point_on_the_axis_of_a_convex_mirror():
 
 
 # F3 ------------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 (the law of reflection's tolerance allows the rounding of the two unit directions, eps |X| / |X - M|,
-# kernels/geometry.py: reflection_tolerance); it was F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it:
-# Aberth said NOT_A_REFLECTION where QR found a valid reflection (the exact M's residual is 1e-8..1e-7 in rounding)
+# fixed 2026-12-16 twice over: the law of reflection's tolerance allows the rounding of the two unit directions,
+# eps |X| / |X - M| (kernels/geometry.py: reflection_tolerance), and a prolate ellipsoid's size is its half height
+# (Mirror.size); it was F3: an ellipsoid seen from inside, P 1.9e-9 sizes inside it: Aberth said NOT_A_REFLECTION
+# where QR found a valid reflection (the exact M's residual is 1e-8..1e-7 in rounding)
 def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
     mirror = Mirror.ellipsoid(1.0, 1.3025845986285178, z_min=-1.0990911966453925)
     cop, point = [0.0, 0.0, 1.1199498899719376], [0.24595014928094852, 0.05224124172286262, 1.2607372906150756]
@@ -101,12 +102,12 @@ def test_f3_ellipsoid_from_inside_aberth_misses_what_qr_finds():
 
 
 # F8 ------------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 by the changes made for F3 (foot-point seeds next to the mirror, the polish's capped steps); it
-# was F8: a cylinder clipped on one side 1e6 up the axis takes its size from the clip bound (1e6):
-# NO_REAL_ROOT (62% of traced points)
+# fixed 2026-12-16 twice over: foot-point seeds next to the mirror and the polish's capped steps (made for F3), and
+# a cylinder clipped on one side is centred at its rim (Mirror.centred); it was F8: a cylinder clipped on one side
+# 1e6 up the axis took its size from the clip bound (1e6): NO_REAL_ROOT (62% of traced points)
 def test_f8_cylinder_with_a_far_clip_bound():
     mirror = Mirror(0.0, 0.0, 1.0, z_min=1e6)
-    assert mirror.size == 1e6  # nothing to centre on: no centre, vertex or two-sided clip
+    assert mirror.centred() == (1e6, Mirror(0.0, 0.0, 1.0, z_min=0.0))  # the kernels' mirror: size 1
     cop = [2.5, 0.4, 1e6 + 0.3]
     point = np.array([4.6307675471547585, 2.8980942752994006, 1000003.114506136])
     m = np.array([0.9462014532240752, 0.32357813572095395, 1000001.0236432494])
@@ -114,7 +115,10 @@ def test_f8_cylinder_with_a_far_clip_bound():
     assert np.linalg.norm(quadproj.forward_project([point], cop, mirror).mirror_points[0] - m) <= 1e-9
 
 
-# F3-F8, F19, F23, F27: traced pairs -------------------------------------------------------------------------
+# F3-F8, F19, F23, F27, F28: traced pairs (``fixed``: the reproducer passes; F19, F23, F28 since 2026-12-16: a
+# polish that stalls near grazing incidence is refined on the reflection's miss vector, kernels/reflection.py:
+# refine_reflection; F5's since an unclipped cylinder is solved at the COP's height, Mirror.working_frame: F5
+# stays open in the fuzz, CYLINDER_NEAR_COP) ---------------------------------------------------------------------
 def _traced(name, reason, mirror, cop, point, m, options=None, fixed=False):
     marks = () if fixed else pytest.mark.xfail(strict=True, reason=reason)
     return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name, marks=marks)
@@ -150,25 +154,25 @@ TRACED_PAIRS = [
             "(26% of traced points; 49% full solve)",
             Mirror.ellipsoid(1.0, 50.0), [1.5, 0.2, 100.0],
             [0.4488995746760104, -0.7265921842318792, 32.112484490505686],
-            [0.41822210478266675, -0.5597566052564547, 35.768799740238904]),
+            [0.41822210478266675, -0.5597566052564547, 35.768799740238904], fixed=True),
     _traced("f8_cylinder_scene_far_along_the_axis",
             "F8: an unclipped cylinder with the scene 1e3 sizes up the axis (never moved): 37% of traced points "
             "valid, 0% at 1e4",
             Mirror(0.0, 0.0, 1.0), [2.5, 0.4, 1000.3],
             [4.087400898829051, 3.1315560789567702, 1000.2804680666821],
-            [0.9316895492161743, 0.363255535238435, 1000.2946865477342]),
+            [0.9316895492161743, 0.363255535238435, 1000.2946865477342], fixed=True),
     _traced("f19_flat_hyperboloid_grazing_accuracy",
             "F19: a flat hyperboloid (b/a = 10) seen from its centre: a grazing answer 2.2e-9 sizes from the "
             "traced truth (up to 1e-3 sizes; 1% of traced points)",
             Mirror.hyperboloid(1.0, 10.0), [0.0, 0.0, 0.0],
             [-189.9104444957622, 91.64911543560201, 21.10443104460112],
-            [-170.9624940790887, 82.50500069448506, 19.009273926517928]),
+            [-170.9624940790887, 82.50500069448506, 19.009273926517928], fixed=True),
     _traced("f23_wide_cone_grazing_accuracy",
             "F23: a wide cone (half angle 1.5 rad, A = -199): grazing answers up to 4.2e-7 sizes from the traced "
             "truth (16 of 400 traced points over 1e-9)",
             Mirror.cone(1.4999999999999998, nappe="lower", z_rim=-1.8836084673959108), [0.20027120807835802, 0.0, 0.0],
             [-0.5074173537882195, 119.61508817326197, -8.482140323851265],
-            [0.0688240616190151, 22.217480132252025, -1.575556703855771]),
+            [0.0688240616190151, 22.217480132252025, -1.575556703855771], fixed=True),
     _traced("f28_cop_next_to_a_cone_grazing_along_a_generator",
             "F28: a COP 1.2e-4 sizes from a cone's surface, a ray grazing along a generator (cos 4.6e-6): a valid "
             "answer 4.3e-6 sizes from the traced one (the law of reflection holds to 1e-8 there, the point only to "
@@ -176,7 +180,7 @@ TRACED_PAIRS = [
             Mirror(-1.0, 0.0, 0.0, z_max=0.8203126285661853),
             [-1.2410300266556393, -2.7038515428521372, -2.975035267752313],
             [-0.01776411006297085, -0.03870294462624413, -0.04258042378748328],
-            [-0.22423932421162396, -0.4885537253047942, -0.5375574546335286]),
+            [-0.22423932421162396, -0.4885537253047942, -0.5375574546335286], fixed=True),
     _traced("f27_cop_next_to_a_prolate_ellipsoid",
             "F27: a COP 1e-5 sizes outside a prolate ellipsoid (h/a = 3.7) next to its pole: CAMERA_RAY_BLOCKED, "
             "fast path and full solve (67% of traced points; 22% at 1e-3 sizes, none at 3e-3)",
@@ -277,8 +281,9 @@ def test_f13_far_reflection_point():
 
 
 # F14 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F14: a thin band of an oblate ellipsoid (A = 158) 100 up the axis, P 1.1e6 "
-                                       "sizes away: NO_REAL_ROOT (valid with the same scene at the origin)")
+# fixed 2026-12-16 (Mirror.centred moves an ellipsoid to its centre, not a vertex, where |B| = 2 a^2/h is no length
+# of it); it was F14: a thin band of an oblate ellipsoid (A = 158) 100 up the axis, P 1.1e6 sizes away: NO_REAL_ROOT
+# (valid with the same scene at the origin)
 def test_f14_oblate_band_far_point():
     mirror = Mirror(158.48931924611142, -31697.863849222285, -1584892.272976076, z_min=100.02412291864763,
                     z_max=100.06099079149313)
@@ -303,8 +308,9 @@ def test_f15_float32_near_grazing():
 
 
 # F16 -----------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 by the changes made for F3 (in the kernels and the baseline alike); it
-# was F16: the numpy baseline with a COP 4e-7 sizes from a hyperboloid called a valid reflection CAMERA_RAY_BLOCKED
+# fixed 2026-12-16 twice over: the changes made for F3 (kernels and baseline alike), and a clipped band of a
+# hyperboloid is centred where its size is smallest (the middle of its clip range); it was F16: the numpy baseline
+# with a COP 4e-7 sizes from a hyperboloid called a valid reflection CAMERA_RAY_BLOCKED (the kernel found it)
 def test_f16_baseline_with_a_cop_next_to_the_surface():
     mirror = Mirror(-0.046349527186367215, 0.0, -9010.533820372535, z_min=-4714.825906663544,
                     z_max=-1199.93167290558)
@@ -369,8 +375,9 @@ def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
 
 
 # F22 -----------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 by the changes made for F3; it was F22: a COP 6.3e-6 sizes outside a sphere moved
-# 2.94 down the axis: CAMERA_RAY_BLOCKED, where the same scene at the origin was valid
+# fixed 2026-12-16 twice over: the changes made for F3, and Mirror.centred moves a sphere to its centre, not its
+# nearer vertex; it was F22: a COP 6.3e-6 sizes outside a sphere moved 2.94 down the axis: CAMERA_RAY_BLOCKED, where
+# the same scene at the origin was valid
 def test_f22_cop_near_a_moved_sphere():
     mirror, offset = Mirror.sphere(1.0, center_z=-2.9364123791651546), np.array([0.0, 0.0, -2.9364123791651546])
     cop = np.array([0.9796465457586088, 0.1862042749952402, -2.8612741081937747])
@@ -382,9 +389,10 @@ def test_f22_cop_near_a_moved_sphere():
 
 
 # F24 -----------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 by the changes made for F3; it was F24: an oblate
-# ellipsoid (A = 36) moved 2 down the axis: the full solve said CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the
-# fast path, and the full solve at the origin, found the reflection
+# fixed 2026-12-16 twice over: the changes made for F3, and Mirror.centred moves an ellipsoid to its centre, not a
+# vertex, where |B| = 2 a^2/h is no length of it; it was F24: an oblate ellipsoid (A = 36) moved 2 down the axis: the
+# full solve said CAMERA_RAY_BLOCKED (QR: NOT_A_REFLECTION) where the fast path, and the full solve at the origin,
+# found the reflection
 def test_f24_oblate_ellipsoid_full_solve():
     mirror = Mirror.ellipsoid(1.218844008230277, 0.20249837270259946, center_z=-2.0, z_max=-1.8330612584865096)
     cop, point = [0.0, 3.5781936435435515, -2.0], [-1.152852018097282, 3.6177621170445526, -4.689506060411651]
@@ -396,9 +404,10 @@ def test_f24_oblate_ellipsoid_full_solve():
 
 
 # F25 -----------------------------------------------------------------------------------------------------------
-# fixed 2026-12-16 (a root with a neighbour within cluster_window polishes both of its seeds: the pair may hold images on
-# either side of the circle); it was F25: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth returned
-# the image at x = -1 (path 2.0000833) and missed the shorter one at x = +1 (2.0000813) that QR found
+# fixed 2026-12-16 (a root with a neighbour within cluster_window polishes both of its seeds: the pair may hold images
+# on either side of the circle; an unclipped cylinder is also solved at the COP's height, Mirror.working_frame); it
+# was F25: a COP 1e-5 off the axis inside a cylinder, P on the axis: Aberth returned the image at x = -1 (path
+# 2.0000833) and missed the shorter one at x = +1 (2.0000813) that QR found
 def test_f25_near_ring_aberth_misses_the_nearest_image():
     mirror, cop, point = Mirror(0.0, 0.0, 1.0), [1e-5, 0.0, 4.75], [0.0, 0.0, 4.8073719980123855]
     qr = quadproj.forward_project([point], cop, mirror, device="cpu", solver="qr")
@@ -407,10 +416,10 @@ def test_f25_near_ring_aberth_misses_the_nearest_image():
 
 
 # F26 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F26: an ellipsoid (h/a = 4.5) 2.2e4 sizes up the axis, COP 100 canonical "
-                                       "units above it: the full solve says CAMERA_RAY_BLOCKED where the fast path, "
-                                       "the numpy baseline and the same scene at the origin find the reflection "
-                                       "(not filtered)")
+# fixed 2026-12-16 (Mirror.centred moves an ellipsoid to its centre; a prolate one's size is its half height); it
+# was F26: an ellipsoid (h/a = 4.5) 2.2e4 sizes up the axis, COP 100 canonical units above it: the full solve says
+# CAMERA_RAY_BLOCKED where the fast path, the numpy baseline and the same scene at the origin find the reflection
+# (not filtered)
 def test_f26_full_solve_far_up_the_axis():
     mirror = Mirror(0.050419880750662456, -2.4619082397784404, -30.05259075800327, z_min=24.412975225644306)
     cop = [4.7996390137928663e-11, 0.0, 24.4384765625]
