@@ -19,7 +19,7 @@ F11 COP at a cone's apex (fixed)                F25 near ring of images (fixed)
 F12 COP on the clipped-away quadric (partly)    F26 full solve far up the axis (fixed)
 F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing (fixed)
-                                                F30 COP next to a cylinder: grazing accuracy
+                                                F30 COP next to a cylinder: grazing (fixed)
 """
 
 import numpy as np
@@ -192,7 +192,7 @@ TRACED_PAIRS = [
             "valid answer 5.6e-4 sizes from the traced one (the path length is that flat along the generator; 29% of "
             "such traced pairs over 1e-8)",
             Mirror(0.0, 0.0, 1.0), [1.0000012589254117, 0.0, -3.0], [1.0000001218542345, 0.0, 1.9140175953851273],
-            [1.0, 0.0, 1.4803540094189112]),
+            [1.0, 0.0, 1.4803540094189112], fixed=True),  # by refine_reflection (merged after F30 was named)
 ]
 
 
