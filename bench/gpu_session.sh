@@ -5,6 +5,10 @@
 #     bash bench/gpu_session.sh kernels OUTDIR   # register budget, SoA, fast paths, split schedule (77 s on an H200)
 #     bash bench/gpu_session.sh suite OUTDIR     # the whole suite on CUDA, and the maps (~3 min on an H200)
 #     bash bench/gpu_session.sh fast OUTDIR      # the fast paths and split schedule alone (no register variants)
+#     bash bench/gpu_session.sh dense OUTDIR     # issue 13/15: fused project + maps, device renders, plane sweep,
+#                                                # float64 / float32 end to end, the CUDA tests of the dense kernels
+#     bash bench/gpu_session.sh dask OUTDIR      # issue 16/17: dask-cuda workers (needs dask, distributed,
+#                                                # dask-cuda, cupy importable: see ../shared/tools/GPU.md)
 #
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
 # installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel
@@ -40,6 +44,17 @@ suite)
     step suite 330 python3 -m bench --device cuda --sizes 1e4 1e5 1e6 --numpy-max 1e5 --no-cold-compile \
         --methods warp-cuda-kernel warp-cuda-fast-kernel warp-cuda warp-cuda-f32 numpy --out "$out/suite"
     step maps 240 python3 -m bench.bench_maps --device cuda:0 --json "$out/maps.json"
+    ;;
+dense)
+    step dense 150 python3 -m bench.bench_dense --device cuda --repeats 3 --json "$out/dense.json"
+    step render 120 python3 -m bench.bench_render --device cuda --repeats 3 --json "$out/render.json"
+    step stereo 90 python3 -m bench.bench_stereo --device cuda:0 --width 640 --height 480 --depths 128 \
+        --loop-depths 0 --json "$out/stereo.json"
+    step endtoend 150 python3 -m bench --device cuda --sizes 1e6 1e7 --numpy-max 1e5 --no-cold-compile \
+        --methods warp-cuda warp-cuda-f32 numpy --out "$out/endtoend"
+    ;;
+dask)
+    step dask 300 python3 -m bench.bench_dask_gpu --points 1e8 --json "$out/dask.json"
     ;;
 *) echo "unknown part $part"; exit 2 ;;
 esac
