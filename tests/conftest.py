@@ -2,6 +2,7 @@
 camera file."""
 import numpy as np
 import pytest
+from hypothesis.internal.conjecture import providers as _hypothesis_providers
 
 import quadproj
 from quadproj.benchmark.cases import CASES
@@ -31,6 +32,21 @@ CONFIGURATIONS = [
     ("near_paraboloid", quadproj.Mirror(1e-9, 1.0, 0.0, z_min=-2.0), (0.3, 0.1, 3.0), True),
 ]
 IDS = [c[0] for c in CONFIGURATIONS]
+
+
+def _pin_hypothesis_constants():
+    """Hypothesis (>= 6.131) also draws literals read from the source of every local module in sys.modules, a
+    pool that grows with each test file collected and each module imported: the same derandomized test drew
+    other examples after other tests had run (issue 12: test_fuzz.py failed only after test_fuzz_findings.py and
+    test_reliability.py). An empty local pool makes a test's examples depend on that test alone; Hypothesis's
+    own constants (nasty floats, boundaries) stay. Private API: tests/test_fuzz_findings.py
+    ::test_fuzz_examples_do_not_depend_on_imported_modules fails if it stops working."""
+    empty = _hypothesis_providers.Constants()
+    _hypothesis_providers._get_local_constants = lambda: empty
+    _hypothesis_providers.CONSTANTS_CACHE.cache.clear()
+
+
+_pin_hypothesis_constants()
 GRAZING_COP = {"hyperboloid_convex": (3.0, 0.5, -1.0)}  # from above, the lower sheet shows no silhouette
 AXIAL_Z = {"sphere_shifted": 2.0}  # its off-axis COP is level with the sphere: on the axis it would be inside
 AXIAL_CONCAVE = {"cylinder"}  # the axis runs inside the cylinder: seen from there it is concave

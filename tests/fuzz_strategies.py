@@ -366,6 +366,20 @@ def _crossing_margin(frame, m, direction, length):
     return np.where(inside, margin, np.inf)
 
 
+def own_crossing(frame, m, u):
+    """|t| of the crossing of the exact quadric nearest to M (normalised, (N, 3)) along unit u (N, 3): the root
+    of F(m + t u) = f + l t + q t^2 nearest t = 0 (M's own crossing: M is on the library's surface, within the
+    centring allowance of this one); 0 where the line does not cross it."""
+    f, g = frame.value_gradient(m)
+    lin = np.einsum("ij,ij->i", g, u)
+    q = u[:, 0] ** 2 + u[:, 1] ** 2 + frame.A * u[:, 2] ** 2
+    disc = lin * lin - 4 * q * f
+    s = -0.5 * (lin + np.copysign(np.sqrt(np.maximum(disc, 0.0)), lin))  # the larger root is s / q
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where((disc >= 0) & (s != 0), np.abs(f / s), 0.0)
+    return np.where(np.isfinite(t), t, 0.0)
+
+
 @dataclass
 class Check:
     """Per-row results of the independent check (all (N,) arrays)."""
@@ -432,11 +446,15 @@ def check_rows(frame, mirror_points, points, cop):
     blocked = {}
     for name, u, length, cos in (("camera_ray", u_c, len_cop, cos_c), ("point_ray", u_p, len_p, cos_p)):
         # M is on the library's surface, which is dist_allow from the exact one: the ray crosses the exact
-        # surface within dist_allow / |cos| of M, and that crossing is M itself (at most 1e-2 sizes along)
+        # surface within about dist_allow / |cos| of M, and that crossing is M itself. Near grazing the ray
+        # leaves along the surface, and its own crossing lies up to ~sqrt(2 dist_allow x curvature radius)
+        # along (issue 12: 1e-2 sizes at an offset of 1e6 sizes and 0.35 degrees from grazing): the cast
+        # starts past that crossing, computed (own_crossing), where there is a centring allowance at all
         with np.errstate(divide="ignore", invalid="ignore"):
             near = RAY_TOL + np.minimum(np.where(dist_allow > 0, 4 * dist_allow / np.abs(cos), 0.0), 1e-2)
-        t = first_hit(m + near[:, None] * u, u, frame.normalised)
-        blocked[name] = np.isfinite(t) & (t + near < length - near)  # the same at the far end (P on the surface)
+        start = np.maximum(near, np.where(dist_allow > 0, RAY_TOL + 2 * own_crossing(frame, m, u), 0.0))
+        t = first_hit(m + start[:, None] * u, u, frame.normalised)
+        blocked[name] = np.isfinite(t) & (t + start < length - near)  # near: the same at the far end (P on it)
     # margins: how close this row is to a decision that rounding of the inputs could flip
     rim = np.minimum(m[:, 2] - frame.z_min, frame.z_max - m[:, 2])
     margin = np.minimum(rim, np.abs(cos_c))

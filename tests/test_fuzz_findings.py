@@ -22,14 +22,20 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F30 COP next to a cylinder: grazing (fixed)
 """
 
+import importlib
+import sys
+
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 import quadproj
 from quadproj import Mirror, Status
+from quadproj.geometry.rays import first_hit, mirror_normals
 from quadproj.reference.baseline import forward_project_numpy
 
-from .fuzz_strategies import ACCURACY, Frame, check_rows
+from . import fuzz_strategies as fz
+from .fuzz_strategies import ACCURACY, Frame, _unit, check_rows, own_crossing
 
 
 def assert_reflects(mirror, cop, point, true_m=None, **options):
@@ -428,3 +434,89 @@ def test_f26_full_solve_far_up_the_axis():
     assert_true_reflection(mirror, cop, point, m)
     assert_reflects(mirror, cop, point)  # the fast path
     assert_reflects(mirror, cop, point, fast_path=False)
+
+
+# Order ---------------------------------------------------------------------------------------------------------
+# fixed 2026-12-17 (tests/conftest.py pins Hypothesis's pool of local constants empty): test_fuzz.py failed after
+# test_fuzz_findings.py and test_reliability.py and passed alone. Hypothesis (>= 6.131) also draws literals found
+# in the source of every local module in sys.modules, so the derandomized examples changed with the modules the
+# other test files had imported (test_metamorphic drew factor=1.75, a literal of quadproj, only then)
+def test_fuzz_examples_do_not_depend_on_imported_modules(tmp_path):
+    def examples():
+        seen = []
+
+        @settings(max_examples=300, derandomize=True, database=None, deadline=None)
+        @given(st.floats(0.1, 5.0), st.integers(-30, 30))
+        def draw(x, k):
+            seen.append((x, k))
+
+        draw()
+        return seen
+
+    before = examples()
+    name = "fuzz_order_constants"  # a local module full of literals in the strategies' ranges
+    (tmp_path / f"{name}.py").write_text("VALUES = (" + ", ".join(
+        [repr(0.1 + 0.0123 * i) for i in range(300)] + [str(k) for k in range(-30, 31)]) + ")\n")
+    sys.path.insert(0, str(tmp_path))
+    try:
+        importlib.import_module(name)
+        after = examples()
+    finally:
+        sys.path.remove(str(tmp_path))
+        sys.modules.pop(name, None)
+    assert after == before
+
+
+# Grazing far up the axis ---------------------------------------------------------------------------------------
+# the checker, not the engine (2026-12-17): a unit sphere 1e6 radii up the axis, scaled by 10^1.75, COP on the axis
+# 3 radii above its centre, a reflection 0.35 degrees from grazing. C ~ 3e15 holds the surface to ~1e-4 sizes only
+# (docs/reliability.md); the library solves on its centred mirror, 1.2e-4 sizes inside the caller's coefficients'
+# exact sphere, and its answer is exact there. The camera ray leaves M almost along the surface and crosses the
+# exact sphere 1.04e-2 sizes along: M's own crossing, which the checker took for a block (it excused 1e-2 at most)
+def test_grazing_reflection_far_up_the_axis_is_not_blocked():
+    scale = 10.0 ** 1.75
+    mirror = Mirror.sphere(scale, center_z=1e6 * scale)
+    cop = np.array([0.0, 0.0, 1e6 * scale + 3 * scale])
+    point = np.array([73.39776100397721, 53.285251857235195, 56234048.62982767])
+    result = quadproj.forward_project([point], cop, mirror, device="cpu")
+    assert result.valid[0]
+    frame = Frame(mirror)
+    assert frame.allow_C > 1e-4  # the coefficients' exact sphere is that far from the library's centred one
+    m = frame.to_frame(result.mirror_points)
+    c, p = frame.to_frame(cop[None])[0], frame.to_frame(point[None])
+    # exact on the library's surface: the unit sphere (the centred mirror, normalised)
+    _, centred = mirror.centred()
+    assert centred.C / frame.size ** 2 == 1.0
+    on_library = quadproj.forward_project(p, c, Mirror.sphere(1.0), device="cpu")
+    assert np.linalg.norm(on_library.mirror_points - m) <= 2 * ACCURACY
+    # the reflection on the coefficients' exact sphere, traced backwards from the COP, lies within the centring
+    # shift the suite allows (and is 1.2e-4 sizes from the library's)
+    exact = Mirror(1.0, frame.B, frame.C)
+    aim = quadproj.forward_project(p, c, exact, device="cpu").mirror_points[0]
+    d = (aim - c) / np.linalg.norm(aim - c)
+    traced = c + first_hit(c[None], d[None], exact)[:, None] * d
+    n = mirror_normals(traced, exact)[0]
+    reflected = d - 2 * (d @ n) * n
+    assert np.linalg.norm(np.cross(p[0] - traced[0], reflected)) <= 1e-12  # P is on the traced reflected ray
+    shift = np.linalg.norm(traced - m)
+    assert 1e-5 < shift <= fz.centring_shift(frame, result.mirror_points, cop)[0] / frame.size
+    checked = check_rows(frame, result.mirror_points, [point], cop)
+    assert checked.ok[0], checked.failures()
+    assert own_crossing(frame, m, _unit(c - m))[0] > 1e-2  # the crossing the checker now steps past
+
+
+def test_checker_still_sees_a_blocked_camera_ray_far_up_the_axis():
+    """The same scene: a point on the far side of the sphere (hidden from the COP by the sphere itself) with P
+    placed on its reflected ray, so that only the camera ray's first hit is wrong, is still caught."""
+    scale = 10.0 ** 1.75
+    mirror = Mirror.sphere(scale, center_z=1e6 * scale)
+    cop = np.array([0.0, 0.0, 1e6 * scale + 3 * scale])
+    frame = Frame(mirror)
+    for z in (0.0, 0.25, 0.3):  # the silhouette seen from the COP is at z = 1/3
+        m = np.array([np.sqrt(1 - z * z), 0.0, z])
+        c = frame.to_frame(cop[None])[0]
+        d = (m - c) / np.linalg.norm(m - c)
+        p = m + 0.5 * (d - 2 * (d @ m) * m)  # the unit sphere's normal at m is m
+        checked = check_rows(frame, frame.to_caller(m[None]), frame.to_caller(p[None]), cop)
+        assert checked.reflection[0] and checked.same_side[0]
+        assert not checked.camera_ray[0], z
