@@ -523,6 +523,8 @@ FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
+NEEDLE_HYPERBOLOID_A = -1e-2  # F32: two-sheet hyperboloids narrower than this (b/a < 0.1) ...
+NEEDLE_AXIAL_COP = 1e-4       # ... with the COP this close (sizes) to the axis: images lost by azimuth
 
 
 def surface_distance(frame, x_caller):
@@ -547,9 +549,14 @@ def known_rows(scene, frame, points, mirror_points, valid):
     F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed.
     F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
        the full solve where the fast path or the baseline finds it, or the other way round.
+    F32 every row of a two-sheet hyperboloid narrower than NEEDLE_HYPERBOLOID_A with the COP within
+       NEEDLE_AXIAL_COP sizes of the axis: reflections found or NOT_A_REFLECTION by the azimuth of the scene.
     """
     known = np.zeros(len(points), bool)
-    if axial_inside(scene, frame):
+    mirror = frame.mirror
+    c = frame.to_frame(scene.cop()[None])[0]
+    if axial_inside(scene, frame) or (two_sheet(mirror) and mirror.A > NEEDLE_HYPERBOLOID_A
+                                      and math.hypot(c[0], c[1]) < NEEDLE_AXIAL_COP):
         known[:] = True
     if valid.any():
         known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION

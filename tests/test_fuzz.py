@@ -221,7 +221,7 @@ def _same_answers(test, kind, scene, frame, points, a, b, exempt=None, tol=None)
 @given(scene=scenes(), spec=fz.point_specs())
 def test_options_agree(scene, spec):
     test = "c_options"
-    frame = Frame(scene.mirror())
+    frame = Frame(scene.mirror(), scene.cop())  # an unclipped cone's size is the COP's distance, as the library's
     points = make_points(scene, spec, PER_KIND)
     fast = _project(points, scene)
     full = _project(points, scene, fast_path=False)

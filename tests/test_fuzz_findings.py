@@ -20,6 +20,8 @@ F12 COP on the clipped-away quadric (partly)    F26 full solve far up the axis (
 F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing (fixed)
+                                                F31 cone, far COP: the checker's size (fixed)
+                                                F32 needle hyperboloid, near-axial COP
 """
 
 import importlib
@@ -520,3 +522,36 @@ def test_checker_still_sees_a_blocked_camera_ray_far_up_the_axis():
         checked = check_rows(frame, frame.to_caller(m[None]), frame.to_caller(p[None]), cop)
         assert checked.reflection[0] and checked.same_side[0]
         assert not checked.camera_ray[0], z
+
+
+# F31 -----------------------------------------------------------------------------------------------------------
+# the checker, not the engine (2026-12-17): an unclipped cone seen from 1e3 away has the COP's distance as its size
+# (F17); test_options_agree held Aberth and QR to 2e-9 of size 1.0 there and failed on 1.3e-8 units
+def test_f31_unclipped_cone_far_cop_aberth_and_qr_agree_within_the_call_size():
+    mirror = Mirror(-2.42551882081476, 0.0, 0.0, z_min=0.0)
+    cop = [0.0, 707.1067811865474, 707.1067811865474]
+    point = [-2.496701138675366, -3.4573512216204234, 2.7382667339959603]
+    results = [quadproj.forward_project([point], cop, mirror, device="cpu", fast_path=False, solver=solver)
+               for solver in ("aberth", "qr")]
+    frame = Frame(mirror, cop)
+    assert frame.size == pytest.approx(1e3)
+    for result in results:
+        assert check_rows(frame, result.mirror_points, [point], cop).ok[0]
+    assert np.linalg.norm(results[0].mirror_points - results[1].mirror_points) <= 2 * ACCURACY * frame.size
+
+
+# F32 -----------------------------------------------------------------------------------------------------------
+@pytest.mark.xfail(strict=True, reason="F32: a needle-like hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis "
+                   "below the vertex: reflections the same scene rotated by 1 rad about the axis finds (and the "
+                   "check passes, margin 1.7e-4) are NOT_A_REFLECTION")
+def test_f32_needle_hyperboloid_near_axial_cop_loses_images_by_azimuth():
+    mirror = Mirror(-0.0009999999999999998, 0.0, -0.0001, z_min=0.3162278852261275, z_max=2.316227766016838)
+    cop = np.array([1e-05, 0.0, 0.0])
+    points = np.array([[1.4425060163286902, 0.5566259534420839, 0.4513778288034489],
+                       [1.170823056014377, -0.8185272193998608, 0.36956143405812725]])
+    turn = np.array([[np.cos(1.0), -np.sin(1.0), 0.0], [np.sin(1.0), np.cos(1.0), 0.0], [0.0, 0.0, 1.0]])
+    rotated = quadproj.forward_project(points @ turn.T, turn @ cop, mirror, device="cpu")
+    assert rotated.valid.all()
+    assert check_rows(Frame(mirror), rotated.mirror_points, points @ turn.T, turn @ cop).ok.all()
+    for point in points:
+        assert_reflects(mirror, cop, point)
