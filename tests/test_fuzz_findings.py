@@ -439,11 +439,11 @@ def test_f26_full_solve_far_up_the_axis():
 
 
 # Order ---------------------------------------------------------------------------------------------------------
-# fixed 2026-12-17 (tests/conftest.py pins Hypothesis's pool of local constants empty): test_fuzz.py failed after
+# fixed 2026-12-16 (tests/conftest.py pins Hypothesis's pool of local constants empty): test_fuzz.py failed after
 # test_fuzz_findings.py and test_reliability.py and passed alone. Hypothesis (>= 6.131) also draws literals found
 # in the source of every local module in sys.modules, so the derandomized examples changed with the modules the
 # other test files had imported (test_metamorphic drew factor=1.75, a literal of quadproj, only then)
-def test_fuzz_examples_do_not_depend_on_imported_modules(tmp_path):
+def test_fuzz_examples_do_not_depend_on_imported_modules(tmp_path, monkeypatch):
     def examples():
         seen = []
 
@@ -459,18 +459,17 @@ def test_fuzz_examples_do_not_depend_on_imported_modules(tmp_path):
     name = "fuzz_order_constants"  # a local module full of literals in the strategies' ranges
     (tmp_path / f"{name}.py").write_text("VALUES = (" + ", ".join(
         [repr(0.1 + 0.0123 * i) for i in range(300)] + [str(k) for k in range(-30, 31)]) + ")\n")
-    sys.path.insert(0, str(tmp_path))
+    monkeypatch.syspath_prepend(str(tmp_path))
     try:
         importlib.import_module(name)
         after = examples()
     finally:
-        sys.path.remove(str(tmp_path))
         sys.modules.pop(name, None)
     assert after == before
 
 
 # Grazing far up the axis ---------------------------------------------------------------------------------------
-# the checker, not the engine (2026-12-17): a unit sphere 1e6 radii up the axis, scaled by 10^1.75, COP on the axis
+# the checker, not the engine (2026-12-16): a unit sphere 1e6 radii up the axis, scaled by 10^1.75, COP on the axis
 # 3 radii above its centre, a reflection 0.35 degrees from grazing. C ~ 3e15 holds the surface to ~1e-4 sizes only
 # (docs/reliability.md); the library solves on its centred mirror, 1.2e-4 sizes inside the caller's coefficients'
 # exact sphere, and its answer is exact there. The camera ray leaves M almost along the surface and crosses the
@@ -525,7 +524,7 @@ def test_checker_still_sees_a_blocked_camera_ray_far_up_the_axis():
 
 
 # F31 -----------------------------------------------------------------------------------------------------------
-# the checker, not the engine (2026-12-17): an unclipped cone seen from 1e3 away has the COP's distance as its size
+# the checker, not the engine (2026-12-16): an unclipped cone seen from 1e3 away has the COP's distance as its size
 # (F17); test_options_agree held Aberth and QR to 2e-9 of size 1.0 there and failed on 1.3e-8 units
 def test_f31_unclipped_cone_far_cop_aberth_and_qr_agree_within_the_call_size():
     mirror = Mirror(-2.42551882081476, 0.0, 0.0, z_min=0.0)
