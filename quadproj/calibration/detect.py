@@ -101,22 +101,36 @@ def _board_view(camera, board, pose):
 def _detect_in_view(grey, board, camera, pose, device):
     """Corners (rows, columns, 2) in the original image from a detection in the virtual view of the board; None
     where the view shows none."""
-    import cv2
-
     from ..maps import remap_maps
 
     view, plane = _board_view(camera, board, pose)
-    maps = remap_maps(camera, view, plane, device=device)
-    view_image = cv2.remap(grey, np.nan_to_num(maps.map_x, nan=-1e4), np.nan_to_num(maps.map_y, nan=-1e4),
-                           cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=128)
-    grid = _find(view_image, board)
+    return detect_in_virtual_view(grey, board, camera, view, plane, remap_maps(camera, view, plane, device=device),
+                                  device)
+
+
+def view_image(grey, maps):
+    """The uint8 image ``grey`` resampled into a virtual view by its RemapMaps (grey 128 where the view sees no
+    mirror)."""
+    import cv2
+
+    return cv2.remap(grey, np.nan_to_num(maps.map_x, nan=-1e4), np.nan_to_num(maps.map_y, nan=-1e4),
+                     cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=128)
+
+
+def detect_in_virtual_view(grey, board, camera, view, scene, maps, device, picture=None):
+    """Corners (rows, columns, 2) in the original image from a detection in ``view`` (a PerspectiveView; maps:
+    its RemapMaps for ``scene``, a ScenePlane or SceneSphere): the view's corners put in the board's order (a
+    view is a direct view, never mirrored), their rays to ``scene`` projected back through ``camera``; None where
+    the view shows no board. ``picture``: the view's image, when already resampled."""
+    picture = view_image(grey, maps) if picture is None else picture
+    grid = _find(picture, board)
     if grid is None:
         return None
-    grid = order_as_board(grid, view_image, board, mirrored=False)  # the view is a direct, square-on view
+    grid = order_as_board(grid, picture, board, mirrored=False)
     directions, _ = view.directions(grid.reshape(-1, 2))
-    distance = plane.distance(view.center, directions)
-    on_plane = view.center + distance[:, None] * directions
-    pixels = camera.project(on_plane, device=device).pixels
+    distance = scene.distance(view.center, directions)
+    on_scene = view.center + distance[:, None] * directions
+    pixels = camera.project(on_scene, device=device).pixels
     return pixels.reshape(board.rows, board.columns, 2)
 
 
