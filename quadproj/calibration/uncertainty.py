@@ -81,20 +81,20 @@ def pixel_std(result, pixels: FloatArray, distance: float, device=None) -> Float
 
 
 def save_uncertainty_picture(uncertainty: ProjectionUncertainty, path, *, title: str = "") -> str:
-    """Write the map as a picture at ``path``: with matplotlib (a colour map, a colour bar in px and contours)
-    when it is installed, else with OpenImageIO (grey levels, black = 0, white = the largest value; NaN black).
-    Returns which library wrote it."""
+    """Write the map as a picture at ``path`` with matplotlib: a colour map of the 1-sigma error (px) with a
+    colour bar and contours, pixels that see no mirror grey. Returns "matplotlib"; ImportError without it."""
     try:
         import matplotlib
     except ImportError:
-        return _save_with_oiio(uncertainty, path)
+        raise ImportError("the uncertainty picture needs matplotlib: pip install 'quadproj[plots]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     p = uncertainty.pixels
     extent = (p[0, 0, 0], p[0, -1, 0], p[-1, 0, 1], p[0, 0, 1])
     figure, axes = plt.subplots(figsize=(7, 5))
-    image = axes.imshow(uncertainty.std_px, extent=extent, origin="upper", cmap="viridis")
+    colours = matplotlib.colormaps["viridis"].with_extremes(bad="0.6")
+    image = axes.imshow(uncertainty.std_px, extent=extent, origin="upper", cmap=colours)
     finite = uncertainty.std_px[np.isfinite(uncertainty.std_px)]
     if finite.size and finite.max() > finite.min():
         contours = axes.contour(p[..., 0], p[..., 1], uncertainty.std_px, levels=6, colors="white", linewidths=0.6)
@@ -102,17 +102,8 @@ def save_uncertainty_picture(uncertainty: ProjectionUncertainty, path, *, title:
     figure.colorbar(image, ax=axes, label="1-sigma projection error, worst direction (px)")
     axes.set_xlabel("u (px)")
     axes.set_ylabel("v (px)")
-    axes.set_title(title or f"projection uncertainty at distance {uncertainty.distance:g}")
+    axes.set_title(title or f"projection uncertainty at distance {uncertainty.distance:g} (grey: no mirror)")
     figure.tight_layout()
     figure.savefig(path, dpi=110)
     plt.close(figure)
     return "matplotlib"
-
-
-def _save_with_oiio(uncertainty: ProjectionUncertainty, path) -> str:
-    from ..io.images import write_image
-
-    values = np.nan_to_num(uncertainty.std_px, nan=0.0)
-    top = values.max() if values.max() > 0 else 1.0
-    write_image(path, (values / top).astype(np.float32)[..., None], np.uint8)
-    return "OpenImageIO"

@@ -7,6 +7,7 @@ Commands:
   quadproj render   a camera file's image of an environment (EXR, HDR, PNG, ...) or a coloured point cloud
   quadproj unwarp   resample an image with maps (OpenImageIO st_warp or the Warp sampler)
   quadproj stereo   one image of a mirror rig -> depth map (EXR), coloured point cloud (PLY), depth picture
+  quadproj calibrate  checkerboard images + the nominal camera file -> calibrated camera file and a report
   quadproj bench    the benchmark suite: every method on the same ground-truth points -> JSON, Markdown, plots
   quadproj info     versions and the devices Warp sees
 
@@ -293,6 +294,20 @@ def build_parser():
                                          "into every mirror; writes depth.exr, points.ply and depth.png in --out.")
     add_stereo_arguments(stereo, DEVICE_HELP)
     stereo.set_defaults(run=stereo_command)
+    import textwrap
+
+    from .calibrate import CALIBRATE_EXAMPLES, add_arguments as add_calibrate_arguments, calibrate_command
+
+    calibrate = commands.add_parser(
+        "calibrate", help="checkerboard images -> calibrated camera file and report",
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=CALIBRATE_EXAMPLES,
+        description=textwrap.fill("Calibrate a mirror camera with the exact model (docs/calibration.md): the board's "
+                                  "corners detected in each image (OpenCV, directly and through the nominal "
+                                  "camera's virtual views), the chosen parameters refined from the nominal design "
+                                  "with every board pose, the camera file written with a report folder "
+                                  "(summary.txt, residuals.png, uncertainty.png).", 100))
+    add_calibrate_arguments(calibrate, DEVICE_HELP)
+    calibrate.set_defaults(run=calibrate_command)
     from ..benchmark.options import add_arguments as add_bench_arguments
 
     bench = commands.add_parser("bench", help="benchmark suite -> bench.json, bench.md, plots",
