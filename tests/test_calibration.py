@@ -204,17 +204,32 @@ def test_projection_uncertainty_matches_monte_carlo(tmp_path):
     assert library in ("matplotlib", "OpenImageIO") and (tmp_path / "uncertainty.png").stat().st_size > 1000
 
 
-def test_robust_loss_flags_outliers():
+@pytest.mark.parametrize("loss", ["huber", "soft_l1", "cauchy"])
+def test_robust_losses_flag_outliers_and_fit_the_inliers_at_the_noise_level(loss):
+    """3% of the corners moved 5-20 px: each robust loss flags exactly those and leaves the inliers at the noise
+    level (RMS 0.1 sqrt 2 px) and the axis within 0.1 degree; the linear loss, pulled by them, does neither."""
     nominal, truth, poses = scene("off_axis")
-    observations = observe(truth, BOARD, poses, noise_px=NOISE_PX, seed=10)
-    bad = [(0, 5), (3, 20), (7, 40)]
+    observations = observe(truth, BOARD, poses[:6], noise_px=NOISE_PX, seed=10)
+    rng = np.random.default_rng(5)
+    bad = {(int(k) // BOARD.count, int(k) % BOARD.count) for k in rng.choice(6 * BOARD.count, 9, replace=False)}
     for view, corner in bad:
-        observations[view][corner] += [15.0, -12.0]
-    result = calibrate(nominal, BOARD, observations, loss="soft_l1", f_scale=0.3, device="cpu")
-    flagged = {(v, int(c)) for v, o in enumerate(result.outliers) for c in np.flatnonzero(o)}
-    assert set(bad) <= flagged and len(flagged) <= len(bad) + 2
-    assert axis_error_deg(result.camera, truth) <= 0.1
-    assert result.rms_px <= 1.2 * NOISE_PX * np.sqrt(2)
+        step = rng.normal(size=2)
+        observations[view][corner] += step / np.linalg.norm(step) * rng.uniform(5.0, 20.0)
+    inlier = np.ones((6, BOARD.count), bool)
+    inlier[tuple(np.array(sorted(bad)).T)] = False
+
+    def check(result):
+        flagged = {(v, int(c)) for v, o in enumerate(result.outliers) for c in np.flatnonzero(o)}
+        residuals = np.stack(result.residuals)[inlier]
+        return flagged, np.sqrt(np.mean(np.sum(residuals ** 2, axis=1))), axis_error_deg(result.camera, truth)
+
+    flagged, inlier_rms, axis_error = check(calibrate(nominal, BOARD, observations, loss=loss, f_scale=0.3,
+                                                      device="cpu"))
+    assert flagged == bad
+    assert inlier_rms <= 1.15 * NOISE_PX * np.sqrt(2) and axis_error <= 0.1
+    if loss == "huber":  # the same data without a robust loss: the outliers pull the fit off
+        flagged, inlier_rms, axis_error = check(calibrate(nominal, BOARD, observations, device="cpu"))
+        assert inlier_rms > 2 * NOISE_PX * np.sqrt(2) and axis_error > 0.1
 
 
 def test_unusable_input_is_refused():
