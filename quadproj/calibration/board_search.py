@@ -1,13 +1,14 @@
 """Finding a board that the direct detector misses, with no pose estimate: virtual perspective views through the
 camera model onto a sphere about its approximate viewpoint, tried in turn until one shows the board.
 
-The views (SearchViews, one per camera, reused for every image) look along directions spread over the
-part of the sphere the camera sees (a Fibonacci grid of axes, about 36 degrees apart, kept where the mirror's
-rays land), each a 100-degree square perspective view: a board up to about 60 degrees across lies whole in one of
-them (views made when first needed). A perspective view undoes most of the mirror's bending whatever the board's distance, so the sphere's
-radius needs to be right only roughly (the boards' distance from the mirror). Each image tries the views over its most
-textured parts first (|Laplacian| at pixels whose rays land nearest to each view's axis), at most TRIED, and stops at the first detection; the corners found
-in the view are projected back through the model and refined in the original image (detect.py).
+The views (SearchViews, one per camera, reused for every image; each view's maps made when first needed) look
+along directions spread over the part of the sphere the camera sees (a Fibonacci grid of axes about 36 degrees
+apart, kept where the mirror's rays land), each a 100-degree square perspective view: a board up to about 60
+degrees across lies whole in one of them. A perspective view undoes most of the mirror's bending whatever the
+board's distance, so the sphere's radius needs to be right only roughly (the boards' distance from the mirror).
+Each image tries first the view centred nearest to its texture (|Laplacian| weighting where the pixels' rays
+land), then those over its most textured parts, at most TRIED, and stops at the first detection; the corners
+found in the view are projected back through the model and refined in the original image (detect.py).
 """
 import numpy as np
 
@@ -67,6 +68,7 @@ class SearchViews:
         kept = np.flatnonzero(np.bincount(nearest, minlength=AXES) >= MIN_SHARE * len(landing))
         self.axes = axes[kept]
         self.samples = np.column_stack([u.ravel(), v.ravel()]).astype(int)[rays.valid]
+        self.landing = landing / np.linalg.norm(landing, axis=1, keepdims=True)
         self.sample_view = np.argmax(landing @ self.axes.T, axis=1)
         self._views: dict = {}
 
@@ -83,15 +85,20 @@ class SearchViews:
         return self._views[k]
 
     def by_texture(self, grey: np.ndarray) -> FloatArray:
-        """The views' indices, the one whose part of ``grey`` has the most texture (sum of |Laplacian| over the
-        sampled pixels whose rays land nearest to its axis) first; views over plain image left out."""
+        """The views' indices in the order to try for ``grey``: first the one whose axis is nearest to the
+        texture's centroid (|Laplacian| at the sampled pixels, weighting where their rays land: one board in an
+        image lies around it), then the others by the texture their part of the image holds; views over plain
+        image left out."""
         import cv2
 
         texture = np.abs(cv2.Laplacian(cv2.GaussianBlur(grey, (5, 5), 0), cv2.CV_32F))
-        score = np.bincount(self.sample_view, texture[self.samples[:, 1], self.samples[:, 0]],
-                            minlength=len(self.axes))
-        order = np.argsort(score)[::-1]
-        return order[score[order] > 0]
+        weight = texture[self.samples[:, 1], self.samples[:, 0]].astype(np.float64)
+        score = np.bincount(self.sample_view, weight, minlength=len(self.axes))
+        order = [k for k in np.argsort(score)[::-1] if score[k] > 0]
+        if not order:
+            return np.array([], dtype=int)
+        centroid = int(np.argmax(self.axes @ (weight @ self.landing)))
+        return np.array([centroid] + [k for k in order if k != centroid])
 
 
 def search_board(grey: np.ndarray, board, views: SearchViews):

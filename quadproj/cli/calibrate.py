@@ -121,9 +121,13 @@ def calibrate_command(args):
     estimate = tuple(dict.fromkeys(args.estimate or ["mirror_pose"]))
     bar = tqdm(total=len(args.images), desc="detect", unit="image", file=sys.stderr, disable=None)
     images = (_read(path, initial) for path in args.images)
-    detections = detect_boards(images, board, initial, distance=args.distance, device=args.device,
-                               progress=lambda k: bar.update())
-    bar.close()
+    try:
+        detections = detect_boards(images, board, initial, distance=args.distance, device=args.device,
+                                   progress=lambda k: bar.update())
+    except ValueError as exc:  # an unreadable image (InputError), a camera whose image shows no mirror
+        raise InputError(str(exc)) from None
+    finally:
+        bar.close()
     found = detections.found
     if len(found) < MIN_BOARDS:
         raise InputError(f"the {board.columns} x {board.rows} board was found in {len(found)} of "
