@@ -14,6 +14,7 @@ import numpy as np
 
 from ..camera.catadioptric import CatadioptricCamera
 from ..core.array_types import Device, FloatArray
+from .detect import detect_in_virtual_view
 from .poses import closest_point
 
 VIEW_SIZE = 640
@@ -104,8 +105,6 @@ class SearchViews:
 def search_board(grey: np.ndarray, board, views: SearchViews):
     """Corners (rows, columns, 2) in the original uint8 image ``grey`` (unrefined), from the first search view
     of the TRIED most textured that shows the whole board; None where none does."""
-    from .detect import detect_in_virtual_view
-
     for k in views.by_texture(grey)[:TRIED]:
         view, maps = views.view(k)
         grid = detect_in_virtual_view(grey, board, views.camera, view, views.sphere, maps, views.device)

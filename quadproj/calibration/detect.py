@@ -23,7 +23,8 @@ VIEW_SIZE = 640
 """Width and height (pixels) of the virtual perspective view."""
 
 
-def _grey_u8(image):
+def grey_u8(image):
+    """``image`` (H, W[, C]; uint8, uint16 or float 0..1) as one uint8 grey channel (H, W)."""
     image = np.asarray(image)
     if image.ndim == 3 and image.shape[2] in (3, 4):
         image = image[..., :3].mean(axis=2)
@@ -134,7 +135,7 @@ def detect_in_virtual_view(grey, board, camera, view, scene, maps, device, pictu
     return pixels.reshape(board.rows, board.columns, 2)
 
 
-def _refine(grey, grid):
+def refine_corners(grey, grid):
     """cv2.cornerSubPix in the original image, its window a third of the smallest corner spacing (2 to 7 px)."""
     import cv2
 
@@ -179,16 +180,16 @@ def detect_corners(image: ArrayLike, board, camera: CatadioptricCamera | None = 
         raise ValueError("method 'view' needs a camera and a board_pose estimate")
     if camera is not None and not isinstance(camera, CatadioptricCamera):
         raise ValueError(f"camera must be a quadproj.CatadioptricCamera; got {type(camera).__name__}")
-    grey = _grey_u8(image)
+    grey = grey_u8(image)
     grid = None
     if method in ("auto", "direct"):
         grid = _find(grey, board)
         if grid is not None:
-            grid = _refine(grey, order_as_board(grid, grey, board, mirrored))
+            grid = refine_corners(grey, order_as_board(grid, grey, board, mirrored))
     if grid is None and method != "direct" and camera is not None and board_pose is not None:
         grid = _detect_in_view(grey, board, camera, board_pose, device)
         if grid is not None and np.all(np.isfinite(grid)):
-            grid = _refine(grey, grid)
+            grid = refine_corners(grey, grid)
     if grid is None or not np.all(np.isfinite(grid)):
         warnings.warn(f"no {board.columns} x {board.rows} checkerboard found (method {method!r}); corners are NaN",
                       stacklevel=2)

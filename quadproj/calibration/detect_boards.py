@@ -6,10 +6,9 @@ model (board_search.py, "view"). Both run: on bent, small squares near a mirror'
 place a few corners several pixels off with no warning (seen: 8.7 px on an off-axis design camera), while the
 view undoes most of the bending (but its detection, too, can err). Where both find the board and agree within
 AGREE_PX everywhere, the direct corners are kept; where they disagree, the grid that the nominal camera explains
-better (nominal_misfit: a misplaced corner stands out against the smooth error of a nominal model a few
-degrees off); where
-one finds it, that one's; neither: the image is dropped (NaN). Every grid is refined by cv2.cornerSubPix in the
-original image.
+better (nominal_misfit: a misplaced corner stands out against the smooth error of a nominal model a few degrees
+off); where one finds it, that one's; neither: the image is dropped (NaN). Every grid is refined by
+cv2.cornerSubPix in the original image.
 """
 import warnings
 from collections.abc import Callable, Sequence
@@ -20,6 +19,7 @@ import numpy as np
 from ..camera.catadioptric import CatadioptricCamera
 from ..core.array_types import Device, FloatArray
 from .board_search import SearchViews, search_board
+from .detect import detect_corners, grey_u8, refine_corners
 from .poses import initial_board_pose
 
 AGREE_PX = 1.0
@@ -48,14 +48,12 @@ def detect_boards(images: Sequence[np.ndarray], board, nominal: CatadioptricCame
     ``distance``: about how far the boards are from the mirror, a length (default: the mirror's size; the
     search views need it only roughly).
     ``progress(k)`` is called after image k."""
-    from .detect import _grey_u8, _refine, detect_corners
-
     if not isinstance(nominal, CatadioptricCamera):
         raise ValueError(f"nominal must be a quadproj.CatadioptricCamera; got {type(nominal).__name__}")
     views = SearchViews(nominal, nominal.mirror.size if distance is None else distance, device=device)
     observations, methods = [], []
     for k, image in enumerate(images):
-        grey = _grey_u8(image)
+        grey = grey_u8(image)
         if grey.shape != (nominal.camera.height, nominal.camera.width):
             raise ValueError(f"image {k} is {grey.shape[1]} x {grey.shape[0]} pixels; the camera's is "
                              f"{nominal.camera.width} x {nominal.camera.height}")
@@ -63,7 +61,7 @@ def detect_boards(images: Sequence[np.ndarray], board, nominal: CatadioptricCame
             warnings.simplefilter("ignore")  # "no board found" is counted here, not warned per image
             direct = detect_corners(grey, board, method="direct")
         grid = search_board(grey, board, views)
-        viewed = None if grid is None else _refine(grey, grid).reshape(-1, 2)
+        viewed = None if grid is None else refine_corners(grey, grid).reshape(-1, 2)
         observation, method = _choose(direct, viewed, nominal, board, device)
         observations.append(observation)
         methods.append(method)
