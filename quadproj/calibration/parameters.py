@@ -48,6 +48,11 @@ class ParameterLayout:
         object.__setattr__(self, "groups", check_estimate(self.groups))
 
     @property
+    def length_scale(self) -> float:
+        """The mirror's size (a length): the scale of typical shifts."""
+        return float(self.initial.mirror.size)
+
+    @property
     def axis(self) -> FloatArray:
         """The initial mirror's axis in the world, (3,)."""
         return self.initial.mirror_R[:, 2]

@@ -23,6 +23,24 @@ def initial_board_pose(camera: CatadioptricCamera, board_points: FloatArray, pix
     return fit_pose_to_rays(board_points[ok], rays.origins[ok], rays.directions[ok])
 
 
+def initial_rig_board_pose(rig, board_points: list[FloatArray], pixels: list[FloatArray], *, view: int = 0,
+                           device: Device = None) -> tuple[FloatArray, FloatArray]:
+    """(R, t) board -> world of one view of a CatadioptricRig: ``board_points[m]`` (n_m, 3) seen at ``pixels[m]``
+    (n_m, 2) in mirror m. The central estimate from the mirror with the most rays, refined on every mirror's rays."""
+    rays = [camera.backproject(p, device=device) if len(p) else None for camera, p in zip(rig.mirrors, pixels)]
+    counts = [0 if r is None else int(r.valid.sum()) for r in rays]
+    best = int(np.argmax(counts))
+    if counts[best] < 4:
+        raise ValueError(f"observations[{view}]: no mirror has 4 corners that back-project onto the initial rig's "
+                         f"mirrors (per mirror: {counts}); at least 4 in one mirror are needed for the board's pose")
+    used = [(X[r.valid], r.origins[r.valid], r.directions[r.valid]) for X, r in zip(board_points, rays)
+            if r is not None]
+    X, origins, directions = (np.concatenate(parts) for parts in zip(*used))
+    ok = rays[best].valid
+    R, t = central_pose(board_points[best][ok], rays[best].origins[ok], rays[best].directions[ok])
+    return refine_pose(X, origins, directions, R, t)
+
+
 def fit_pose_to_rays(board_points: FloatArray, origins: FloatArray,
                      directions: FloatArray) -> tuple[FloatArray, FloatArray]:
     """(R, t) placing planar ``board_points`` (n, 3), z = 0, on the rays origins + s directions (n, 3 each, world,

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..camera.catadioptric import CatadioptricCamera, CatadioptricProjection
-from ..core.array_types import Device, FloatArray
+from ..core.array_types import BoolArray, Device, FloatArray
 from ..geometry.pinhole import PinholeCamera
 from .parameters import ParameterLayout
 from .rotations import exp_rotation, left_jacobian, skew
@@ -67,7 +67,7 @@ class CalibrationProblem:
 
     def typical_steps(self) -> FloatArray:
         """(size,) a typical change of each unknown: the layout's, then 1 mrad and 1e-3 mirror sizes per pose."""
-        pose = [1e-3] * 3 + [1e-3 * self.layout.initial.mirror.size] * 3
+        pose = [1e-3] * 3 + [1e-3 * self.layout.length_scale] * 3
         return np.concatenate([self.layout.typical_steps()] + [pose] * self.view_count)
 
     def start(self, translations: list[FloatArray]) -> FloatArray:
@@ -104,13 +104,12 @@ class CalibrationProblem:
         and each row's own board pose."""
         from scipy.sparse import csr_matrix
 
-        projection = self.predict(z, jacobians=True)
-        d_camera = self.layout.chain(projection.d_pixels_d_params, z[:self.layout.size])  # (M, 2, P)
-        d_pose = np.concatenate([self._pose_block(X, R, w, projection.d_pixels_d_points[rows])
+        d_camera, d_points, valid = self.derivatives(z)  # (M, 2, P), (M, 2, 3), (M,)
+        d_pose = np.concatenate([self._pose_block(X, R, w, d_points[rows])
                                  for X, (R, _), w, rows in zip(self.board_points, self.board_poses(z),
                                                                z[self.layout.size:].reshape(-1, POSE_SIZE)[:, :3],
                                                                self._view_rows())])  # (M, 2, 6)
-        lost = ~projection.valid
+        lost = ~valid
         d_camera[lost], d_pose[lost] = 0.0, 0.0
         P, M = self.layout.size, len(d_camera)
         view_of_row = np.repeat(np.arange(self.view_count), [len(p) for p in self.board_points])
@@ -120,6 +119,12 @@ class CalibrationProblem:
                                   np.broadcast_to(pose_columns[:, None, :], (M, 2, POSE_SIZE))], axis=2)
         values = np.concatenate([d_camera, d_pose], axis=2)
         return csr_matrix((values.ravel(), (rows, columns.ravel())), shape=(2 * M, self.size))
+
+    def derivatives(self, z: FloatArray) -> tuple[FloatArray, FloatArray, BoolArray]:
+        """d pixels / d x (M, 2, P), d pixels / d world points (M, 2, 3) and valid (M,) of every seen corner."""
+        projection = self.predict(z, jacobians=True)
+        d_camera = self.layout.chain(projection.d_pixels_d_params, z[:self.layout.size])
+        return d_camera, projection.d_pixels_d_points, projection.valid
 
     def sparsity(self):
         """The pattern of ``jacobian`` (scipy.sparse), for least_squares' finite differences (jac_sparsity)."""
