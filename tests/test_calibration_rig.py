@@ -1,16 +1,19 @@
 """quadproj.calibration with a CatadioptricRig: every mirror's hidden pose recovered from exactly projected
 corners plus noise (boards seen by one mirror or several), the rig's analytic Jacobian against finite
-differences, the shared pinhole's entries packed once, and unusable rig observations refused."""
+differences, the shared pinhole's entries packed once, the projection uncertainty against Monte Carlo, and
+unusable rig observations refused."""
 import numpy as np
 import pytest
 
 pytest.importorskip("scipy")
 
-from quadproj.calibration import Checkerboard, calibrate
+from quadproj.calibration import Checkerboard, calibrate, projection_uncertainty
 from quadproj.calibration.calibrate import _rig_problem
+from quadproj.calibration.problem import project_unbounded
 from quadproj.calibration.rig import RigLayout
 from quadproj.calibration.rotations import rotation_between
 from quadproj.calibration.scenes import board_poses_seen, moved_mirror
+from quadproj.calibration.uncertainty import pixel_std, save_uncertainty_picture
 from quadproj.camera.rig import CatadioptricRig
 from quadproj.core.errors import ShapeError
 from quadproj.stereo.rigs import off_axis_hyperboloids
@@ -140,3 +143,31 @@ def test_rig_observations_refused_with_clear_errors():
         calibrate(nominal, BOARD, [good[0], blank] + good[2:], device="cpu")
     with pytest.raises(ValueError, match="at least 2 views"):
         calibrate(nominal, BOARD, good[:1], device="cpu")
+
+
+def test_rig_projection_uncertainty_matches_monte_carlo(tmp_path):
+    """pixel_std of a rig's calibration (each pixel through the mirror it sees) against the spread of the pixels
+    with parameters drawn from the covariance."""
+    result, _ = calibrated()
+    rng = np.random.default_rng(4)
+    pixels = rng.uniform([0, 0], [1023, 767], (400, 2))
+    rays = result.camera.backproject(pixels)
+    picked = np.concatenate([np.flatnonzero(rays.mirror_index == m)[:8] for m in range(3)])  # 8 per mirror
+    assert len(picked) == 24
+    pixels, mirror = pixels[picked], rays.mirror_index[picked]
+    distance = 1.5
+    analytic = pixel_std(result, pixels, distance, device="cpu")
+    points = rays.origins[picked] + distance * rays.directions[picked]
+    samples = rng.multivariate_normal(result.parameters, result.covariance, 200)
+    moved = np.empty((len(samples), len(pixels), 2))
+    for s, x in enumerate(samples):
+        rig = result.layout.camera(x)
+        for m in range(3):
+            moved[s, mirror == m] = project_unbounded(rig.mirrors[m], points[mirror == m]).pixels
+    deviation = moved - moved.mean(axis=0)
+    covariance = np.einsum("sni,snj->nij", deviation, deviation) / (len(samples) - 1)
+    np.testing.assert_allclose(analytic, np.sqrt(np.linalg.eigvalsh(covariance)[:, -1]), rtol=0.25)
+    uncertainty = projection_uncertainty(result, distance=distance, step=64, device="cpu")
+    assert uncertainty.std_px.shape == (12, 16) and np.isfinite(uncertainty.std_px).mean() > 0.1
+    save_uncertainty_picture(uncertainty, tmp_path / "rig_uncertainty.png")
+    assert (tmp_path / "rig_uncertainty.png").stat().st_size > 1000

@@ -66,17 +66,27 @@ def projection_uncertainty(result, *, distance: float, step: int = 8, device=Non
 
 
 def pixel_std(result, pixels: FloatArray, distance: float, device=None) -> FloatArray:
-    """(N,) the worst-direction 1-sigma error (px) of ``pixels`` (N, 2) for points ``distance`` along their rays."""
+    """(N,) the worst-direction 1-sigma error (px) of ``pixels`` (N, 2) for points ``distance`` along their rays
+    (for a rig's calibration: the ray of the mirror each pixel sees)."""
     from .problem import project_unbounded
 
     rays = result.camera.backproject(pixels, device=device)
     points = rays.origins + distance * rays.directions
     std = np.full(len(pixels), np.nan)
-    ok = rays.valid
-    projection = project_unbounded(result.camera, points[ok], device=device, jacobians=True)
-    G = result.layout.chain(projection.d_pixels_d_params, result.parameters)  # (n, 2, P)
-    covariance = G @ result.covariance @ np.transpose(G, (0, 2, 1))
-    std[ok] = np.sqrt(np.linalg.eigvalsh(covariance)[:, -1])
+    layout, x = result.layout, result.parameters
+    if hasattr(layout, "mirrors"):  # a rig (rig.py): each pixel through the mirror it sees, into that one's columns
+        parts = [(camera, mirror_layout, index, rays.mirror_index == m) for m, (camera, mirror_layout, index)
+                 in enumerate(zip(result.camera.mirrors, layout.mirrors, layout.index))]
+    else:
+        parts = [(result.camera, layout, np.arange(len(x)), rays.valid)]
+    for camera, part_layout, index, ok in parts:
+        if not ok.any():
+            continue
+        projection = project_unbounded(camera, points[ok], device=device, jacobians=True)
+        G = np.zeros((int(ok.sum()), 2, len(x)))  # (n, 2, P)
+        G[:, :, index] = part_layout.chain(projection.d_pixels_d_params, x[index])
+        covariance = G @ result.covariance @ np.transpose(G, (0, 2, 1))
+        std[ok] = np.sqrt(np.linalg.eigvalsh(covariance)[:, -1])
     return std
 
 
