@@ -73,7 +73,8 @@ def _initial_camera(path):
     camera = load_camera(path)  # CameraFileError (an InputError) for a file that is not a camera file
     if not isinstance(camera, CatadioptricCamera):
         raise InputError(f"--initial {path}: a rig of {len(camera.mirrors)} mirrors; calibrate takes a camera "
-                         "with one mirror")
+                         "with one mirror (a rig calibrates in Python: quadproj.calibration.calibrate with one corner array per "
+                         "mirror and view, docs/calibration.md)")
     return camera
 
 
