@@ -9,6 +9,7 @@
 #                                                # float64 / float32 end to end, the CUDA tests of the dense kernels
 #     bash bench/gpu_session.sh dask OUTDIR      # issue 16/17: dask-cuda workers (needs dask, distributed,
 #                                                # dask-cuda, cupy importable: see ../shared/tools/GPU.md)
+#     bash bench/gpu_session.sh dask-cpu OUTDIR  # issue 16: 1e8 points from Zarr on 4 CPU workers vs one process
 #
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
 # installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel
@@ -54,7 +55,11 @@ dense)
         --methods warp-cuda warp-cuda-f32 numpy --out "$out/endtoend"
     ;;
 dask)
-    step dask 300 python3 -m bench.bench_dask_gpu --points 1e8 --json "$out/dask.json"
+    step dask 300 python3 -m bench.bench_dask_gpu --points 1e8 --zarr /tmp --json "$out/dask.json"
+    ;;
+dask-cpu)  # issue 16 item 5 on the GPU machine's CPU cores: 1e8 points from Zarr, 4 workers against one process
+    step dask_cpu 420 python3 -m bench.bench_dask_gpu --cpu-workers 4 --gpus 4 --points 1e8 --sources zarr \
+        --zarr /tmp --baseline --json "$out/dask_cpu.json"
     ;;
 *) echo "unknown part $part"; exit 2 ;;
 esac
