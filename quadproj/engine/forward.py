@@ -12,8 +12,8 @@ from ..core.results import MAX_SOLUTIONS, ForwardProjection
 from ..core.rows import DEFAULT_CHUNK_POINTS, row_chunks
 from ..core.tables import COP_CLEARANCE_FLOAT32, FLOAT32_TO_FLOAT64, SOLVER_NAMES
 from ..geometry.mirror import Mirror
-from .chunks import run_in_chunks
 from .parameters import check_cop, distance_to_surface, fast_path_side, projection_parameters
+from .transfer import Field, Job, copy_into, copy_rows, run_job
 
 JACOBIAN_NAMES = ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror")
 
@@ -110,34 +110,69 @@ def _as_flag(value, name):
 
 
 def _project_float64(points, cop, mirror, sheet_side, device, solver, threads, all_solutions, jacobians):
-    """The float64 kernel over chunks of checked points, into host arrays (a ForwardProjection)."""
-    wp = warp()
+    """The float64 kernel over checked points (N, 3), into host arrays (a ForwardProjection): pipelined chunks on
+    a GPU, slices on CPU threads (engine.transfer.run_job)."""
     count = len(points)
-    k = MAX_SOLUTIONS if all_solutions else 1
-    out_points = np.full((count, k, 3), np.nan)
-    out_valid = np.zeros((count, k), dtype=bool)
-    status = np.zeros(count, dtype=np.int32)
-    jac = {name: np.full((count, 3, 3), np.nan) for name in JACOBIAN_NAMES} if jacobians else {}
-    params = projection_parameters(cop, mirror, sheet_side)
-
-    def run(start, stop, dev):
-        pts = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
-        out = _launch_float64(pts, params, SOLVER_NAMES[solver], all_solutions, jacobians, 256)
-        status[start:stop] = out["status"].numpy()
-        if all_solutions:
-            out_points[start:stop] = out["all_points"].numpy()
-            out_valid[start:stop] = out["all_valid"].numpy().astype(bool)
-        else:
-            out_points[start:stop, 0] = out["mirror_points"].numpy()
-            out_valid[start:stop, 0] = out["valid"].numpy().astype(bool)
-        for name, target in jac.items():
-            target[start:stop] = out[name].numpy()
-
+    k = (MAX_SOLUTIONS,) if all_solutions else ()
+    host = dict(status=np.empty(count, dtype=np.int32))
+    points_name, valid_name = ("all_points", "all_valid") if all_solutions else ("mirror_points", "valid")
+    host[points_name] = np.empty((count,) + k + (3,))
+    host[valid_name] = np.empty((count,) + k, dtype=bool)
+    if jacobians:
+        host.update({name: np.empty((count, 3, 3)) for name in JACOBIAN_NAMES})
     if count:
-        run_in_chunks(run, count, device, threads)
-    if not all_solutions:
-        return ForwardProjection(out_points[:, 0], out_valid[:, 0], status, **jac)
-    return ForwardProjection(out_points, out_valid, status)
+        run_job(float64_job(points, host, projection_parameters(cop, mirror, sheet_side), solver, all_solutions,
+                            jacobians), count, device, threads)
+    jac = {name: host[name] for name in JACOBIAN_NAMES} if jacobians else {}
+    return ForwardProjection(host[points_name], host[valid_name], host["status"], **jac)
+
+
+def float64_job(points, host, params, solver, all_solutions, jacobians, block_dim=256):
+    """The engine.transfer Job of forward_project_kernel: checked ``points`` (N, 3) in, the arrays of ``host``
+    (dict name -> numpy array of N rows, names as in forward_project_warp) out."""
+    wp = warp()
+    outputs, scratch = float64_fields(all_solutions, jacobians, params.fast_path)
+    copied = [f for f in outputs if f.name in host]
+
+    def launch(arrays, n):
+        launch_float64(arrays, n, params, SOLVER_NAMES[solver], all_solutions, jacobians, block_dim)
+
+    return Job(inputs=(Field("points", wp.vec3d),), outputs=tuple(copied),
+               scratch=tuple(f for f in outputs + scratch if f not in copied),
+               fill=copy_rows(dict(points=points)), launch=launch, finish=copy_into(host), layout="forward64")
+
+
+def float64_fields(all_solutions, jacobians, fast_path):
+    """(outputs, scratch): the Fields of forward_project_kernel's outputs that a call returns and the others
+    (placeholders of one row where the kernel does not write them)."""
+    wp = warp()
+    k = (MAX_SOLUTIONS,)
+    best = [Field("mirror_points", wp.vec3d), Field("valid", wp.uint8)]
+    many = [Field("all_points", wp.vec3d, k, all_solutions), Field("all_valid", wp.uint8, k, all_solutions)]
+    jac = [Field(name, wp.mat33d, (), jacobians) for name in JACOBIAN_NAMES]
+    certified = [Field("certified", wp.uint8, (), bool(fast_path))]
+    status = [Field("status", wp.int32)]
+    if all_solutions:
+        return many + status, best + jac + certified
+    if jacobians:
+        return best + status + jac, many + certified
+    return best + status, many + jac + certified
+
+
+def launch_float64(arrays, n, params, solver, all_solutions, jacobians, block_dim):
+    """forward_project_kernel on arrays["points"] (n rows) into the other arrays of float64_fields (Jacobians
+    NaN and ``certified`` 0 first, on the current stream)."""
+    wp = warp()
+    from ..kernels.forward import forward_project_kernel
+
+    for name in JACOBIAN_NAMES:
+        arrays[name].fill_(wp.mat33d(*([np.nan] * 9)))
+    arrays["certified"].zero_()
+    if n:
+        names = ["mirror_points", "valid", "status", "all_points", "all_valid", *JACOBIAN_NAMES, "certified"]
+        wp.launch(forward_project_kernel, dim=n, inputs=[arrays["points"], params, solver, int(all_solutions),
+                                                         int(jacobians)],
+                  outputs=[arrays[name] for name in names], device=arrays["points"].device, block_dim=block_dim)
 
 
 def forward_project_warp(points: Any, cop: ArrayLike, mirror: Mirror, *, all_solutions: bool = False,
@@ -182,23 +217,11 @@ def forward_project_warp(points: Any, cop: ArrayLike, mirror: Mirror, *, all_sol
 def _launch_float64(points, params, solver, all_solutions, jacobians, block_dim):
     """forward_project_kernel on a Warp array of points; outputs as described in forward_project_warp."""
     wp = warp()
-    from ..kernels.forward import forward_project_kernel
-
-    dev, n = points.device, points.shape[0]
-    best = wp.empty(n, dtype=wp.vec3d, device=dev)
-    flag = wp.empty(n, dtype=wp.uint8, device=dev)
-    code = wp.empty(n, dtype=wp.int32, device=dev)
-    shape = (n, MAX_SOLUTIONS) if all_solutions else (1, MAX_SOLUTIONS)
-    many = wp.empty(shape, dtype=wp.vec3d, device=dev)
-    many_flag = wp.empty(shape, dtype=wp.uint8, device=dev)
-    jac = [wp.full(n if jacobians else 1, wp.mat33d(*([np.nan] * 9)), dtype=wp.mat33d, device=dev)
-           for _ in JACOBIAN_NAMES]
-    certified = wp.zeros(n if params.fast_path else 1, dtype=wp.uint8, device=dev)
-    if n:
-        wp.launch(forward_project_kernel, dim=n, inputs=[points, params, solver, int(all_solutions), int(jacobians)],
-                  outputs=[best, flag, code, many, many_flag] + jac + [certified], device=dev, block_dim=block_dim)
-    return dict(mirror_points=best, valid=flag, status=code, all_points=many, all_valid=many_flag,
-                certified=certified, **dict(zip(JACOBIAN_NAMES, jac)))
+    outputs, scratch = float64_fields(all_solutions, jacobians, params.fast_path)
+    n = points.shape[0]
+    arrays = {f.name: wp.empty(f.shape(n), dtype=f.dtype, device=points.device) for f in outputs + scratch}
+    launch_float64(dict(arrays, points=points), n, params, solver, all_solutions, jacobians, block_dim)
+    return arrays
 
 
 def _split_schedule(points, cop, mirror, params, solver, block_dim):
