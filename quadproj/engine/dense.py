@@ -16,6 +16,7 @@ from .camera import PARAMETER_COUNT, catadioptric_parameters
 from .chunks import run_in_chunks
 from .forward import check_solver
 from .parameters import check_cop, fast_path_side, projection_parameters
+from .transfer import Field, Job, copy_into, copy_rows, run_job, run_pipelined
 
 PROJECT_OUTPUTS = ("pixels", "mirror_points", "valid", "status")
 MAP_OUTPUTS = ("map_x", "map_y", "valid", "status")
@@ -64,9 +65,8 @@ def project_device(points, camera, *, jacobians=False, solver="aberth", threads=
 def project_numpy_io(points, camera, device, *, jacobians=False, solver="aberth", threads=None):
     """CatadioptricCamera.project of checked float64 world points (N, 3) on ``device`` (resolved): a dict of
     numpy arrays pixels (N, 2), mirror_points (N, 3), valid (N,) bool, status (N,) int32, with ``jacobians``
-    d_pixels_d_points (N, 2, 3) and d_pixels_d_params (N, 2, 24). One launch per chunk (engine.chunks), each
-    chunk copied in and out."""
-    wp = warp()
+    d_pixels_d_points (N, 2, 3) and d_pixels_d_params (N, 2, 24). Pipelined chunks on a GPU, slices on CPU
+    threads (engine.transfer.run_job)."""
     args = camera_arguments(camera, solver)
     n = len(points)
     host = dict(pixels=np.empty((n, 2)), mirror_points=np.empty((n, 3)), valid=np.empty(n, dtype=bool),
@@ -74,18 +74,32 @@ def project_numpy_io(points, camera, device, *, jacobians=False, solver="aberth"
     if jacobians:
         host.update(d_pixels_d_points=np.empty((n, 2, 3)), d_pixels_d_params=np.empty((n, PARAMETER_COUNT, 2)))
 
-    def run(start, stop, dev):
-        chunk = wp.array(points[start:stop], dtype=wp.vec3d, device=dev)
-        out = _project_outputs(stop - start, dev, jacobians)
-        _launch_project(chunk, args, out, 0, stop - start, jacobians, 256)
-        for name, target in host.items():
-            target[start:stop] = out[name].numpy().reshape(target[start:stop].shape)
-
     if n:
-        run_in_chunks(run, n, device, threads)
+        run_job(project_job(points, host, args, jacobians), n, device, threads)
     if jacobians:
         host["d_pixels_d_params"] = np.transpose(host["d_pixels_d_params"], (0, 2, 1))
     return host
+
+
+def project_job(points, host, args, jacobians):
+    """The engine.transfer Job of dense_project_kernel (and the Jacobian launches): checked world ``points``
+    (N, 3) in, the numpy arrays of ``host`` (names of _project_outputs; d_pixels_d_params as (N, 24, 2)) out."""
+    wp = warp()
+    from ..kernels.camera import mat23d
+
+    outputs = [Field("pixels", wp.vec2d), Field("mirror_points", wp.vec3d), Field("valid", wp.uint8),
+               Field("status", wp.int32)]
+    if jacobians:
+        outputs += [Field("d_pixels_d_points", mat23d), Field("d_pixels_d_params", wp.vec2d, (PARAMETER_COUNT,))]
+    scratch = tuple(Field(f"mirror_jacobian_{i}", wp.mat33d, (), jacobians) for i in range(3))
+
+    def launch(arrays, n, start):
+        out = {f.name: arrays[f.name] for f in outputs}
+        out["mirror_jacobians"] = [arrays[f.name] for f in scratch]
+        _launch_project(arrays["points"], args, out, 0, n, jacobians, 256)
+
+    return Job(inputs=(Field("points", wp.vec3d),), outputs=tuple(outputs), scratch=scratch,
+               fill=copy_rows(dict(points=points)), launch=launch, finish=copy_into(host), layout="project")
 
 
 def _project_outputs(n, device, jacobians):
@@ -232,6 +246,33 @@ class MapArguments:
                       outputs=[out[name][offset:offset + stop - start] for name in MAP_OUTPUTS], device=dev)
 
         _run_device(run, count, device, threads)
+
+
+def maps_to_host(arguments, shape, device, tile_pixels, progress=None):
+    """Remap maps of ``shape`` (H, W) on a GPU ``device`` into numpy arrays (a dict of MAP_OUTPUTS): tiles of
+    ``tile_pixels`` pixels pipelined over streams (engine.transfer.run_pipelined); ``progress(pixels)`` per tile."""
+    host = dict(map_x=np.empty(shape, np.float32), map_y=np.empty(shape, np.float32), valid=np.empty(shape, bool),
+                status=np.empty(shape, np.int32))
+    flat = {name: array.reshape(-1) for name, array in host.items()}
+    run_pipelined(maps_job(arguments, flat), shape[0] * shape[1], device, chunk=tile_pixels, progress=progress)
+    return host
+
+
+def maps_job(arguments, host):
+    """The engine.transfer Job of remap_tile_kernel: no inputs (row r of the job is target pixel r, row-major
+    over the view), ``host`` flat numpy map_x, map_y (float32), valid (bool), status (int32) of H * W pixels out."""
+    wp = warp()
+    from ..kernels.dense_project import remap_tile_kernel
+
+    outputs = (Field("map_x", wp.float32), Field("map_y", wp.float32), Field("valid", wp.uint8),
+               Field("status", wp.int32))
+
+    def launch(arrays, n, start):
+        wp.launch(remap_tile_kernel, dim=n, inputs=[arguments.view, arguments.scene, arguments.range_image,
+                                                    start] + arguments.camera.inputs(),
+                  outputs=[arrays[name] for name in MAP_OUTPUTS], device=arrays["map_x"].device)
+
+    return Job(inputs=(), outputs=outputs, fill=lambda views, start, stop: None, launch=launch, finish=copy_into(host), layout="maps")
 
 
 def map_arguments(camera, view, scene, device, solver="aberth"):

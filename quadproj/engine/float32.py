@@ -67,7 +67,7 @@ def float32_job(points, host, cop, mirror, sheet_side, solver):
     def fill(views, start, stop):  # normalise_points, row by row: (p - shift) / size in float64, then float32
         np.divide(points[start:stop] - shift, size, out=views["points"], casting="same_kind")
 
-    def launch(arrays, n):
+    def launch(arrays, n, start):
         pts, m, flag, code, skip = (arrays[name] for name in ("points", "m", "flag", "code", "skip"))
         flag.zero_()
         code.zero_()

@@ -134,7 +134,7 @@ def float64_job(points, host, params, solver, all_solutions, jacobians, block_di
     outputs, scratch = float64_fields(all_solutions, jacobians, params.fast_path)
     copied = [f for f in outputs if f.name in host]
 
-    def launch(arrays, n):
+    def launch(arrays, n, start):
         launch_float64(arrays, n, params, SOLVER_NAMES[solver], all_solutions, jacobians, block_dim)
 
     return Job(inputs=(Field("points", wp.vec3d),), outputs=tuple(copied),

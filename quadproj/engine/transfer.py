@@ -62,8 +62,9 @@ class Field:
 @dataclass
 class Job:
     """A numpy-in / numpy-out device call. ``fill(views, start, stop)`` writes rows start:stop of the inputs into
-    ``views`` (dict name -> numpy view of those rows of the host staging); ``launch(arrays, n)`` enqueues the
-    kernels on ``arrays`` (dict name -> Warp array of n rows: inputs, outputs, scratch) on the current stream;
+    ``views`` (dict name -> numpy view of those rows of the host staging); ``launch(arrays, n, start)`` enqueues
+    the kernels on ``arrays`` (dict name -> Warp array of the n rows from row ``start``: inputs, outputs,
+    scratch) on the current stream;
     ``finish(views, start, stop)`` copies output rows start:stop from ``views`` into the results. fill and finish
     may run on several threads at once, on disjoint rows. ``layout`` names the job for the staging cache."""
 
@@ -96,7 +97,7 @@ def run_job(job, count, device, threads=None):
         arrays = {f.name: wp.empty(f.shape(n), dtype=f.dtype, device="cpu") for f in job.inputs + job.outputs}
         arrays.update({f.name: wp.empty(f.shape(n), dtype=f.dtype, device="cpu") for f in job.scratch})
         job.fill({f.name: arrays[f.name].numpy() for f in job.inputs}, start, stop)
-        job.launch(arrays, n)
+        job.launch(arrays, n, start)
         job.finish({f.name: arrays[f.name].numpy() for f in job.outputs}, start, stop)
 
     run_in_chunks(run, count, "cpu", threads)
@@ -188,12 +189,14 @@ def staging_capacity(count, chunk):
     return min(chunk, 1 << max(0, int(count - 1).bit_length()))
 
 
-def run_pipelined(job, count, device, *, chunk=PIPELINE_CHUNK, slots=SLOTS):
+def run_pipelined(job, count, device, *, chunk=None, slots=SLOTS, progress=None):
     """Run ``job`` over rows [0, count) in chunks of ``chunk`` rows through ``slots`` slots (see the module
-    docstring). On "cpu" the same order with plain host arrays and synchronous copies (for tests)."""
+    docstring). On "cpu" the same order with plain host arrays and synchronous copies (for tests).
+    ``chunk`` None: PIPELINE_CHUNK. ``progress(rows)``, if given, is called as each chunk is enqueued."""
     if count == 0:
         return
     wp = warp()
+    chunk = PIPELINE_CHUNK if chunk is None else chunk
     capacity = staging_capacity(count, chunk)
     key, staging = _take_staging(job, capacity, device, slots)
     try:
@@ -204,8 +207,10 @@ def run_pipelined(job, count, device, *, chunk=PIPELINE_CHUNK, slots=SLOTS):
             slot = staging.slots[index % slots]
             _finish(job, slot)
             _in_parallel(job.fill, slot.views_in, start, stop)
-            _enqueue(job, slot, stop - start)
+            _enqueue(job, slot, start, stop - start)
             slot.rows = (start, stop)
+            if progress is not None:
+                progress(stop - start)
         for offset in range(1, slots + 1):  # the slots in the order their chunks were enqueued
             _finish(job, staging.slots[(index + offset) % slots])
     except BaseException:
@@ -215,23 +220,23 @@ def run_pipelined(job, count, device, *, chunk=PIPELINE_CHUNK, slots=SLOTS):
     _give_back(key, staging)
 
 
-def _enqueue(job, slot, n):
+def _enqueue(job, slot, start, n):
     """H2D of n rows, the job's kernels and D2H, on the slot's stream; then an event (GPU), or all at once (CPU)."""
     wp = warp()
     device_rows = slot.rows_of(slot.device, n)
     if slot.stream is None:
-        _copy_and_launch(job, slot, device_rows, n)
+        _copy_and_launch(job, slot, device_rows, start, n)
         return
     with wp.ScopedStream(slot.stream, sync_enter=False):
-        _copy_and_launch(job, slot, device_rows, n)
+        _copy_and_launch(job, slot, device_rows, start, n)
         slot.event = slot.stream.record_event()
 
 
-def _copy_and_launch(job, slot, device_rows, n):
+def _copy_and_launch(job, slot, device_rows, start, n):
     wp = warp()
     for name, host in slot.host_in.items():
         wp.copy(device_rows[name], host, count=device_rows[name].size)
-    job.launch(device_rows, n)
+    job.launch(device_rows, n, start)
     for name, host in slot.host_out.items():
         wp.copy(host, device_rows[name], count=device_rows[name].size)
 

@@ -18,7 +18,7 @@ from ..camera.catadioptric import CatadioptricCamera, CatadioptricProjection
 from ..core.array_types import ArrayLike, BoolArray, Device, Float32Array, FloatArray, IntArray, NDArray
 from ..core.device import resolve_device
 from ..core.errors import as_finite_float, as_finite_vector3
-from ..engine.dense import map_arguments, map_outputs
+from ..engine.dense import map_arguments, map_outputs, maps_to_host
 from ..engine.render import ray_map_warp
 from .views import CylindricalView, EquirectangularView, PerspectiveView, StereographicView, _View
 
@@ -187,6 +187,8 @@ def _fused_maps(camera, view, scene, tile_rows, device, progress, threads):
     arguments = map_arguments(camera, view, scene, device)
     tile_rows = _tile_rows(tile_rows, view.width, device)
     shape = (view.height, view.width)
+    if device != "cpu":  # tiles pipelined over CUDA streams into pinned staging (engine.transfer)
+        return RemapMaps(**_pipelined_maps(arguments, shape, device, tile_rows * view.width, progress))
     host = dict(map_x=np.empty(shape, np.float32), map_y=np.empty(shape, np.float32),
                 valid=np.empty(shape, bool), status=np.empty(shape, np.int32))
     tile = map_outputs(min(tile_rows, view.height) * view.width, device)
@@ -197,6 +199,16 @@ def _fused_maps(camera, view, scene, tile_rows, device, progress, threads):
         for name, target in host.items():
             target[start:stop] = tile[name].numpy()[:count].reshape(stop - start, view.width)
     return RemapMaps(**host)
+
+
+def _pipelined_maps(arguments, shape, device, tile_pixels, progress):
+    """engine.dense.maps_to_host under a tqdm bar (in pixels) with ``progress``."""
+    if not progress:
+        return maps_to_host(arguments, shape, device, tile_pixels)
+    from tqdm import tqdm
+
+    with tqdm(total=shape[0] * shape[1], desc="remap maps", unit="px", unit_scale=True) as bar:
+        return maps_to_host(arguments, shape, device, tile_pixels, bar.update)
 
 
 def _fused_kernel_knows(view, scene):
