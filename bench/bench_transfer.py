@@ -6,10 +6,12 @@ pinned / pageable copy rates measured in the same run with Warp (wp.copy) as the
     python -m bench.bench_transfer --device cuda                   # the lead's GPU run (2e7 points)
     python -m bench.bench_transfer --device cpu --points 2e5 --repeats 1   # a dry run here
 
-Rows: forward_project float64 and float32 (old path, pipeline), CatadioptricCamera.project (old path, pipeline,
-with Jacobians on a tenth of the points), remap_maps equirectangular 2048 x 1024 returned to numpy (pipelined
-tiles). The shipped default camera; points on a sphere of 10 m about the camera centre, latitudes -45..90 deg
-(the part the mirror shows), in the world frame (project) or the mirror frame (forward_project). Each method's
+Rows: forward_project float64 and float32 (old path, pipeline) on the suite's first configuration (convex
+hyperboloid, off-axis camera: float32 runs there; 2e5 ground-truth points repeated), CatadioptricCamera.project
+(old path, pipeline, with Jacobians on a tenth of the points) and remap_maps equirectangular 2048 x 1024 returned
+to numpy (pipelined tiles) with the shipped default camera (points on a sphere of 10 m about its centre,
+latitudes -45..90 deg). The old path is the same Job (same kernels, same host conversions) run serially with
+pageable copies and fresh arrays, as before the pipeline. Each method's
 first call on 64 points is timed apart (compile or cache load); then one untimed call, then --repeats timed ones
 (median, synchronised). Correctness, printed before the table: the pipeline's answers equal the old path's bit
 for bit on the device, and the CPU's (valid and status equal, largest coordinate difference). The table is
@@ -73,7 +75,17 @@ def copy_rates(wp, device, megabytes, repeats):
     return rates
 
 
-def methods(cat, world, device):
+def hyperboloid_points(count, sample=200_000):
+    """(points (count, 3), cop, mirror) of the suite's first configuration (convex hyperboloid, off-axis camera):
+    ``sample`` ground-truth points traced backward, repeated to ``count`` rows."""
+    from quadproj.benchmark.cases import Configuration, GroundTruth
+
+    config = Configuration.build("hyperboloid", "off-axis")
+    traced = next(GroundTruth(config, min(count, sample), min(count, sample)).chunks())[0]
+    return np.resize(traced, (count, 3)), config.cop, config.mirror
+
+
+def methods(cat, world, forward_case, device):
     """name -> (call, points, bytes moved a point): the timed calls, each numpy in and numpy out."""
     from quadproj import forward_project
     from quadproj.engine.dense import camera_arguments, project_job
@@ -83,8 +95,7 @@ def methods(cat, world, device):
     from quadproj.maps import SceneSphere, remap_maps
     from quadproj.views import EquirectangularView
 
-    mirror, cop = cat.mirror, cat.center_in_mirror_frame()
-    points = cat.to_mirror(world)
+    points, cop, mirror = forward_case
     n = len(points)
     side = fast_path_side(mirror, cop, None)
 
@@ -100,9 +111,10 @@ def methods(cat, world, device):
         return host
 
     def old_project():
-        host = dict(pixels=np.full((n, 2), np.nan), mirror_points=np.full((n, 3), np.nan), valid=np.zeros(n, bool),
-                    status=np.zeros(n, np.int32))
-        old_path(project_job(world, host, camera_arguments(cat), False), n, device)
+        m = len(world)
+        host = dict(pixels=np.full((m, 2), np.nan), mirror_points=np.full((m, 3), np.nan), valid=np.zeros(m, bool),
+                    status=np.zeros(m, np.int32))
+        old_path(project_job(world, host, camera_arguments(cat), False), len(world), device)
         return host
 
     tenth = world[: max(1, n // 10)]
@@ -115,8 +127,8 @@ def methods(cat, world, device):
         "forward_project f32, old path": (old32, n, 12 + 18),
         "forward_project f32, pipeline": (lambda: vars(forward_project(points, cop, mirror, device=device,
                                                                        precision="float32")), n, 12 + 18),
-        "project, old path": (old_project, n, 24 + 45),
-        "project, pipeline": (lambda: vars(cat.project(world, device=device)), n, 24 + 45),
+        "project, old path": (old_project, len(world), 24 + 45),
+        "project, pipeline": (lambda: vars(cat.project(world, device=device)), len(world), 24 + 45),
         "project + Jacobians, pipeline": (lambda: vars(cat.project(tenth, device=device, jacobians=True)),
                                           len(tenth), 24 + 45 + 48 + 384),
         "remap_maps 2048 x 1024 to numpy": (lambda: vars(remap_maps(cat, view, scene, device=device)),
@@ -128,7 +140,7 @@ def _arrays(result):
     return {k: v for k, v in result.items() if isinstance(v, np.ndarray)}
 
 
-def correctness(cat, world, device, calls, log):
+def correctness(cat, world, forward_case, device, calls, log):
     """Checks printed before the table: pipeline == old path bit for bit (same device), and == the CPU."""
     from quadproj import forward_project
 
@@ -146,10 +158,10 @@ def correctness(cat, world, device, calls, log):
             checks[f"{label}: pipeline == old path"] = f"error {type(exc).__name__}: {exc}"
     subset = world[:200_000]
     try:
-        mirror, cop = cat.mirror, cat.center_in_mirror_frame()
+        points, cop, mirror = forward_case
         for precision in ("float64", "float32"):
-            gpu = forward_project(cat.to_mirror(subset), cop, mirror, device=device, precision=precision)
-            cpu = forward_project(cat.to_mirror(subset), cop, mirror, device="cpu", precision=precision)
+            gpu = forward_project(points[:200_000], cop, mirror, device=device, precision=precision)
+            cpu = forward_project(points[:200_000], cop, mirror, device="cpu", precision=precision)
             agree = np.array_equal(gpu.valid, cpu.valid) and np.array_equal(gpu.status, cpu.status)
             diff = np.nanmax(np.abs(gpu.mirror_points - cpu.mirror_points)) if gpu.valid.any() else 0.0
             checks[f"forward_project {precision} {device} vs cpu: valid+status equal"] = bool(agree)
@@ -195,9 +207,10 @@ def main(argv=None):
         record["copy_gb_s"] = {"error": f"{type(exc).__name__}: {exc}"}
     print("raw copies (wp.copy), GB/s:", record["copy_gb_s"], flush=True)
 
+    forward_case = hyperboloid_points(count)
     small = sphere_points(cat, 64, seed=1)
     first = {}
-    for name, (call, _, _) in methods(cat, small, device).items():  # compile / cache load, timed apart
+    for name, (call, _, _) in methods(cat, small, (forward_case[0][:64],) + forward_case[1:], device).items():  # compile / cache load, timed apart
         try:
             t0 = time.perf_counter()
             call()
@@ -206,8 +219,8 @@ def main(argv=None):
         except Exception as exc:
             first[name] = f"error {type(exc).__name__}: {exc}"
     record["first_call_s"] = first
-    calls = methods(cat, world, device)
-    record["checks"] = correctness(cat, world, device, calls, print)
+    calls = methods(cat, world, forward_case, device)
+    record["checks"] = correctness(cat, world, forward_case, device, calls, print)
     rows = {}
     for name, (call, n, bytes_per_point) in calls.items():
         try:
