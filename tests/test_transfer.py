@@ -32,6 +32,7 @@ def points(camera):
     rng = np.random.default_rng(13)
     pts = rng.normal(size=(211, 3)) * 3.0
     pts[[0, 17, 100]] = np.nan
+    pts[5, 0], pts[6, :2] = -0.0, (0.0, -0.0)  # signed zeros keep their sign through the normalisation
     return pts
 
 

@@ -35,8 +35,8 @@ def project_float32(points, cop, mirror, sheet_side, device, solver="aberth", th
 def load_float64_fallback(device):
     """Load the float64 forward module on ``device`` now: forward_project solves the rows float32 hands over
     (FLOAT32_TO_FLOAT64) with it, and otherwise its compilation (tens of seconds on CUDA when not cached) or load
-    would fall inside whichever later call first meets such a row (the 3.75e5 points/s hyperboloid figure of issue
-    13: the benchmark's 100-point warm-up had none)."""
+    would fall inside whichever later call first meets such a row, not in a warm-up that had none (docs/perf.md,
+    "Host transfers")."""
     if device in _LOADED:
         return
     wp = warp()
@@ -64,8 +64,10 @@ def float32_job(points, host, cop, mirror, sheet_side, solver):
     use_fast = sheet_side is not None
     verdicts = [(int(c), int(CERTIFIED_STATUS[c])) for c in CERTIFIED_STATUS if c != Certified.REFLECTION]
 
-    def fill(views, start, stop):  # normalise_points, row by row: (p - shift) / size in float64, then float32
-        np.divide(points[start:stop] - shift, size, out=views["points"], casting="same_kind")
+    def fill(views, start, stop):  # normalise_points' (p - (0, 0, z0)) / size in float64, then float32
+        rows, staged = points[start:stop], views["points"]
+        np.divide(rows[:, :2], size, out=staged[:, :2], casting="same_kind")  # x - 0.0 is x, bit for bit
+        np.divide(rows[:, 2] - z0, size, out=staged[:, 2], casting="same_kind")
 
     def launch(arrays, n, start):
         pts, m, flag, code, skip = (arrays[name] for name in ("points", "m", "flag", "code", "skip"))
