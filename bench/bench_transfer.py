@@ -9,7 +9,7 @@ pinned / pageable copy rates measured in the same run with Warp (wp.copy) as the
 Rows: forward_project float64 and float32 (old path, pipeline) on the suite's first configuration (convex
 hyperboloid, off-axis camera: float32 runs there; 2e5 ground-truth points repeated), CatadioptricCamera.project
 (old path, pipeline, with Jacobians on a tenth of the points) and remap_maps equirectangular 2048 x 1024 returned
-to numpy (pipelined tiles) with the shipped default camera (points on a sphere of 10 m about its centre,
+to numpy (pipelined tiles) with the shipped default camera (the old maps path: the same tile kernel, one pageable launch) (points on a sphere of 10 m about its centre,
 latitudes -45..90 deg). The old path is the same Job (same kernels, same host conversions) run serially with
 pageable copies and fresh arrays, as before the pipeline. Each method's
 first call on 64 points is timed apart (compile or cache load); then one untimed call, then --repeats timed ones
@@ -88,7 +88,7 @@ def hyperboloid_points(count, sample=200_000):
 def methods(cat, world, forward_case, device):
     """name -> (call, points, bytes moved a point): the timed calls, each numpy in and numpy out."""
     from quadproj import forward_project
-    from quadproj.engine.dense import camera_arguments, project_job
+    from quadproj.engine.dense import camera_arguments, map_arguments, maps_job, project_job
     from quadproj.engine.float32 import float32_job
     from quadproj.engine.forward import float64_job
     from quadproj.engine.parameters import fast_path_side, projection_parameters
@@ -120,6 +120,13 @@ def methods(cat, world, forward_case, device):
     tenth = world[: max(1, n // 10)]
     view = EquirectangularView(2048, 1024, center=cat.camera.center)
     scene = SceneSphere(radius=1e4, center=cat.camera.center)
+    pixels = view.width * view.height
+
+    def old_maps():
+        flat = dict(map_x=np.full(pixels, np.nan, np.float32), map_y=np.full(pixels, np.nan, np.float32),
+                    valid=np.zeros(pixels, bool), status=np.zeros(pixels, np.int32))
+        old_path(maps_job(map_arguments(cat, view, scene, device), flat), pixels, device)
+        return flat
     return {
         "forward_project f64, old path": (old64, n, 24 + 29),
         "forward_project f64, pipeline": (lambda: vars(forward_project(points, cop, mirror, device=device)), n,
@@ -131,8 +138,8 @@ def methods(cat, world, forward_case, device):
         "project, pipeline": (lambda: vars(cat.project(world, device=device)), len(world), 24 + 45),
         "project + Jacobians, pipeline": (lambda: vars(cat.project(tenth, device=device, jacobians=True)),
                                           len(tenth), 24 + 45 + 48 + 384),
-        "remap_maps 2048 x 1024 to numpy": (lambda: vars(remap_maps(cat, view, scene, device=device)),
-                                            2048 * 1024, 13),
+        "remap_maps 2048 x 1024, old path": (old_maps, pixels, 13),
+        "remap_maps 2048 x 1024, pipeline": (lambda: vars(remap_maps(cat, view, scene, device=device)), pixels, 13),
     }
 
 
@@ -253,6 +260,8 @@ def main(argv=None):
     else:
         limit = None
     print(f"\n{card}, {count:.3g} points, median of {args.repeats}")
+    if device == "cpu":
+        print("(a dry run: on the CPU the 'pipeline' rows run the threaded CPU path; the pipeline is for GPUs)")
     print("| call | s | points/s (maps: px/s) | bytes/pt | GB/s moved | vs old path |")
     print("| --- | --- | --- | --- | --- | --- |")
     for name, row in rows.items():
@@ -265,6 +274,8 @@ def main(argv=None):
               f"{row['pcie_gb_s']:.2f} | {ratio} |")
     if limit:
         print(f"(the copy limit at 53 bytes a point, one way at a time: {limit * 1e9 / 53:.3g} points/s)")
+    print("targets (issue 13): forward_project >= 3e8 points/s, project >= 2e8, remap maps to numpy >= 5e7 px/s; "
+          "float32 at least as fast as float64")
 
 
 if __name__ == "__main__":
