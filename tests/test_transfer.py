@@ -252,3 +252,19 @@ def test_cuda_staging_is_pinned():
     slots = next(iter(transfer._CACHE.values()))[0].slots
     assert all(a.pinned for slot in slots for a in list(slot.host_in.values()) + list(slot.host_out.values()))
     assert all(slot.stream is not None for slot in slots) and len({id(s.stream) for s in slots}) == len(slots)
+
+
+@pytest.mark.skipif(not CUDA, reason="needs a CUDA device")
+@pytest.mark.parametrize("chunk, slots", [(1000, 3), (997, 2), (1, 3)])
+def test_cuda_chunks_and_slots_do_not_change_answers(camera, points, chunk, slots):
+    """On one device the schedule changes nothing: many small chunks over streams == one chunk, bit for bit."""
+    cop, mirror = camera.center_in_mirror_frame(), camera.mirror
+    params = projection_parameters(cop, mirror, fast_path_side(mirror, cop, None))
+    pts = np.resize(points, (5000 if chunk > 1 else 50, 3))
+    results = []
+    for c, s in ((chunk, slots), (1 << 20, 1)):
+        host = _float64_host(len(pts), False, True)
+        run_pipelined(float64_job(pts, host, params, "aberth", False, True), len(pts), "cuda:0", chunk=c, slots=s)
+        results.append(host)
+    for name in results[0]:
+        assert _same(results[0][name], results[1][name])
