@@ -182,7 +182,7 @@ def remap_maps_warp(camera: CatadioptricCamera, view: _View, scene: SceneSphere 
 
 def _fused_maps(camera, view, scene, tile_rows, device, progress, threads):
     """remap_maps with engine "warp": the fused kernel per tile into tile buffers on ``device``, each tile
-    copied into the host maps."""
+    copied into the host maps (on a GPU pipelined over streams: engine.dense.maps_to_host)."""
     device = resolve_device(device)
     arguments = map_arguments(camera, view, scene, device)
     tile_rows = _tile_rows(tile_rows, view.width, device)
