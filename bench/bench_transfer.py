@@ -9,8 +9,8 @@ pinned / pageable copy rates measured in the same run with Warp (wp.copy) as the
 Rows: forward_project float64 and float32 (old path, pipeline) on the suite's first configuration (convex
 hyperboloid, off-axis camera: float32 runs there; 2e5 ground-truth points repeated), CatadioptricCamera.project
 (old path, pipeline, with Jacobians on a tenth of the points) and remap_maps equirectangular 2048 x 1024 returned
-to numpy (pipelined tiles) with the shipped default camera (the old maps path: the same tile kernel, one pageable launch) (points on a sphere of 10 m about its centre,
-latitudes -45..90 deg). The old path is the same Job (same kernels, same host conversions) run serially with
+to numpy (old path: the same tile kernel, one pageable launch; pipeline: tiles over streams) with the shipped
+default camera (points on a sphere of 10 m about its centre, latitudes -45..90 deg). The old path is the same Job (same kernels, same host conversions) run serially with
 pageable copies and fresh arrays, as before the pipeline. Each method's
 first call on 64 points is timed apart (compile or cache load); then one untimed call, then --repeats timed ones
 (median, synchronised). Correctness, printed before the table: the pipeline's answers equal the old path's bit
@@ -217,7 +217,8 @@ def main(argv=None):
     forward_case = hyperboloid_points(count)
     small = sphere_points(cat, 64, seed=1)
     first = {}
-    for name, (call, _, _) in methods(cat, small, (forward_case[0][:64],) + forward_case[1:], device).items():  # compile / cache load, timed apart
+    small_case = (forward_case[0][:64],) + forward_case[1:]
+    for name, (call, _, _) in methods(cat, small, small_case, device).items():  # compile or cache load, apart
         try:
             t0 = time.perf_counter()
             call()

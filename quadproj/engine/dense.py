@@ -272,7 +272,8 @@ def maps_job(arguments, host):
                                                     start] + arguments.camera.inputs(),
                   outputs=[arrays[name] for name in MAP_OUTPUTS], device=arrays["map_x"].device)
 
-    return Job(inputs=(), outputs=outputs, fill=lambda views, start, stop: None, launch=launch, finish=copy_into(host), layout="maps")
+    return Job(inputs=(), outputs=outputs, fill=lambda views, start, stop: None, launch=launch,
+               finish=copy_into(host), layout="maps")
 
 
 def map_arguments(camera, view, scene, device, solver="aberth"):
