@@ -10,8 +10,9 @@ Rows: forward_project float64 and float32 (old path, pipeline) on the suite's fi
 hyperboloid, off-axis camera: float32 runs there; 2e5 ground-truth points repeated), CatadioptricCamera.project
 (old path, pipeline, with Jacobians on a tenth of the points) and remap_maps equirectangular 2048 x 1024 returned
 to numpy (old path: the same tile kernel, one pageable launch; pipeline: tiles over streams) with the shipped
-default camera (points on a sphere of 10 m about its centre, latitudes -45..90 deg). The old path is the same Job (same kernels, same host conversions) run serially with
-pageable copies and fresh arrays, as before the pipeline. Each method's
+default camera (points on a sphere of 10 m about its centre, latitudes -45..90 deg). The old path is the same
+Job (same kernels, same host conversions) run serially with pageable copies and fresh arrays, as before the
+pipeline. Each method's
 first call on 64 points is timed apart (compile or cache load); then one untimed call, then --repeats timed ones
 (median, synchronised). Correctness, printed before the table: the pipeline's answers equal the old path's bit
 for bit on the device, and the CPU's (valid and status equal, largest coordinate difference). The table is
