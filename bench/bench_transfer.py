@@ -12,9 +12,8 @@ hyperboloid, off-axis camera: float32 runs there; 2e5 ground-truth points repeat
 to numpy (old path: the same tile kernel, one pageable launch; pipeline: tiles over streams) with the shipped
 default camera (points on a sphere of 10 m about its centre, latitudes -45..90 deg). The old path is the same
 Job (same kernels, same host conversions) run serially with pageable copies and fresh arrays, as before the
-pipeline. Each method's
-first call on 64 points is timed apart (compile or cache load); then one untimed call, then --repeats timed ones
-(median, synchronised). Correctness, printed before the table: the pipeline's answers equal the old path's bit
+pipeline. Each method's first call on 64 points is timed apart (compile or cache load); then one untimed call,
+then --repeats timed ones (median, synchronised). Correctness, printed before the table: the pipeline's answers equal the old path's bit
 for bit on the device, and the CPU's (valid and status equal, largest coordinate difference). The table is
 printed last; --json writes the record.
 """
