@@ -46,6 +46,9 @@ suite)
         --methods warp-cuda-kernel warp-cuda-fast-kernel warp-cuda warp-cuda-f32 numpy --out "$out/suite"
     step maps 240 python3 -m bench.bench_maps --device cuda:0 --json "$out/maps.json"
     ;;
+transfer)  # issue 13 item 3: the pinned, double-buffered pipeline against the old path, with the copy limits
+    step transfer 300 python3 -m bench.bench_transfer --device cuda --points 2e7 --json "$out/transfer.json"
+    ;;
 dense)
     step dense 150 python3 -m bench.bench_dense --device cuda --repeats 3 --json "$out/dense.json"
     step render 120 python3 -m bench.bench_render --device cuda --repeats 3 --json "$out/render.json"
