@@ -76,18 +76,26 @@ def sweep_costs(center, rays, view_shape, depths, cameras, image_of_mirror, grey
 
 
 def launch_costs(samples, view_shape, window, cost):
-    """sweep_cost_kernel on a (P, D, M) Warp array of samples (on its device): (cost (P, D) float32, seen_by
-    (P, D) int32) on the host; arguments as for sweep_costs."""
+    """The window cost of a (P, D, M) Warp array of samples (on its device) by separable running box sums
+    (kernels/stereo_cost.py: each row's, then each column's with the window's score, then the cost): (cost
+    (P, D) float32, seen_by (P, D) int32) on the host; arguments as for sweep_costs."""
     wp = warp()
-    from ..kernels.stereo_cost import sweep_cost_kernel
+    from ..kernels import stereo_cost
 
     height, width = view_shape
-    dev, (count, n_depths, _) = samples.device, samples.shape
+    dev, (count, n_depths, n_mirrors) = samples.device, samples.shape
     min_window = max(2, (window * window + 1) // 2)  # at least half the window seen by both mirrors of a pair
+    groups = n_mirrors * (n_mirrors - 1) // 2 if cost == "zncc" else 1  # pairs of mirrors, or all mirrors at once
+    row_sums = wp.empty((count, n_depths, groups), dtype=stereo_cost.RowMoments, device=dev)
+    scores = wp.empty((count, n_depths, groups), dtype=wp.float32, device=dev)
+    wp.launch(stereo_cost.row_moments_kernel, dim=(height, n_depths, groups),
+              inputs=[samples, width, window // 2, COST_KINDS[cost]], outputs=[row_sums], device=dev)
+    wp.launch(stereo_cost.window_score_kernel, dim=(width, n_depths, groups),
+              inputs=[row_sums, width, height, window // 2, COST_KINDS[cost], min_window], outputs=[scores],
+              device=dev)
     cost_out = wp.empty((count, n_depths), dtype=wp.float32, device=dev)
     seen_out = wp.empty((count, n_depths), dtype=wp.int32, device=dev)
-    wp.launch(sweep_cost_kernel, dim=(count, n_depths), inputs=[samples, width, height, window // 2,
-                                                                COST_KINDS[cost], min_window],
+    wp.launch(stereo_cost.sweep_cost_kernel, dim=(count, n_depths), inputs=[samples, scores, COST_KINDS[cost]],
               outputs=[cost_out, seen_out], device=dev)
     return cost_out.numpy(), seen_out.numpy()
 
