@@ -46,33 +46,59 @@ def sweep_costs(center, rays, view_shape, depths, cameras, image_of_mirror, grey
     count, n_depths, n_mirrors = len(rays), len(depths), len(cameras)
     cost_volume = np.full((count, n_depths), np.nan, dtype=np.float32)
     seen_by = np.zeros((count, n_depths), dtype=np.int32)
-
-    def run(start, stop, dev):
-        samples = launch_samples(center, rays, depths[start:stop], cameras, image_of_mirror, grey_images, dev, solver)
-        cost_volume[:, start:stop], seen_by[:, start:stop] = launch_costs(samples, view_shape, window, cost)
-
-    tiles = depth_tiles(n_depths, count * n_mirrors, device, threads)
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=n_depths, desc="plane sweep", unit="depth")
 
-    def run_tile(tile, dev):
-        run(tile[0], tile[1], dev)
+    def step(depths_done):
         if bar is not None:
-            bar.update(tile[1] - tile[0])
+            bar.update(depths_done)
 
-    if device != "cpu" or len(tiles) == 1:
-        for tile in tiles:
-            run_tile(tile, device)
+    if device != "cpu":
+        # tiles of depths, each one launch of all pixels (warm along the tile's depths), its samples kept there
+        for start, stop in depth_tiles(n_depths, count * n_mirrors):
+            samples = launch_samples(center, rays, depths[start:stop], cameras, image_of_mirror, grey_images,
+                                     device, solver)
+            cost_volume[:, start:stop], seen_by[:, start:stop] = launch_costs(samples, view_shape, window, cost)
+            step(stop - start)
     else:
-        run_tile(tiles[0], "cpu")  # load (compile) the module once before threads launch
-        with ThreadPoolExecutor(max_workers=threads or cpu_threads()) as pool:
-            list(pool.map(lambda tile: run_tile(tile, "cpu"), tiles[1:]))
+        cpu_sweep(center, rays, view_shape, depths, cameras, image_of_mirror, grey_images, window, cost,
+                  threads or cpu_threads(), solver, cost_volume, seen_by, step)
     if bar is not None:
         bar.close()
     return cost_volume, seen_by
+
+
+def cpu_sweep(center, rays, view_shape, depths, cameras, image_of_mirror, grey_images, window, cost, threads,
+              solver, cost_volume, seen_by, step):
+    """sweep_costs on the CPU, where Warp runs one launch on one thread: the samples of every depth in blocks
+    of pixels (so each pixel's depths are warm-started along its whole ray), one block per thread, then the
+    costs in tiles of depths (the window needs every pixel), one per thread; fills cost_volume and seen_by
+    (P, D); ``step(depths)`` reports progress (half the depths after the samples, half after the costs)."""
+    wp = warp()
+    from ..kernels import stereo as sample_kernels, stereo_cost as cost_kernels
+
+    count, n_depths = len(rays), len(depths)
+    samples = np.empty((count, n_depths, len(cameras)), dtype=np.float32)
+
+    def sample_block(block):
+        samples[block[0]:block[1]] = launch_samples(center, rays[block[0]:block[1]], depths, cameras,
+                                                    image_of_mirror, grey_images, "cpu", solver).numpy()
+
+    def cost_tile(tile):
+        tile_samples = wp.array(np.ascontiguousarray(samples[:, tile[0]:tile[1]]), dtype=wp.float32, device="cpu")
+        cost_volume[:, tile[0]:tile[1]], seen_by[:, tile[0]:tile[1]] = launch_costs(tile_samples, view_shape,
+                                                                                    window, cost)
+
+    for module in (sample_kernels, cost_kernels):  # load (compile) the modules once before threads launch
+        wp.load_module(module, device="cpu")
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        list(pool.map(sample_block, even_parts(count, threads)))
+        step(n_depths // 2)
+        list(pool.map(cost_tile, even_parts(n_depths, threads)))
+    step(n_depths - n_depths // 2)
 
 
 def launch_costs(samples, view_shape, window, cost):
@@ -117,7 +143,7 @@ def launch_samples(center, rays, depths, cameras, image_of_mirror, grey_images, 
 
     mirrors, poses = mirror_tables(cameras, device)
     samples = wp.empty((len(rays), len(depths), len(cameras)), dtype=wp.float32, device=device)
-    wp.launch(sweep_samples_kernel, dim=samples.shape,
+    wp.launch(sweep_samples_kernel, dim=(len(rays), len(cameras)),
               inputs=[wp.vec3d(*center), wp.array(rays, dtype=wp.vec3d, device=device),
                       wp.array(np.asarray(depths, dtype=np.float64), dtype=wp.float64, device=device),
                       mirrors, poses, wp.array(np.asarray(image_of_mirror, dtype=np.int32), device=device),
@@ -134,11 +160,13 @@ def sweep_samples(center, rays, depths, cameras, image_of_mirror, grey_images, *
                           solver).numpy()
 
 
-def depth_tiles(n_depths, samples_per_depth, device, threads=None):
-    """[(start, stop)] tiles of the depth axis: on a GPU as few as fit GPU_TILE_SAMPLES; on the CPU a few per
-    thread (Warp runs one CPU launch on one thread)."""
-    if device != "cpu":
-        per_tile = max(1, GPU_TILE_SAMPLES // max(samples_per_depth, 1))
-    else:
-        per_tile = max(1, n_depths // (4 * (threads or cpu_threads())))
+def depth_tiles(n_depths, samples_per_depth):
+    """[(start, stop)] tiles of the depth axis on a GPU: as few as fit GPU_TILE_SAMPLES."""
+    per_tile = max(1, GPU_TILE_SAMPLES // max(samples_per_depth, 1))
     return [(start, min(start + per_tile, n_depths)) for start in range(0, n_depths, per_tile)]
+
+
+def even_parts(length, parts):
+    """[(start, stop)]: range(length) cut into ``parts`` (or fewer) nearly equal pieces."""
+    size = -(-length // max(parts, 1))
+    return [(start, min(start + size, length)) for start in range(0, length, size)]

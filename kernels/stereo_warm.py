@@ -1,0 +1,90 @@
+"""The fast path warm-started along a reference ray (plane sweep, kernels/stereo.py): the reflection point of the
+scene point at the next depth starts Newton from the last ones, and the fast path's certificate decides.
+
+Where it certifies, the point is the only valid reflection there is (docs/fast_path.md: the proof does not depend
+on the start), so the sample is the exact projection's; where it refuses, the caller runs the whole projection
+(image_of_point: the cold fast path, then the full solve). Frame and units: the solve's (kernels/fast_path.py),
+the mirror moved to its centre and divided by its size.
+
+``warm_newton`` and ``warm_certificate`` restate kernels/fast_path.py's newton_on_mirror and is_certified (that
+module's factory does not export them): the same rules with the same tolerances, so a certificate here is one
+there; tests/test_stereo_warm.py holds the warm samples equal to CatadioptricCamera.project's.
+"""
+import warp as wp
+
+from ..core import tables
+from .geometry import make_geometry
+from .precision import FLOAT64
+
+_geometry = make_geometry(FLOAT64)
+_tol = FLOAT64.tolerances
+FAST_POLISH_ITERATIONS = wp.constant(tables.FAST_POLISH_ITERATIONS)
+WARM_STOP_STEP = wp.constant(_tol.converged_step ** 0.5)
+"""warm_newton stops after a step below this x (1 + |M|): Newton converges quadratically, so the M it returns
+is then within ~ converged_step of the root, as the fast path's rule leaves it, one iteration sooner (that rule
+takes a last step only to see it below converged_step)."""
+SURFACE_TOL = wp.constant(_tol.surface)
+CLIP_TOL = wp.constant(_tol.clip)
+RIM_SLACK = wp.constant(_tol.rim_slack)
+FARTHEST_POINT = wp.constant(_tol.farthest_point)
+WARM_REFUSED = wp.constant(int(tables.Certified.NOT_CERTIFIED))
+WARM_REFLECTION = wp.constant(int(tables.Certified.REFLECTION))
+WARM_BEYOND_RIM = wp.constant(int(tables.Certified.BEYOND_RIM))
+
+
+@wp.func
+def warm_newton(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
+    """Newton on the reflection constraints in (M, lambda) from M = m (fast_path.newton_on_mirror): (M, 1) once
+    a step is below WARM_STOP_STEP (1 + |M|), else (M, 0)."""
+    lam = _geometry.least_squares_multiplier(m, cop, point, A, B)
+    for _it in range(FAST_POLISH_ITERATIONS):
+        kkt, residual, _proj_cop, _proj_point = _geometry.lagrange_system(m, lam, cop, point, A, B, C)
+        step = wp.inverse(kkt) * (-residual)
+        dm = wp.vec3d(step[0], step[1], step[2])
+        m = m + dm
+        lam = lam + step[3]
+        if wp.length(dm) <= wp.float64(WARM_STOP_STEP) * (wp.float64(1.0) + wp.length(m)):
+            return m, int(1)
+    return m, int(0)
+
+
+@wp.func
+def warm_certificate(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
+                     z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
+    """fast_path.is_certified of a converged M: WARM_REFLECTION (the only valid reflection), WARM_BEYOND_RIM (the
+    clipped mirror shows none), else WARM_REFUSED."""
+    zero = wp.float64(0.0)
+    if not (wp.length(m) < wp.float64(1e6)):
+        return int(WARM_REFUSED)
+    grad = _geometry.mirror_gradient(m, A, B)
+    if not (wp.abs(_geometry.mirror_value(m, A, B, C)) <= wp.float64(SURFACE_TOL) * wp.length(grad)):
+        return int(WARM_REFUSED)
+    if A < zero and not (sheet_side * (m[2] + B / (wp.float64(2.0) * A)) > zero):  # the other sheet
+        return int(WARM_REFUSED)
+    outside = m[2] < z_min - wp.float64(CLIP_TOL) or m[2] > z_max + wp.float64(CLIP_TOL)
+    far_outside = m[2] < z_min - wp.float64(RIM_SLACK) or m[2] > z_max + wp.float64(RIM_SLACK)
+    if outside and not far_outside:
+        return int(WARM_REFUSED)
+    if not (wp.dot(grad, cop - m) > zero and wp.dot(grad, point - m) > zero):
+        return int(WARM_REFUSED)
+    if not (_geometry.reflection_residual(m, cop, point, A, B) <= _geometry.reflection_tolerance(m, cop, point)):
+        return int(WARM_REFUSED)
+    if far_outside:
+        return int(WARM_BEYOND_RIM)
+    if (_geometry.segment_blocked(m, cop, A, B, z_min, z_max) != 0
+            or _geometry.segment_blocked(m, point, A, B, z_min, z_max) != 0):
+        return int(WARM_REFUSED)
+    return int(WARM_REFLECTION)
+
+
+@wp.func
+def warm_reflection(start: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
+                    C: wp.float64, z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
+    """(M, outcome) of Newton from ``start`` and the certificate (solve frame); WARM_REFUSED for a point too far
+    for the fast path (fast_path.certified_reflection's farthest_point) or where Newton does not converge."""
+    if not (wp.max(wp.max(wp.abs(point[0]), wp.abs(point[1])), wp.abs(point[2])) < wp.float64(FARTHEST_POINT)):
+        return start, int(WARM_REFUSED)
+    m, converged = warm_newton(start, cop, point, A, B, C)
+    if converged == 0:
+        return m, int(WARM_REFUSED)
+    return m, warm_certificate(m, cop, point, A, B, C, z_min, z_max, sheet_side)
