@@ -6,9 +6,11 @@ on the start), so the sample is the exact projection's; where it refuses, the ca
 (image_of_point: the cold fast path, then the full solve). Frame and units: the solve's (kernels/fast_path.py),
 the mirror moved to its centre and divided by its size.
 
-``warm_newton`` and ``warm_certificate`` restate kernels/fast_path.py's newton_on_mirror and is_certified (that
-module's factory does not export them): the same rules with the same tolerances, so a certificate here is one
-there; tests/test_stereo_warm.py holds the warm samples equal to CatadioptricCamera.project's.
+``warm_certificate`` restates kernels/fast_path.py's is_certified (that module's factory does not export it): the
+same rules with the same tolerances, so a certificate here is one there. ``warm_newton`` is its newton_on_mirror
+made cheaper for a close start: the KKT step by its Schur complement (a 3x3 inverse, not 4x4; a singular one only
+fails the certificate) and a stop one step sooner (WARM_STOP_STEP). tests/test_stereo_warm.py holds the warm
+samples equal to CatadioptricCamera.project's.
 """
 import warp as wp
 
@@ -34,15 +36,23 @@ WARM_BEYOND_RIM = wp.constant(int(tables.Certified.BEYOND_RIM))
 
 @wp.func
 def warm_newton(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64):
-    """Newton on the reflection constraints in (M, lambda) from M = m (fast_path.newton_on_mirror): (M, 1) once
-    a step is below WARM_STOP_STEP (1 + |M|), else (M, 0)."""
+    """Newton on the reflection constraints in (M, lambda) from M = m (as fast_path.newton_on_mirror, with the
+    Schur-complement step): (M, 1) once a step is below WARM_STOP_STEP (1 + |M|), else (M, 0) (NaN included)."""
     lam = _geometry.least_squares_multiplier(m, cop, point, A, B)
     for _it in range(FAST_POLISH_ITERATIONS):
         kkt, residual, _proj_cop, _proj_point = _geometry.lagrange_system(m, lam, cop, point, A, B, C)
-        step = wp.inverse(kkt) * (-residual)
-        dm = wp.vec3d(step[0], step[1], step[2])
+        # the KKT system [H g; g^T 0] (dm, dlam) = -(r, f) by its Schur complement: a 3x3 solve, not a 4x4 inverse
+        hess = wp.mat33d(kkt[0, 0], kkt[0, 1], kkt[0, 2], kkt[1, 0], kkt[1, 1], kkt[1, 2],
+                         kkt[2, 0], kkt[2, 1], kkt[2, 2])
+        g = wp.vec3d(kkt[0, 3], kkt[1, 3], kkt[2, 3])
+        r = wp.vec3d(residual[0], residual[1], residual[2])
+        h_inv = wp.inverse(hess)
+        h_g = h_inv * g
+        h_r = h_inv * r
+        dlam = (residual[3] - wp.dot(g, h_r)) / wp.dot(g, h_g)
+        dm = -(h_r + dlam * h_g)
         m = m + dm
-        lam = lam + step[3]
+        lam = lam + dlam
         if wp.length(dm) <= wp.float64(WARM_STOP_STEP) * (wp.float64(1.0) + wp.length(m)):
             return m, int(1)
     return m, int(0)
