@@ -10,15 +10,29 @@ The rig and scene are those of tests/test_stereo.py (quadproj.stereo.rigs.four_b
 wall and ball rendered by backward tracing; --rig hyperboloids for the three off-axis hyperbolic mirrors). The
 first sweep (a 4 x 3 view: kernel compile or load from ~/.cache/warp) is timed apart; then the median of
 --repeats warm sweeps of the whole view (Warp synchronised). The loop runs --loop-depths of the depths (all by
-default; 0 skips it) and its time is scaled to all of them. Printed last: a table; --json writes the numbers.
-Wall time; note the machine's load.
+default; 0 skips it) and its time is scaled to all of them; it runs in the same process right after the sweep,
+so the ratio compares the two under the same load. Printed last: a table; --json writes the numbers.
+Wall time and the process's CPU seconds (os.times, all threads: on a shared machine the CPU-second ratio is the
+steadier figure); note the machine's load.
 """
 import argparse
 import json
 import os
+import statistics
 import time
 
-from bench.timing import timed
+
+
+def wall_and_cpu(fn, repeats):
+    """(median wall seconds, median process CPU seconds, user + system of all threads) of ``repeats`` calls."""
+    walls, cpus = [], []
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), os.times()
+        fn()
+        c1 = os.times()
+        walls.append(time.perf_counter() - t0)
+        cpus.append(c1.user + c1.system - c0.user - c0.system)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def loop_sweep(rig, grey, view, depths, window=5):
@@ -102,34 +116,37 @@ def main(argv=None):
         return result
 
     result = sweep()
-    sweep_s = timed(sweep, args.repeats)
+    sweep_s, sweep_cpu_s = wall_and_cpu(sweep, args.repeats)
     samples = width * height * len(depths) * len(rig.mirrors)
     truth = scene.depth(view)
     errors = np.abs(result.depth - truth)[result.valid] / truth[result.valid]
     row = dict(device=device, rig=args.rig, view=f"{width}x{height}", depths=len(depths), mirrors=len(rig.mirrors),
-               samples=samples, first_s=first_s, sweep_s=sweep_s, samples_per_s=samples / sweep_s,
+               samples=samples, first_s=first_s, sweep_s=sweep_s, sweep_cpu_s=sweep_cpu_s,
+               samples_per_s=samples / sweep_s,
                kept=float(result.valid.mean()), median_error=float(np.median(errors)), render_s=render_s,
                threads=os.environ.get("QUADPROJ_THREADS") or os.cpu_count(), load=os.getloadavg()[0])
     loop_depths = len(depths) if args.loop_depths is None else args.loop_depths
     if loop_depths:
         grey = grey_of(image[None])[0]
         chosen = depths[np.linspace(0, len(depths) - 1, loop_depths).round().astype(int)]
-        t0 = time.perf_counter()
-        loop_sweep(rig, grey, view, chosen)
-        loop_s = (time.perf_counter() - t0) * len(depths) / loop_depths
-        row.update(loop_s=loop_s, speedup=loop_s / sweep_s, loop_depths=loop_depths)
+        loop_s, loop_cpu_s = wall_and_cpu(lambda: loop_sweep(rig, grey, view, chosen), 1)
+        loop_s, loop_cpu_s = loop_s * len(depths) / loop_depths, loop_cpu_s * len(depths) / loop_depths
+        row.update(loop_s=loop_s, loop_cpu_s=loop_cpu_s, speedup=loop_s / sweep_s,
+                   cpu_speedup=loop_cpu_s / sweep_cpu_s, loop_depths=loop_depths)
+    row["load_end"] = os.getloadavg()[0]
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(row, handle, indent=2)
     print(f"\nplane sweep, {args.rig}: view {row['view']}, {row['depths']} depths, {row['mirrors']} mirrors "
-          f"({samples:.3g} samples); render {render_s:.1f} s; load average {row['load']:.1f}")
-    print("| device | first call (s) | s per depth map | samples/s | kept | median rel. error | Python loop (s) "
-          "| speed-up |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- |")
-    loop = f"{row['loop_s']:.1f}" if loop_depths else "not run"
-    speedup = f"{row['speedup']:.0f}x" if loop_depths else ""
-    print(f"| {device} | {first_s:.1f} | {sweep_s:.3f} | {row['samples_per_s']:.3g} | {row['kept']:.1%} "
-          f"| {row['median_error']:.2%} | {loop} | {speedup} |")
+          f"({samples:.3g} samples); render {render_s:.1f} s; load average {row['load']:.1f} at the start, "
+          f"{row['load_end']:.1f} at the end")
+    print("| device | first call (s) | s per depth map (CPU s) | samples/s | kept | median rel. error "
+          "| Python loop (s) (CPU s) | speed-up wall | speed-up CPU s |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    loop = f"{row['loop_s']:.2f} ({row['loop_cpu_s']:.2f})" if loop_depths else "not run"
+    speedup = f"{row['speedup']:.1f}x | {row['cpu_speedup']:.1f}x" if loop_depths else " | "
+    print(f"| {device} | {first_s:.1f} | {sweep_s:.3f} ({sweep_cpu_s:.3f}) | {row['samples_per_s']:.3g} "
+          f"| {row['kept']:.1%} | {row['median_error']:.2%} | {loop} | {speedup} |")
 
 
 if __name__ == "__main__":
