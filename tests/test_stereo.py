@@ -1,12 +1,12 @@
 """Plane-sweep stereo through mirror rigs (quadproj.stereo): depth of textured scenes rendered by backward tracing,
-the sweep kernel's projection against CatadioptricCamera.project, the validity rule and bad inputs."""
+the validity rule and bad inputs (the sweep kernel's samples against CatadioptricCamera.project:
+tests/test_stereo_warm.py)."""
 import numpy as np
 import pytest
 
 import quadproj
 from quadproj.maps import ScenePlane
 from quadproj.maps.views import EquirectangularView, PerspectiveView
-from quadproj.engine.stereo import sweep_samples
 from quadproj.stereo import SweepRule, plane_sweep, rigs, scenes
 from quadproj.stereo.sweep import bilinear_colours
 from quadproj.stereo.view_rays import depth_rays
@@ -102,40 +102,6 @@ def test_pairs_of_cameras_and_images_match_the_rig(hyperboloids):
     pairs = plane_sweep([(camera, image) for camera in rig.mirrors], None, small, DEPTHS, device="cpu")
     np.testing.assert_array_equal(whole.valid, pairs.valid)
     np.testing.assert_allclose(whole.depth[whole.valid], pairs.depth[pairs.valid])
-
-
-def _ramps(pinhole):
-    """Grey images (2, H, W) whose value is the pixel's u and v: a bilinear sample of them is the pixel."""
-    v, u = np.mgrid[0:pinhole.height, 0:pinhole.width].astype(np.float32)
-    return np.stack([u, v])
-
-
-def test_kernel_projection_matches_the_camera(hyperboloids):
-    rig = hyperboloids[0]
-    pinhole = rig.camera
-    # the rig's hyperboloids (fast path) and a cone (no fast path: the full solve) in front of the camera
-    cone = quadproj.CatadioptricCamera(quadproj.Mirror.cone(np.radians(60), nappe="upper", z_rim=0.05), pinhole,
-                                       mirror_R=rigs.axis_rotation([0.1, -0.1, 1.0]), mirror_t=(0.0, 0.05, 0.5))
-    cameras = list(rig.mirrors) + [cone]
-    view = rigs.view_behind(rig, width=20, height=15, fov_degrees=120)
-    rays, _ = depth_rays(view)
-    depths = np.array([0.3, 0.8, 2.5])
-    ramps = _ramps(pinhole)
-    u = sweep_samples(view.center, rays, depths, cameras, np.zeros(len(cameras), np.int32), ramps, device="cpu")
-    v = sweep_samples(view.center, rays, depths, cameras, np.ones(len(cameras), np.int32), ramps, device="cpu")
-    points = (view.center + depths[None, :, None] * rays[:, None, :]).reshape(-1, 3)
-    seen = 0
-    for m, camera in enumerate(cameras):
-        expected = camera.project(points)
-        kernel_valid = np.isfinite(u[:, :, m].ravel())
-        np.testing.assert_array_equal(kernel_valid, expected.valid, err_msg=f"mirror {m}")
-        inner = expected.valid & np.all((expected.pixels > 0) & (expected.pixels < [pinhole.width - 1,
-                                                                                   pinhole.height - 1]), axis=1)
-        got = np.column_stack([u[:, :, m].ravel(), v[:, :, m].ravel()])[inner]
-        np.testing.assert_allclose(got, expected.pixels[inner], atol=2e-3)
-        seen += inner.sum()
-        assert inner.sum() > 0, f"mirror {m} shows none of the test points"
-    assert seen > 100
 
 
 def test_scene_render_against_forward_projection(balls):
