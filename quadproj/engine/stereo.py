@@ -1,5 +1,6 @@
 """Host side of the plane-sweep kernels (kernels/stereo.py): the mirrors' parameters, the depth tiles and the
 copies. Called by quadproj.stereo.plane_sweep, which checks the inputs."""
+import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -13,6 +14,8 @@ COST_KINDS = {"zncc": 0, "variance": 1}
 """The cost names of plane_sweep and their codes in kernels/stereo_cost.py (COST_ZNCC, COST_VARIANCE)."""
 GPU_TILE_SAMPLES = 1 << 26
 """Samples (pixels x depths x mirrors, 4 bytes each) held on a GPU at once: depths are swept in tiles of this."""
+CPU_COST_TILE = 1 << 22
+"""(pixel, depth, pair) moments (24 bytes each) that one CPU thread's cost tile holds at most."""
 
 
 def mirror_tables(cameras, device):
@@ -51,10 +54,15 @@ def sweep_costs(center, rays, view_shape, depths, cameras, image_of_mirror, grey
         from tqdm import tqdm
 
         bar = tqdm(total=n_depths, desc="plane sweep", unit="depth")
+    lock = threading.Lock()
+
+    done = [0.0]  # depths' worth of work finished (fractions from the CPU's blocks), shown rounded down
 
     def step(depths_done):
         if bar is not None:
-            bar.update(depths_done)
+            with lock:
+                done[0] += depths_done
+                bar.update(int(done[0] + 1e-9) - bar.n)
 
     if device != "cpu":
         # tiles of depths, each one launch of all pixels (warm along the tile's depths), its samples kept there
@@ -74,31 +82,36 @@ def sweep_costs(center, rays, view_shape, depths, cameras, image_of_mirror, grey
 def cpu_sweep(center, rays, view_shape, depths, cameras, image_of_mirror, grey_images, window, cost, threads,
               solver, cost_volume, seen_by, step):
     """sweep_costs on the CPU, where Warp runs one launch on one thread: the samples of every depth in blocks
-    of pixels (so each pixel's depths are warm-started along its whole ray), one block per thread, then the
-    costs in tiles of depths (the window needs every pixel), one per thread; fills cost_volume and seen_by
-    (P, D); ``step(depths)`` reports progress (half the depths after the samples, half after the costs)."""
+    of pixels (so each pixel's depths are warm-started along its whole ray), a few blocks per thread, then the
+    costs in tiles of depths (the window needs every pixel; one per thread at least, CPU_COST_TILE moments at
+    most); fills cost_volume and seen_by (P, D); ``step(depths)`` reports progress (the samples count for half
+    the depths, the costs for the other half)."""
     wp = warp()
     from ..kernels import stereo as sample_kernels, stereo_cost as cost_kernels
 
     count, n_depths = len(rays), len(depths)
     samples = np.empty((count, n_depths, len(cameras)), dtype=np.float32)
 
+    groups = len(cameras) * (len(cameras) - 1) // 2 if cost == "zncc" else 1
+    blocks = even_parts(count, 4 * threads)
+    tiles = even_parts(n_depths, max(threads, -(-count * n_depths * groups // CPU_COST_TILE)))
+
     def sample_block(block):
         samples[block[0]:block[1]] = launch_samples(center, rays[block[0]:block[1]], depths, cameras,
                                                     image_of_mirror, grey_images, "cpu", solver).numpy()
+        step(n_depths / 2 / len(blocks))
 
     def cost_tile(tile):
         tile_samples = wp.array(np.ascontiguousarray(samples[:, tile[0]:tile[1]]), dtype=wp.float32, device="cpu")
         cost_volume[:, tile[0]:tile[1]], seen_by[:, tile[0]:tile[1]] = launch_costs(tile_samples, view_shape,
                                                                                     window, cost)
+        step((tile[1] - tile[0]) / 2)
 
     for module in (sample_kernels, cost_kernels):  # load (compile) the modules once before threads launch
         wp.load_module(module, device="cpu")
     with ThreadPoolExecutor(max_workers=threads) as pool:
-        list(pool.map(sample_block, even_parts(count, threads)))
-        step(n_depths // 2)
-        list(pool.map(cost_tile, even_parts(n_depths, threads)))
-    step(n_depths - n_depths // 2)
+        list(pool.map(sample_block, blocks))
+        list(pool.map(cost_tile, tiles))
 
 
 def launch_costs(samples, view_shape, window, cost):
