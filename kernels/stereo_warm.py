@@ -14,13 +14,12 @@ samples equal to CatadioptricCamera.project's.
 """
 import warp as wp
 
-from ..core import tables
+from .fast_path import CERTIFIED_BEYOND_RIM, CERTIFIED_REFLECTION, FAST_POLISH_ITERATIONS, NOT_CERTIFIED
 from .geometry import make_geometry
 from .precision import FLOAT64
 
 _geometry = make_geometry(FLOAT64)
 _tol = FLOAT64.tolerances
-FAST_POLISH_ITERATIONS = wp.constant(tables.FAST_POLISH_ITERATIONS)
 WARM_STOP_STEP = wp.constant(_tol.converged_step ** 0.5)
 """warm_newton stops after a step below this x (1 + |M|): Newton converges quadratically, so the M it returns
 is then within ~ converged_step of the root, as the fast path's rule leaves it, one iteration sooner (that rule
@@ -29,9 +28,6 @@ SURFACE_TOL = wp.constant(_tol.surface)
 CLIP_TOL = wp.constant(_tol.clip)
 RIM_SLACK = wp.constant(_tol.rim_slack)
 FARTHEST_POINT = wp.constant(_tol.farthest_point)
-WARM_REFUSED = wp.constant(int(tables.Certified.NOT_CERTIFIED))
-WARM_REFLECTION = wp.constant(int(tables.Certified.REFLECTION))
-WARM_BEYOND_RIM = wp.constant(int(tables.Certified.BEYOND_RIM))
 
 
 @wp.func
@@ -61,40 +57,40 @@ def warm_newton(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: w
 @wp.func
 def warm_certificate(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
                      z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
-    """fast_path.is_certified of a converged M: WARM_REFLECTION (the only valid reflection), WARM_BEYOND_RIM (the
-    clipped mirror shows none), else WARM_REFUSED."""
+    """fast_path.is_certified of a converged M: CERTIFIED_REFLECTION (the only valid reflection),
+    CERTIFIED_BEYOND_RIM (the clipped mirror shows none), else NOT_CERTIFIED."""
     zero = wp.float64(0.0)
     if not (wp.length(m) < wp.float64(1e6)):
-        return int(WARM_REFUSED)
+        return int(NOT_CERTIFIED)
     grad = _geometry.mirror_gradient(m, A, B)
     if not (wp.abs(_geometry.mirror_value(m, A, B, C)) <= wp.float64(SURFACE_TOL) * wp.length(grad)):
-        return int(WARM_REFUSED)
+        return int(NOT_CERTIFIED)
     if A < zero and not (sheet_side * (m[2] + B / (wp.float64(2.0) * A)) > zero):  # the other sheet
-        return int(WARM_REFUSED)
+        return int(NOT_CERTIFIED)
     outside = m[2] < z_min - wp.float64(CLIP_TOL) or m[2] > z_max + wp.float64(CLIP_TOL)
     far_outside = m[2] < z_min - wp.float64(RIM_SLACK) or m[2] > z_max + wp.float64(RIM_SLACK)
     if outside and not far_outside:
-        return int(WARM_REFUSED)
+        return int(NOT_CERTIFIED)
     if not (wp.dot(grad, cop - m) > zero and wp.dot(grad, point - m) > zero):
-        return int(WARM_REFUSED)
+        return int(NOT_CERTIFIED)
     if not (_geometry.reflection_residual(m, cop, point, A, B) <= _geometry.reflection_tolerance(m, cop, point)):
-        return int(WARM_REFUSED)
+        return int(NOT_CERTIFIED)
     if far_outside:
-        return int(WARM_BEYOND_RIM)
+        return int(CERTIFIED_BEYOND_RIM)
     if (_geometry.segment_blocked(m, cop, A, B, z_min, z_max) != 0
             or _geometry.segment_blocked(m, point, A, B, z_min, z_max) != 0):
-        return int(WARM_REFUSED)
-    return int(WARM_REFLECTION)
+        return int(NOT_CERTIFIED)
+    return int(CERTIFIED_REFLECTION)
 
 
 @wp.func
 def warm_reflection(start: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
                     C: wp.float64, z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
-    """(M, outcome) of Newton from ``start`` and the certificate (solve frame); WARM_REFUSED for a point too far
+    """(M, outcome) of Newton from ``start`` and the certificate (solve frame); NOT_CERTIFIED for a point too far
     for the fast path (fast_path.certified_reflection's farthest_point) or where Newton does not converge."""
     if not (wp.max(wp.max(wp.abs(point[0]), wp.abs(point[1])), wp.abs(point[2])) < wp.float64(FARTHEST_POINT)):
-        return start, int(WARM_REFUSED)
+        return start, int(NOT_CERTIFIED)
     m, converged = warm_newton(start, cop, point, A, B, C)
     if converged == 0:
-        return m, int(WARM_REFUSED)
+        return m, int(NOT_CERTIFIED)
     return m, warm_certificate(m, cop, point, A, B, C, z_min, z_max, sheet_side)
