@@ -25,6 +25,23 @@ from .stereo_warm import warm_reflection  # noqa: E402
 
 
 
+@wp.struct
+class SweepInputs:
+    """What both sample kernels read. The scene point of (p, d) is center + depths[d] * rays[p] (world; ``rays``
+    already scaled so that the depth is the view's: z for a perspective view, distance for a panorama).
+    ``cameras[m]``: mirror m's pinhole and pose (the mirror frame: x_world = mirror_R x_mirror + mirror_t);
+    ``mirrors[m]``: its ProjectionParameters (COP in the mirror frame); ``images[image_of_mirror[m]]``: the grey
+    image (H, W) that shows it."""
+
+    center: wp.vec3d
+    rays: wp.array(dtype=wp.vec3d)
+    depths: wp.array(dtype=wp.float64)
+    mirrors: wp.array(dtype=ProjectionParameters)
+    cameras: wp.array(dtype=CatadioptricParameters)
+    image_of_mirror: wp.array(dtype=wp.int32)
+    images: wp.array3d(dtype=wp.float32)
+
+
 @wp.func
 def pending():
     """PENDING, +inf: a sample sweep_samples_kernel leaves to the full solve (real samples are finite or NaN)."""
@@ -63,24 +80,17 @@ def pixel_of_solve_point(m: wp.vec3d, camera: CatadioptricParameters, params: Pr
 
 @wp.kernel(enable_backward=False)
 def sweep_samples_kernel(
-    center: wp.vec3d,
-    rays: wp.array(dtype=wp.vec3d),
-    depths: wp.array(dtype=wp.float64),
-    mirrors: wp.array(dtype=ProjectionParameters),
-    cameras: wp.array(dtype=CatadioptricParameters),
-    image_of_mirror: wp.array(dtype=wp.int32),
-    images: wp.array3d(dtype=wp.float32),
+    sweep: SweepInputs,
     # outputs
     samples: wp.array3d(dtype=wp.float32),
 ):
-    """samples[p, d, m] for every depth d: the grey value mirror m shows of the scene point center + depths[d] *
-    rays[p] (world; ``rays`` already scaled so that the depth is the view's: z for a perspective view, distance
-    for a panorama), NaN where mirror m shows no reflection of it inside its image, PENDING where the fast path
-    does not decide (full_solve_samples_kernel's). ``cameras[m]``: its pinhole and pose (the mirror frame:
-    x_world = mirror_R x_mirror + mirror_t); ``mirrors[m]``: its ProjectionParameters (COP in the mirror frame);
-    ``images[image_of_mirror[m]]``: the grey image (H, W) that shows it. One thread per (p, m), the depths in
-    order, each warm-started from the last (module docstring)."""
+    """samples[p, d, m] for every depth d: the grey value mirror m shows of the scene point (SweepInputs), NaN
+    where mirror m shows no reflection of it inside its image, PENDING where the fast path does not decide
+    (full_solve_samples_kernel's). One thread per (p, m), the depths in order, each warm-started from the last
+    (module docstring)."""
     p, m = wp.tid()
+    center, rays, depths, images = sweep.center, sweep.rays, sweep.depths, sweep.images
+    cameras, mirrors, image_of_mirror = sweep.cameras, sweep.mirrors, sweep.image_of_mirror
     ray = rays[p]
     finite = wp.isfinite(ray[0]) and wp.isfinite(ray[1]) and wp.isfinite(ray[2])
     camera = cameras[m]
@@ -128,26 +138,21 @@ def sweep_samples_kernel(
 
 @wp.kernel(enable_backward=False)
 def full_solve_samples_kernel(
-    center: wp.vec3d,
-    rays: wp.array(dtype=wp.vec3d),
-    depths: wp.array(dtype=wp.float64),
-    mirrors: wp.array(dtype=ProjectionParameters),
-    cameras: wp.array(dtype=CatadioptricParameters),
-    image_of_mirror: wp.array(dtype=wp.int32),
-    images: wp.array3d(dtype=wp.float32),
+    sweep: SweepInputs,
     solver: int,
     # in and out
     samples: wp.array3d(dtype=wp.float32),
 ):
-    """The PENDING samples of sweep_samples_kernel (arguments as there) by image_of_point (the whole projection:
-    the fast path, then the full solve with ``solver``); NaN where mirror m shows no reflection inside its image.
-    Every other sample is left as it is."""
+    """The PENDING samples of sweep_samples_kernel by image_of_point (the whole projection: the fast path, then
+    the full solve with ``solver``); NaN where mirror m shows no reflection inside its image. Every other sample
+    is left as it is."""
     p, d, m = wp.tid()
     if not wp.isinf(samples[p, d, m]):
         return
     samples[p, d, m] = wp.float32(wp.nan)
+    images = sweep.images
     pixel, _world, inside, _code, _best, _cop_r, _p_r, _cos_a, _sin_a = image_of_point(
-        center + depths[d] * rays[p], cameras[m], mirrors[m], wp.float64(images.shape[2]),
-        wp.float64(images.shape[1]), solver)
+        sweep.center + sweep.depths[d] * sweep.rays[p], sweep.cameras[m], sweep.mirrors[m],
+        wp.float64(images.shape[2]), wp.float64(images.shape[1]), solver)
     if inside != 0:
-        samples[p, d, m] = bilinear(images, image_of_mirror[m], pixel[0], pixel[1])
+        samples[p, d, m] = bilinear(images, sweep.image_of_mirror[m], pixel[0], pixel[1])

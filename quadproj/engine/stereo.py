@@ -149,20 +149,22 @@ def costs_of_samples(samples, view_shape, *, window, cost, device=None):
 
 
 def launch_samples(center, rays, depths, cameras, image_of_mirror, grey_images, device, solver="aberth"):
-    """sweep_samples_kernel on ``device``: the (P, D, M) Warp array of grey samples (NaN: mirror m shows no
-    reflection of the point in its image); arguments as for sweep_costs."""
+    """sweep_samples_kernel, then full_solve_samples_kernel on ``device``: the (P, D, M) Warp array of grey
+    samples (NaN: mirror m shows no reflection of the point in its image); arguments as for sweep_costs."""
     wp = warp()
-    from ..kernels.stereo import full_solve_samples_kernel, sweep_samples_kernel
+    from ..kernels.stereo import SweepInputs, full_solve_samples_kernel, sweep_samples_kernel
 
-    mirrors, poses = mirror_tables(cameras, device)
+    sweep = SweepInputs()
+    sweep.center = wp.vec3d(*center)
+    sweep.rays = wp.array(rays, dtype=wp.vec3d, device=device)
+    sweep.depths = wp.array(np.asarray(depths, dtype=np.float64), dtype=wp.float64, device=device)
+    sweep.mirrors, sweep.cameras = mirror_tables(cameras, device)
+    sweep.image_of_mirror = wp.array(np.asarray(image_of_mirror, dtype=np.int32), device=device)
+    sweep.images = wp.array(grey_images, dtype=wp.float32, device=device)
     samples = wp.empty((len(rays), len(depths), len(cameras)), dtype=wp.float32, device=device)
-    inputs = [wp.vec3d(*center), wp.array(rays, dtype=wp.vec3d, device=device),
-              wp.array(np.asarray(depths, dtype=np.float64), dtype=wp.float64, device=device), mirrors, poses,
-              wp.array(np.asarray(image_of_mirror, dtype=np.int32), device=device),
-              wp.array(grey_images, dtype=wp.float32, device=device)]
-    wp.launch(sweep_samples_kernel, dim=(len(rays), len(cameras)), inputs=inputs, outputs=[samples], device=device)
-    wp.launch(full_solve_samples_kernel, dim=samples.shape, inputs=inputs + [SOLVER_NAMES[solver]],
-              outputs=[samples], device=device)
+    wp.launch(sweep_samples_kernel, dim=(len(rays), len(cameras)), inputs=[sweep], outputs=[samples], device=device)
+    wp.launch(full_solve_samples_kernel, dim=samples.shape, inputs=[sweep, SOLVER_NAMES[solver]], outputs=[samples],
+              device=device)
     return samples
 
 
