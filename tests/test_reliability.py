@@ -7,7 +7,7 @@ import pytest
 
 import quadproj
 from quadproj import Mirror, Status
-from quadproj.geometry.rays import mirror_normals
+from quadproj.geometry.rays import first_hit, mirror_normals
 
 
 def reflection_error(m, cop, point, mirror):
@@ -280,3 +280,58 @@ def test_the_kernels_frame_is_where_the_mirror_is_smallest():
     assert Mirror.ellipsoid(1.0, 50.0, z_min=-1.0, z_max=1.0).size < 1.01  # a band about the equator: its rims
     z0, centred, scale = Mirror(0.0, 0.0, 4.0).working_frame(np.array([3.0, 0.0, 1e3]))
     assert z0 == 1e3 and scale == 2.0
+
+
+# F29 (fixed 2026-12-16): a clip bound within rounding of a pole opened a hole there (radius sqrt(2 R ulp)) that an
+# axial camera ray went through; the reflection at the far vertex behind it came back valid. Such a bound cuts
+# nothing (Mirror.effective_bounds allows the rounding of the poles, Mirror.extent_rounding).
+@pytest.mark.parametrize("offset", [0.0, 1e6])
+def test_a_bound_one_ulp_inside_a_pole_opens_no_hole(offset):
+    a, h = 104.97393446424762, 41.116235474074934  # the long fuzz run's oblate ellipsoid, scaled
+    bottom = offset - h
+    mirror = Mirror.ellipsoid(a, h, center_z=offset, z_min=float(np.nextafter(bottom, np.inf)))
+    assert mirror.effective_bounds() == (-math.inf, math.inf)
+    cop = np.array([5.2e-8, 0.0, offset - 493.3])
+    points = np.array([[0.0, 0.0, offset - 34.8], [0.0, 0.0, offset + 26.6], [0.0, 0.0, offset - 483.8]])
+    result = quadproj.forward_project(points, cop, mirror, device="cpu")
+    # the camera ray up the axis meets the closed ellipsoid first at its bottom vertex: no valid M above it
+    t = first_hit(cop[None], np.array([[0.0, 0.0, 1.0]]), Mirror.ellipsoid(a, h, center_z=offset))[0]
+    assert cop[2] + t == pytest.approx(bottom, abs=1e-6 * a)
+    assert np.all(result.mirror_points[result.valid, 2] <= bottom + 1e-6 * a)
+    assert not result.valid[:2].any()  # inside the ellipsoid: the bottom vertex reflects downwards only
+    # (at an offset of 1e6 the coefficients hold the vertex only to ~1e-5: C ~ 1e16)
+    vertex = mirror.extent()[0]
+    assert result.valid[2] and result.mirror_points[2, 2] == pytest.approx(vertex, abs=1e-9 * a + 1e-10 * offset)
+
+
+def test_a_bound_just_inside_a_pole_still_cuts():
+    mirror = Mirror.sphere(1.0, z_min=-1.0 + 1e-6)  # a real hole of radius 1.4e-3 at the bottom vertex
+    assert mirror.effective_bounds()[0] == -1.0 + 1e-6
+    result = quadproj.forward_project([[0.0, 0.0, 0.5]], [0.0, 0.0, -3.0], mirror, device="cpu")
+    assert result.valid[0] and result.mirror_points[0, 2] == pytest.approx(1.0)  # seen from inside, through it
+    paraboloid = Mirror.paraboloid(0.5, z_min=float(np.nextafter(0.0, 1.0)))
+    assert paraboloid.effective_bounds() == (-math.inf, math.inf)
+
+
+# fuzz long run, 2026-12-16: a COP 1.8e-10 (and 1e-10) from the apex of a cone clipped only there, 8e5 up the axis:
+# the apex's height -B/2A is known to an ulp (1.2e-10), so the call's length (the COP's distance from the apex) is
+# rounding; answers came back valid with the COP and the point on opposite sides of the exact cone
+@pytest.mark.parametrize("apex_z, distance", [(816083.9944863783, 1.7554150257776934e-10), (816083.9944863783, 1e-3),
+                                              (100.0, 1e-10)])
+def test_a_cop_within_rounding_of_a_far_apex_is_refused(apex_z, distance):
+    mirror = Mirror.cone(1.201504809638376, apex_z=apex_z, nappe="lower", z_rim=None)
+    assert mirror.is_scale_free
+    with pytest.raises(ValueError, match="farther from the cone's apex"):
+        quadproj.forward_project([[-731.5, 0.0, apex_z + 1465.7]], [distance, 0.0, apex_z], mirror, device="cpu")
+
+
+def test_a_cop_well_away_from_a_far_apex_is_projected():
+    apex_z = 816083.9944863783
+    mirror = Mirror.cone(1.201504809638376, apex_z=apex_z, nappe="lower", z_rim=None)
+    result = quadproj.forward_project([[-7.3, 0.0, apex_z + 14.7], [3.0, 1.0, apex_z - 9.0]], [1.0, 0.0, apex_z],
+                                      mirror, device="cpu")
+    assert result.status.shape == (2,)
+    for m, p, ok in zip(result.mirror_points, [[-7.3, 0.0, apex_z + 14.7], [3.0, 1.0, apex_z - 9.0]], result.valid):
+        if ok:  # on the cone (to the rounding of its coefficients at 8e5) and obeying the law of reflection
+            surface, sine = reflection_error(m, [1.0, 0.0, apex_z], p, mirror)
+            assert surface <= 1e-6 and sine <= 1e-6

@@ -29,7 +29,7 @@ def check_cop(cop, mirror):
     """cop as a finite (3,) array off the (clipped) mirror surface (farther than COP_ON_SURFACE length scales of
     the call, kernel_frame, to first order), for a length scale the kernels can square; ValueError otherwise."""
     cop = as_finite_vector3(cop, "cop")
-    scale = kernel_frame(cop, mirror)[2]
+    z0, _, scale = kernel_frame(cop, mirror)
     if scale == 0.0 and mirror.is_scale_free:  # the COP at the apex of a cone with no length of its own
         raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
     if not MIN_MIRROR_SIZE <= scale <= MAX_MIRROR_SIZE:
@@ -37,6 +37,13 @@ def check_cop(cop, mirror):
                 if mirror.is_scale_free else "the mirror's size (its length scale, Mirror.size)")
         raise ValueError(f"{what} must lie within {MIN_MIRROR_SIZE:g}..{MAX_MIRROR_SIZE:g} (squared lengths must "
                          f"neither underflow nor overflow); got {scale:g}: express the scene in other units")
+    if mirror.is_scale_free and np.finfo(np.float64).eps * abs(z0) > COP_ON_SURFACE * scale:
+        # the apex's height -B/2A is known to an ulp of z0: a COP that close to it (relative to its distance,
+        # the call's length) is on the surface as far as float64 can tell (issue 12: a COP 1.8e-10 from an apex
+        # at z = 8e5 gave valid answers on the wrong side of the cone)
+        raise ValueError(f"cop must lie farther from the cone's apex (z = {z0:g}) than 1e9 times the rounding of "
+                         f"the apex's height ({np.finfo(np.float64).eps * abs(z0):.2g}); got {scale:.3g} away: "
+                         f"move the COP or put the apex nearer z = 0")
     if distance_to_surface(cop, mirror) <= COP_ON_SURFACE and mirror.contains_height(cop[2]):
         raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
     return cop

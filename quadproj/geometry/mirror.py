@@ -175,12 +175,30 @@ class Mirror:
             return (-math.inf, self.C / self.B) if self.B > 0.0 else (self.C / self.B, math.inf)
         return -math.inf, math.inf
 
+    def extent_rounding(self) -> float:
+        """How far (z, caller's unit) the ends of ``extent`` may lie from the exact surface's poles: a few ulps of
+        the centre and the half height, and the rounding of the discriminant C + B^2/4A that gives the half
+        height (0 where the surface goes on forever)."""
+        if self.A > 0.0:
+            centre = -self.B / (2.0 * self.A)
+            terms = abs(self.C) + self.B * self.B / (4.0 * self.A)
+            half = math.sqrt(max(self.C + self.B * self.B / (4.0 * self.A), 0.0) / self.A)
+            half = max(half, math.sqrt(_EPS * terms / self.A))
+            return 8.0 * _EPS * (abs(centre) + half) + 4.0 * _EPS * terms / (2.0 * self.A * half)
+        if self.A == 0.0 and self.B != 0.0:
+            return 8.0 * _EPS * (abs(self.C / self.B) + abs(self.B))  # |B| = 4 f: its own length
+        return 0.0
+
     def effective_bounds(self) -> tuple[float, float]:
         """(z_min, z_max) with a bound that cuts nothing off the surface (z_max above a sphere, say) replaced by
-        +-inf: such a bound must not set the mirror's size, and with it every tolerance."""
+        +-inf: such a bound must not set the mirror's size, and with it every tolerance. A bound within the
+        rounding of a pole (``extent_rounding``) cuts nothing either: kept, it opened a hole of radius
+        sqrt(2 R ulp) at the pole that an axial ray went through (issue 12, F29: a bound one ulp above an
+        ellipsoid's bottom vertex gave a valid reflection at the top vertex behind it)."""
         lowest, highest = self.extent()
-        return (self.z_min if self.z_min > lowest else -math.inf,
-                self.z_max if self.z_max < highest else math.inf)
+        slack = self.extent_rounding()
+        return (self.z_min if self.z_min > lowest + slack else -math.inf,
+                self.z_max if self.z_max < highest - slack else math.inf)
 
     @property
     def size(self) -> float:
