@@ -20,6 +20,7 @@ def make_reflection(precision):
     tol = precision.tolerances
     TINY, RIM_SLACK, POLISH_STEP = tol.tiny, tol.rim_slack, tol.polish_step
     REFINE_STEP = 10.0 * tol.eps ** 0.5  # refine_reflection's finite-difference step (x (1 + |M|))
+    REFINE_STEP_MIN = 1e4 * tol.eps  # ... as the steps shrink, not below this (rounding of the miss vector)
     # polish_reflection refines a candidate whose reflection residual lies between these (radians): above a few
     # ulps (a polish that stalled), below 100x the validity tolerance (a candidate, not a stray seed)
     REFINE_FROM, REFINE_UP_TO = 64.0 * tol.eps, 100.0 * tol.reflection
@@ -82,18 +83,21 @@ def make_reflection(precision):
         """Gauss-Newton on the miss vector of the reflected camera ray (reflection_miss), M kept on the mirror
         and moved in its tangent plane, Jacobian by finite differences: unlike Fermat's equations it does not
         subtract nearly opposite unit vectors, so it reaches the point to ~1e-12 sizes near grazing incidence
-        where the polish stalls at 1e-9..5e-6 (numbers of tests/test_fuzz_findings.py F19, F23, F28). Four
-        steps; a step that does not shrink the miss is not taken."""
+        where the polish stalls at 1e-9..5e-6 (numbers of tests/test_fuzz_findings.py F19, F23, F28). At most
+        12 steps; a step that does not shrink the miss is not taken, and the differences are then taken again
+        over a step 100x shorter (down to REFINE_STEP_MIN): on a very flat hyperboloid at cos 1e-6 from grazing
+        the miss bends on the scale of the error itself, and four steps over the first difference step left M
+        up to 8.6e-5 sizes off (issue 12's "very flat hyperboloid"; tests/test_fuzz_scans.py)."""
         m = onto_mirror(m, A, B, C)
         miss = reflection_miss(m, cop, point, A, B)
-        for it in range(4):
+        h = T(REFINE_STEP) * (T(1.0) + wp.length(m))
+        for it in range(12):
             n = wp.normalize(mirror_gradient(m, A, B))
             helper = vec3(T(1.0), T(0.0), T(0.0))
             if wp.abs(n[0]) > T(0.9):
                 helper = vec3(T(0.0), T(1.0), T(0.0))
             e1 = wp.normalize(wp.cross(n, helper))
             e2 = wp.cross(n, e1)
-            h = T(REFINE_STEP) * (T(1.0) + wp.length(m))
             j1 = (reflection_miss(onto_mirror(m + h * e1, A, B, C), cop, point, A, B) - miss) / h
             j2 = (reflection_miss(onto_mirror(m + h * e2, A, B, C), cop, point, A, B) - miss) / h
             # least squares for the tangent step (s, t): the 2x2 normal equations
@@ -107,8 +111,15 @@ def make_reflection(precision):
             b2 = -wp.dot(j2, miss)
             trial = onto_mirror(m + ((a22 * b1 - a12 * b2) / det) * e1 + ((a11 * b2 - a12 * b1) / det) * e2, A, B, C)
             trial_miss = reflection_miss(trial, cop, point, A, B)
+            floor = T(REFINE_STEP_MIN) * (T(1.0) + wp.length(m))
             if not (wp.length(trial_miss) < wp.length(miss)):
-                break
+                if h <= floor:
+                    break
+                h = wp.max(T(0.01) * h, floor)  # differences over a shorter step, and try again
+                continue
+            # the next differences over a tenth of this step (not below 1e4 ulps): near grazing the miss bends
+            # on the scale of the error itself, and differences over a longer step are not its Jacobian
+            h = wp.min(h, wp.max(T(0.1) * wp.length(trial - m), floor))
             m = trial
             miss = trial_miss
         return m
