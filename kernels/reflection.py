@@ -84,14 +84,15 @@ def make_reflection(precision):
         and moved in its tangent plane, Jacobian by finite differences: unlike Fermat's equations it does not
         subtract nearly opposite unit vectors, so it reaches the point to ~1e-12 sizes near grazing incidence
         where the polish stalls at 1e-9..5e-6 (numbers of tests/test_fuzz_findings.py F19, F23, F28). At most
-        12 steps; a step that does not shrink the miss is not taken, and the differences are then taken again
-        over a step 100x shorter (down to REFINE_STEP_MIN): on a very flat hyperboloid at cos 1e-6 from grazing
-        the miss bends on the scale of the error itself, and four steps over the first difference step left M
-        up to 8.6e-5 sizes off (issue 12's "very flat hyperboloid"; tests/test_fuzz_scans.py)."""
+        24 steps; a step that does not shrink the miss is tried at a quarter of its length, then not taken, and
+        the differences are taken again over a step 100x shorter (down to REFINE_STEP_MIN), later ones over a
+        tenth of the last step: on a very flat hyperboloid at cos 1e-6 from grazing the miss bends on the scale
+        of the error itself, and four steps over the first difference step left M up to 1.8e-4 sizes off
+        (issue 12's "very flat hyperboloid"; tests/test_fuzz_scans.py, F33)."""
         m = onto_mirror(m, A, B, C)
         miss = reflection_miss(m, cop, point, A, B)
         h = T(REFINE_STEP) * (T(1.0) + wp.length(m))
-        for it in range(12):
+        for it in range(24):
             n = wp.normalize(mirror_gradient(m, A, B))
             helper = vec3(T(1.0), T(0.0), T(0.0))
             if wp.abs(n[0]) > T(0.9):
@@ -109,8 +110,12 @@ def make_reflection(precision):
                 break
             b1 = -wp.dot(j1, miss)
             b2 = -wp.dot(j2, miss)
-            trial = onto_mirror(m + ((a22 * b1 - a12 * b2) / det) * e1 + ((a11 * b2 - a12 * b1) / det) * e2, A, B, C)
+            step = ((a22 * b1 - a12 * b2) / det) * e1 + ((a11 * b2 - a12 * b1) / det) * e2
+            trial = onto_mirror(m + step, A, B, C)
             trial_miss = reflection_miss(trial, cop, point, A, B)
+            if not (wp.length(trial_miss) < wp.length(miss)):  # overshot where the miss bends: a quarter step
+                trial = onto_mirror(m + T(0.25) * step, A, B, C)
+                trial_miss = reflection_miss(trial, cop, point, A, B)
             floor = T(REFINE_STEP_MIN) * (T(1.0) + wp.length(m))
             if not (wp.length(trial_miss) < wp.length(miss)):
                 if h <= floor:

@@ -1,0 +1,160 @@
+"""Targeted scans of backward-traced pairs for the kinds of scene where issue 12's first ground-truth run missed
+"five ordinary points in 720k": an ellipsoid seen from inside (where the default also broke the shortest-path
+rule), a convex hyperboloid (Aberth failed where QR found the point), a very flat hyperboloid, and a COP 6e-8 sizes
+inside a concave hyperboloid (2 of 3 images found). (The fifth, a COP near a cylinder, is F4/F5 in
+test_fuzz_findings.py.) The original reproducers were not kept; these scans draw such scenes at random
+(deterministic seeds), trace at least ``QUADPROJ_SCAN_PAIRS`` (default 1e5) pairs per kind and require every one
+recovered, by the default call (or another valid image with a path no longer: the shortest-path rule) and among
+all_solutions, and every valid row to pass the independent check (tests/fuzz_strategies.py: check_rows).
+
+Measured 2026-12-16 (this 2-core VM, 1e5 pairs a kind): no miss seen from inside an ellipsoid or of a convex
+hyperboloid; the very flat hyperboloids (b/a = 3..100) missed 0.065% of pairs by accuracy (valid answers
+2e-8..1.8e-4 sizes from the traced point at cos 5e-8..8e-5 from grazing) until kernels/reflection.py:
+refine_reflection re-took its differences over shorter steps, 3 in 1e5 since (F33); a COP just inside a concave
+hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue's 0.01% (MISSES_ALLOWED).
+"""
+import math
+import os
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import quadproj
+from quadproj import Mirror
+
+from .fuzz_strategies import EPS, Frame, agreement_tolerance, centring_shift, check_rows, incidence_sine, traced_pairs
+
+PAIRS = int(float(os.environ.get("QUADPROJ_SCAN_PAIRS", 1e5)))
+PER_TRACE = 400  # pairs asked of each trace kind, per configuration
+TRACE_KINDS = [dict(distance=(0.02, 0.5)), dict(distance=(0.5, 5.0)), dict(distance=(5.0, 100.0)),
+               dict(min_incidence_deg=70.0, max_incidence_deg=89.5)]
+
+
+def _log_uniform(rng, lo, hi):
+    return float(np.exp(rng.uniform(np.log(lo), np.log(hi))))
+
+
+def _near_axis(rng, cop):
+    """Three COPs in ten moved to within 1e-8..1e-1 of the axis."""
+    if rng.random() < 0.3:
+        cop[:2] *= 10 ** rng.uniform(-8, -1)
+    return cop
+
+
+def ellipsoid_from_inside(rng):
+    """Ellipsoids (h/a = 0.2..5), clipped or not, with the COP inside."""
+    h = _log_uniform(rng, 0.2, 5.0)
+    z_min, z_max = [(-math.inf, math.inf), (rng.uniform(-h, 0.8 * h), math.inf), (-math.inf, rng.uniform(-0.8 * h, h)),
+                    (rng.uniform(-h, 0.0), rng.uniform(0.2 * h, h))][rng.integers(4)]
+    mirror = Mirror.ellipsoid(1.0, h, z_min=z_min, z_max=z_max)
+    while True:
+        u = rng.uniform(-1, 1, 3)
+        if u @ u < 0.9:
+            return mirror, _near_axis(rng, u * [1.0, 1.0, h])
+
+
+def convex_hyperboloid(rng):
+    """Upper sheets (b/a = 0.1..3), unclipped or with a rim, seen from outside the solid (a convex mirror)."""
+    b = _log_uniform(rng, 0.1, 3.0)
+    mirror = Mirror.hyperboloid(1.0, b, z_rim=None if rng.random() < 0.4 else 1.0 + rng.uniform(0.2, 5.0))
+    while True:
+        cop = _near_axis(rng, np.array([rng.normal() * 3, rng.normal() * 3, rng.uniform(-4, 6)]))
+        if not mirror.solid_contains(cop) and abs(mirror.radius_squared(cop[2]) - cop[0] ** 2 - cop[1] ** 2) > 1e-3:
+            return mirror, cop
+
+
+def flat_hyperboloid(rng):
+    """Very flat upper sheets (b/a = 3..100, nearly a plane cone), seen from anywhere."""
+    b = _log_uniform(rng, 3.0, 100.0)
+    mirror = Mirror.hyperboloid(1.0, b, z_rim=None if rng.random() < 0.5 else 1.0 + rng.uniform(0.01, 2.0))
+    while True:
+        cop = _near_axis(rng, np.array([rng.normal() * b, rng.normal() * b, rng.uniform(-3, 4)]))
+        if abs(mirror.radius_squared(cop[2]) - cop[0] ** 2 - cop[1] ** 2) > 1e-3 * b * b:
+            return mirror, cop
+
+
+def cop_just_inside_a_concave_hyperboloid(rng):
+    """Upper sheets (b/a = 0.2..3) with the COP inside the solid, 3e-9..3e-6 sizes from the surface."""
+    b = _log_uniform(rng, 0.2, 3.0)
+    rim = None if rng.random() < 0.4 else 1.0 + rng.uniform(0.5, 5.0)
+    mirror = Mirror.hyperboloid(1.0, b, z_rim=rim)
+    z = 1.0 + 10 ** rng.uniform(-6, -1) if rng.random() < 0.3 else rng.uniform(1.0, rim or 4.0)
+    phi = rng.uniform(0, 2 * np.pi)
+    rho = math.sqrt(mirror.radius_squared(z))
+    on = np.array([rho * math.cos(phi), rho * math.sin(phi), z])
+    normal = np.array([2 * on[0], 2 * on[1], 2 * mirror.A * z + mirror.B])
+    step = 10 ** rng.uniform(-8.5, -5.5) * mirror.size * normal / np.linalg.norm(normal)
+    return mirror, on - step if mirror.solid_contains(on - step) else on + step
+
+
+KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": convex_hyperboloid,
+         "flat_hyperboloid": flat_hyperboloid,
+         "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid}
+
+
+def _tolerance(frame, truth, points, cop):
+    """How far (caller's units) a right answer may be from the traced M: the agreement tolerance, the centring
+    shift, and the rounding floor near grazing incidence, 8 eps x path / cos (an angle known to eps moves M
+    along the surface by that much)."""
+    cos = np.sqrt(np.maximum(1.0 - incidence_sine(frame, truth, cop) ** 2, 1e-300))
+    path = np.linalg.norm(truth - cop, axis=1) + np.linalg.norm(points - truth, axis=1)
+    return agreement_tolerance(frame, truth) + centring_shift(frame, truth, cop) + 8 * EPS * path / cos
+
+
+def scan_configuration(mirror, cop, seed):
+    """(pairs, misses) for one scene: misses lists (what, status, error in sizes) for each pair not recovered."""
+    frame = Frame(mirror, cop)
+    scene = SimpleNamespace(mirror=lambda: mirror, cop=lambda: np.asarray(cop, float))
+    pairs, misses = 0, []
+    for k, trace in enumerate(TRACE_KINDS):
+        points, truth = traced_pairs(scene, PER_TRACE, seed * len(TRACE_KINDS) + k, **trace)
+        if len(points) == 0:
+            continue
+        pairs += len(points)
+        tol = _tolerance(frame, truth, points, cop)
+        true_path = check_rows(frame, truth, points, cop).path
+        every = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
+        default = quadproj.forward_project(points, cop, mirror, device="cpu")
+        for name, result in (("default", default), ("all_solutions", every)):  # no wrong answer marked valid
+            rows, slot = np.nonzero(result.valid if name == "all_solutions" else result.valid[:, None])
+            m = result.mirror_points[rows, slot] if name == "all_solutions" else result.mirror_points[rows]
+            bad = ~check_rows(frame, m, points[rows], cop).ok
+            misses += [(f"{name}: wrong valid", 0, math.nan)] * int(bad.sum())
+        err = np.where(every.valid, np.linalg.norm(every.mirror_points - truth[:, None], axis=2), np.inf).min(axis=1)
+        for i in np.flatnonzero(err > tol):
+            misses.append(("all_solutions: traced M not among the images", int(every.status[i]), err[i] / frame.size))
+        # the default: the traced M, or an image whose path is no longer (the shortest path wins) ...
+        path = check_rows(frame, np.where(default.valid[:, None], default.mirror_points, truth), points, cop).path
+        near = np.linalg.norm(default.mirror_points - truth, axis=1) <= tol
+        recovered = default.valid & (near | (path <= true_path + tol))
+        for i in np.flatnonzero(~recovered):
+            misses.append(("default: not recovered", int(default.status[i]), err[i] / frame.size))
+        # ... and no longer than any image all_solutions finds
+        every_path = np.where(every.valid, np.linalg.norm(every.mirror_points - cop, axis=2)
+                              + np.linalg.norm(points[:, None] - every.mirror_points, axis=2), np.inf).min(axis=1)
+        longer = default.valid & (path > every_path + tol)
+        misses += [("default: not the shortest path", 0, math.nan)] * int(longer.sum())
+    return pairs, misses
+
+
+# open findings (strict xfail reproducers in test_fuzz_findings.py): the fraction of pairs they may miss, the
+# issue's bar of 99.99% recovered (measured 2026-12-16: 3 and 1 in 1e5; the flat ones were 6.5e-4 before the fix)
+MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
+                  "cop_just_inside_a_concave_hyperboloid": 1e-4}  # F34
+
+
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_traced_pairs_of_the_issue_12_misses_are_all_recovered(kind):
+    rng = np.random.default_rng(sorted(KINDS).index(kind) + 12)
+    pairs, misses, configuration = 0, [], 0
+    while pairs < PAIRS:
+        mirror, cop = KINDS[kind](rng)
+        n, found = scan_configuration(mirror, cop, configuration)
+        pairs, configuration = pairs + n, configuration + 1
+        misses += [(mirror, cop.tolist(), *miss) for miss in found]
+    assert pairs >= PAIRS
+    wrong = [miss for miss in misses if "wrong valid" in miss[2]]
+    assert not wrong, f"{len(wrong)} wrong valid rows: {wrong[:3]}"
+    allowed = math.floor(MISSES_ALLOWED.get(kind, 0.0) * pairs)
+    assert len(misses) <= allowed, f"{len(misses)} of {pairs} traced pairs ({configuration} scenes): {misses[:3]}"
