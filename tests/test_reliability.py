@@ -9,6 +9,8 @@ import quadproj
 from quadproj import Mirror, Status
 from quadproj.geometry.rays import first_hit, mirror_normals
 
+from .fuzz_strategies import Frame, check_rows
+
 
 def reflection_error(m, cop, point, mirror):
     """(distance of M to the surface / size, sine of the angle between the ray bisector and the normal)."""
@@ -335,3 +337,22 @@ def test_a_cop_well_away_from_a_far_apex_is_projected():
         if ok:  # on the cone (to the rounding of its coefficients at 8e5) and obeying the law of reflection
             surface, sine = reflection_error(m, [1.0, 0.0, apex_z], p, mirror)
             assert surface <= 1e-6 and sine <= 1e-6
+
+
+# fuzz long run, 2026-12-16: a needle-like hyperboloid (b/a = 0.06) far up the axis, centred at its centre, had
+# size b^2/a (sqrt|C|), 16x less than its vertex's distance: the full solve said NOT_A_REFLECTION for the valid
+# reflections the fast path found. Its size now counts its kept vertices (Mirror._own_length)
+@pytest.mark.parametrize("offset", [0.0, 495.876642670329])
+def test_a_needle_hyperboloid_is_sized_by_its_vertex(offset):
+    a, b = 0.06262573709719371, 0.06262573709719371 * 0.0626257372958873
+    mirror = Mirror.hyperboloid(a, b, center_z=offset)
+    assert mirror.centred()[1].size == pytest.approx(a)
+    cop = np.array([-0.05414319611123526, 0.19321988589554379, offset + 0.0395069376])
+    points = np.array([[-0.013699086839194251, 0.14388621561561069, offset - 0.2368350],
+                       [-0.04679061706369175, 0.2187042624215901, offset - 0.1884020],
+                       [0.00776287193081448, -0.19881911789496906, offset - 0.0837402]])
+    frame = Frame(mirror, cop)
+    for options in ({}, dict(fast_path=False), dict(fast_path=False, solver="qr")):
+        result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
+        assert result.valid.all(), (options, result.status)
+        assert check_rows(frame, result.mirror_points, points, cop).ok.all()

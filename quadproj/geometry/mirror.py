@@ -219,7 +219,7 @@ class Mirror:
     def _own_length(self) -> float:
         """The largest of sqrt|C|, |B|, the finite effective clip heights and the rim radii there, and for an
         ellipsoid the heights of its kept poles (a prolate one reaches farther along the axis than sqrt C: issue
-        12, F7, F27); 0 if none."""
+        12, F7, F27), for a two-sheet hyperboloid those of its kept vertices; 0 if none."""
         parts = [math.sqrt(abs(self.C)), abs(self.B)]
         z_min, z_max = self.effective_bounds()
         for z in (z_min, z_max):
@@ -228,7 +228,18 @@ class Mirror:
                 parts.append(math.sqrt(max(self.radius_squared(z), 0.0)))
         if self.A > 0.0:
             parts += [abs(pole) for pole in self.extent() if z_min <= pole <= z_max]
+        elif self.A < 0.0 and not self.is_cone and self.C + self.B * self.B / (4.0 * self.A) < 0.0:
+            parts += [abs(vertex) for vertex in self._hyperboloid_vertices() if z_min <= vertex <= z_max]
         return max(parts)
+
+    def _hyperboloid_vertices(self) -> tuple[float, float]:
+        """Heights of the two vertices of a two-sheet hyperboloid (A < 0, C + B^2/4A < 0). A needle-like one
+        (b/a small) centred at its centre has sqrt|C| = b^2/a, far less than the distance a of its vertices:
+        they count in its size, as an ellipsoid's poles do (issue 12, long fuzz run: b/a = 0.06 had size b^2/a,
+        and the full solve said NOT_A_REFLECTION where the fast path found valid reflections)."""
+        centre = -self.B / (2.0 * self.A)
+        half = math.sqrt((self.C + self.B * self.B / (4.0 * self.A)) / self.A)
+        return centre - half, centre + half
 
     def equation(self) -> str:
         """The surface and its clip range as text, e.g. 'x^2 + y^2 - 0.64 z^2 + 0.64 = 0, -3 <= z <= 0'."""
