@@ -24,6 +24,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F32 needle hyperboloid, near-axial COP
                                                 F33 very flat hyperboloid near grazing
                                                 F34 COP just inside a concave hyperboloid
+                                                F35 paraboloid, far COP: full solve
 """
 
 import importlib
@@ -589,3 +590,18 @@ def test_f34_cop_just_inside_a_concave_hyperboloid_accuracy():
     result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True)
     error = np.nanmin(np.linalg.norm(result.mirror_points[0] - m, axis=1)) / Frame(mirror, cop).size
     assert error <= 2e-9
+
+
+# F35 (long fuzz run, 2026-12-16): an unclipped paraboloid seen from 1.1e5 sizes: the fast path finds a reflection
+# 86 sizes out (the check passes), the full solve says NOT_A_REFLECTION (Aberth and QR; F13's kind, just inside its
+# 100-size exclusion)
+@pytest.mark.xfail(strict=True, reason="F35: a paraboloid seen from 1.1e5 sizes, M 86 sizes out: the full solve "
+                   "says NOT_A_REFLECTION where the fast path finds it")
+@pytest.mark.parametrize("solver", ["aberth", "qr"])
+def test_f35_far_cop_paraboloid_full_solve(solver):
+    mirror = Mirror(0.0, 4.0, -8.770908132840614)
+    cop = [0.0, -108617.32767419824, -2.1927270332101534]
+    point = [-20441.548193191567, 36510.370037740475, 672.4101062126944]
+    fast = quadproj.forward_project([point], cop, mirror, device="cpu")
+    assert fast.valid[0] and check_rows(Frame(mirror, cop), fast.mirror_points, [point], cop).ok[0]
+    assert_reflects(mirror, cop, point, fast.mirror_points[0], fast_path=False, solver=solver)
