@@ -219,7 +219,7 @@ class Mirror:
     def _own_length(self) -> float:
         """The largest of sqrt|C|, |B|, the finite effective clip heights and the rim radii there, and for an
         ellipsoid the heights of its kept poles (a prolate one reaches farther along the axis than sqrt C: issue
-        12, F7, F27), for a two-sheet hyperboloid those of its kept vertices; 0 if none."""
+        12, F7, F27), for a two-sheet hyperboloid the height of its nearer kept vertex; 0 if none."""
         parts = [math.sqrt(abs(self.C)), abs(self.B)]
         z_min, z_max = self.effective_bounds()
         for z in (z_min, z_max):
@@ -229,14 +229,15 @@ class Mirror:
         if self.A > 0.0:
             parts += [abs(pole) for pole in self.extent() if z_min <= pole <= z_max]
         elif self.A < 0.0 and not self.is_cone and self.C + self.B * self.B / (4.0 * self.A) < 0.0:
-            parts += [abs(vertex) for vertex in self._hyperboloid_vertices() if z_min <= vertex <= z_max]
+            kept = [abs(vertex) for vertex in self._hyperboloid_vertices() if z_min <= vertex <= z_max]
+            parts += [min(kept)] if kept else []  # the nearer: a sheet 1e7 away does not size the near one
         return max(parts)
 
     def _hyperboloid_vertices(self) -> tuple[float, float]:
         """Heights of the two vertices of a two-sheet hyperboloid (A < 0, C + B^2/4A < 0). A needle-like one
         (b/a small) centred at its centre has sqrt|C| = b^2/a, far less than the distance a of its vertices:
-        they count in its size, as an ellipsoid's poles do (issue 12, long fuzz run: b/a = 0.06 had size b^2/a,
-        and the full solve said NOT_A_REFLECTION where the fast path found valid reflections)."""
+        the nearer kept one counts in its size, as an ellipsoid's poles do (issue 12, long fuzz run: b/a = 0.06
+        had size b^2/a, and the full solve said NOT_A_REFLECTION where the fast path found valid reflections)."""
         centre = -self.B / (2.0 * self.A)
         half = math.sqrt((self.C + self.B * self.B / (4.0 * self.A)) / self.A)
         return centre - half, centre + half
