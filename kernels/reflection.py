@@ -117,6 +117,8 @@ def make_reflection(precision):
                 trial = onto_mirror(m + T(0.25) * step, A, B, C)
                 trial_miss = reflection_miss(trial, cop, point, A, B)
             floor = T(REFINE_STEP_MIN) * (T(1.0) + wp.length(m))
+            if wp.length(mirror_gradient(trial, A, B)) < T(1e-6) * (T(1.0) + wp.length(trial)):
+                break  # a cone's apex, where the normal (and so the miss) means nothing: no step there
             if not (wp.length(trial_miss) < wp.length(miss)):
                 if h <= floor:
                     break

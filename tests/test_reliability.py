@@ -356,3 +356,19 @@ def test_a_needle_hyperboloid_is_sized_by_its_vertex(offset):
         result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
         assert result.valid.all(), (options, result.status)
         assert check_rows(frame, result.mirror_points, points, cop).ok.all()
+
+
+# long fuzz run on this branch, 2026-12-16: refine_reflection, given more and shorter steps, walked a candidate onto a
+# cone's apex, where the gradient vanishes and the normal is arbitrary: a 'reflection' there came back valid with
+# P and the COP on opposite sides of the cone. It takes no step onto a point where the gradient vanishes.
+def test_no_reflection_is_valid_at_a_cone_apex():
+    mirror = Mirror(-0.4090919389163404, -490.57731876589236, 147073.36101821135, z_min=-602.5929913278196,
+                    z_max=-599.5929913278196)
+    cop = np.array([9.959516461615258e-10, 0.0, -595.5726803502178])
+    points = np.array([[0.0, 0.0, -602.191752606411], [0.0, 0.0, -603.3156947942763]])
+    for options in ({}, dict(fast_path=False), dict(solver="qr")):
+        result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
+        if result.valid.any():
+            assert check_rows(Frame(mirror, cop), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
+        apex = np.linalg.norm(result.mirror_points - [0.0, 0.0, mirror.apex_z], axis=1)
+        assert not np.any(result.valid & (apex < 1e-6))
