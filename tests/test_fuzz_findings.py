@@ -25,6 +25,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F33 very flat hyperboloid near grazing
                                                 F34 COP just inside a concave hyperboloid
                                                 F35 paraboloid, far COP: full solve
+                                                F36 unclipped cylinder, far COP: wrong valid
 """
 
 import importlib
@@ -605,3 +606,19 @@ def test_f35_far_cop_paraboloid_full_solve(solver):
     fast = quadproj.forward_project([point], cop, mirror, device="cpu")
     assert fast.valid[0] and check_rows(Frame(mirror, cop), fast.mirror_points, [point], cop).ok[0]
     assert_reflects(mirror, cop, point, fast.mirror_points[0], fast_path=False, solver=solver)
+
+
+# F36 (long fuzz run, 2026-12-16; also on main at 5431584): an unclipped cylinder seen from 1e5 sizes away (the
+# kernels work at the COP's height, Mirror.working_frame, 7.5e4 sizes from these points just off the surface):
+# valid answers whose law of reflection misses by up to 1e-4 rad (the checker allows ~1e-7)
+@pytest.mark.xfail(strict=True, reason="F36: an unclipped cylinder seen from 1e5 sizes: valid answers that break the "
+                   "law of reflection by up to 1e-4 rad (the frame at the COP's height, far from the points)")
+def test_f36_unclipped_cylinder_far_cop_wrong_valid():
+    mirror = Mirror(0.0, 0.0, 1.0)
+    cop = [0.0, -72242.26306283343, 75480.71132242942]
+    points = np.array([[-0.9337029174363637, -0.35804894491111194, 1.0314168208661432],
+                       [0.9960054858494184, -0.08929293946498823, -1.2793868073087888],
+                       [-0.9954686781590135, -0.09511160379199635, 2.0646658094342554]])
+    result = quadproj.forward_project(points, cop, mirror, device="cpu")
+    assert result.valid.any()  # (the reproducer still reaches the rows)
+    assert check_rows(Frame(mirror, cop), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
