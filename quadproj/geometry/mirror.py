@@ -175,12 +175,30 @@ class Mirror:
             return (-math.inf, self.C / self.B) if self.B > 0.0 else (self.C / self.B, math.inf)
         return -math.inf, math.inf
 
+    def extent_rounding(self) -> float:
+        """How far (z, caller's unit) the ends of ``extent`` may lie from the exact surface's poles: a few ulps of
+        the centre and the half height, and the rounding of the discriminant C + B^2/4A that gives the half
+        height (0 where the surface goes on forever)."""
+        if self.A > 0.0:
+            centre = -self.B / (2.0 * self.A)
+            terms = abs(self.C) + self.B * self.B / (4.0 * self.A)
+            half = math.sqrt(max(self.C + self.B * self.B / (4.0 * self.A), 0.0) / self.A)
+            half = max(half, math.sqrt(_EPS * terms / self.A))
+            return 8.0 * _EPS * (abs(centre) + half) + 4.0 * _EPS * terms / (2.0 * self.A * half)
+        if self.A == 0.0 and self.B != 0.0:
+            return 8.0 * _EPS * (abs(self.C / self.B) + abs(self.B))  # |B| = 4 f: its own length
+        return 0.0
+
     def effective_bounds(self) -> tuple[float, float]:
         """(z_min, z_max) with a bound that cuts nothing off the surface (z_max above a sphere, say) replaced by
-        +-inf: such a bound must not set the mirror's size, and with it every tolerance."""
+        +-inf: such a bound must not set the mirror's size, and with it every tolerance. A bound within the
+        rounding of a pole (``extent_rounding``) cuts nothing either: kept, it opened a hole of radius
+        sqrt(2 R ulp) at the pole that an axial ray went through (issue 12, F29: a bound one ulp above an
+        ellipsoid's bottom vertex gave a valid reflection at the top vertex behind it)."""
         lowest, highest = self.extent()
-        return (self.z_min if self.z_min > lowest else -math.inf,
-                self.z_max if self.z_max < highest else math.inf)
+        slack = self.extent_rounding()
+        return (self.z_min if self.z_min > lowest + slack else -math.inf,
+                self.z_max if self.z_max < highest - slack else math.inf)
 
     @property
     def size(self) -> float:
@@ -201,7 +219,7 @@ class Mirror:
     def _own_length(self) -> float:
         """The largest of sqrt|C|, |B|, the finite effective clip heights and the rim radii there, and for an
         ellipsoid the heights of its kept poles (a prolate one reaches farther along the axis than sqrt C: issue
-        12, F7, F27); 0 if none."""
+        12, F7, F27), for a two-sheet hyperboloid the height of its nearer kept vertex; 0 if none."""
         parts = [math.sqrt(abs(self.C)), abs(self.B)]
         z_min, z_max = self.effective_bounds()
         for z in (z_min, z_max):
@@ -210,7 +228,19 @@ class Mirror:
                 parts.append(math.sqrt(max(self.radius_squared(z), 0.0)))
         if self.A > 0.0:
             parts += [abs(pole) for pole in self.extent() if z_min <= pole <= z_max]
+        elif self.A < 0.0 and not self.is_cone and self.C + self.B * self.B / (4.0 * self.A) < 0.0:
+            kept = [abs(vertex) for vertex in self._hyperboloid_vertices() if z_min <= vertex <= z_max]
+            parts += [min(kept)] if kept else []  # the nearer: a sheet 1e7 away does not size the near one
         return max(parts)
+
+    def _hyperboloid_vertices(self) -> tuple[float, float]:
+        """Heights of the two vertices of a two-sheet hyperboloid (A < 0, C + B^2/4A < 0). A needle-like one
+        (b/a small) centred at its centre has sqrt|C| = b^2/a, far less than the distance a of its vertices:
+        the nearer kept one counts in its size, as an ellipsoid's poles do (issue 12, long fuzz run: b/a = 0.06
+        had size b^2/a, and the full solve said NOT_A_REFLECTION where the fast path found valid reflections)."""
+        centre = -self.B / (2.0 * self.A)
+        half = math.sqrt((self.C + self.B * self.B / (4.0 * self.A)) / self.A)
+        return centre - half, centre + half
 
     def equation(self) -> str:
         """The surface and its clip range as text, e.g. 'x^2 + y^2 - 0.64 z^2 + 0.64 = 0, -3 <= z <= 0'."""
