@@ -41,6 +41,7 @@ STATUS_SOLVER_FAILED = wp.constant(int(Status.SOLVER_FAILED))
 
 SOLVER_COMPANION_QR = wp.constant(int(Solver.QR))
 SOLVER_ABERTH = wp.constant(int(Solver.ABERTH))
+SOLVER_REAL_ROOTS = wp.constant(int(Solver.REAL_ROOTS))
 
 POLISH_ITERATIONS = wp.constant(tables.POLISH_ITERATIONS)
 CLUSTER_SEEDS = wp.constant(tables.CLUSTER_SEEDS)
@@ -65,7 +66,7 @@ def make_forward(precision):
     effective_degree, forward_polynomial = polynomial.effective_degree, polynomial.forward_polynomial
     normalise, plane_coefficients = polynomial.normalise, polynomial.plane_coefficients
     poly1, poly2, poly_mul = polynomial.poly1, polynomial.poly2, polynomial.poly_mul
-    aberth_roots, companion_qr_roots = roots.aberth_roots, roots.companion_qr_roots
+    aberth_roots, companion_qr_roots, real_roots = roots.aberth_roots, roots.companion_qr_roots, roots.real_roots
     mirror_gradient, mirror_value = reflection.mirror_gradient, reflection.mirror_value
     polish_reflection, reflection_residual = reflection.polish_reflection, reflection.reflection_residual
     reflection_tolerance = reflection.reflection_tolerance
@@ -389,12 +390,17 @@ def make_forward(precision):
         if degree >= 1:
             roots_re = vec8()
             roots_im = vec8()
-            if solver == SOLVER_ABERTH:
+            root_count = degree  # the candidates: all roots, or the certified real ones and nearly real pairs
+            real_ok = int(0)
+            if solver == SOLVER_REAL_ROOTS:
+                roots_re, roots_im, root_count, real_ok = real_roots(poly, degree)
+            if solver == SOLVER_ABERTH or (solver == SOLVER_REAL_ROOTS and real_ok == 0):
+                root_count = degree
                 roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
-            if solver != SOLVER_ABERTH or solver_ok == 0:  # QR is also the fallback when Aberth did not converge
+            if solver == SOLVER_COMPANION_QR or solver_ok == 0:  # QR is also the fallback when Aberth did not converge
                 roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
             if solver_ok != 0:
-                for k in range(degree):
+                for k in range(root_count):
                     z = roots_re[k]
                     if wp.abs(roots_im[k]) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)):
                         # three or more roots within cluster_window: none is accurate (e.g. a cylinder seen at the
@@ -402,7 +408,7 @@ def make_forward(precision):
                         # its first member that gets seeds (one beyond a vertex, rho2 < 0, or off the rim does not)
                         neighbours = int(0)
                         first_of_cluster = int(1)
-                        for j in range(degree):
+                        for j in range(root_count):
                             close = wp.abs(roots_re[j] - roots_re[k]) + wp.abs(roots_im[j])
                             if j != k and close <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(roots_re[k])):
                                 neighbours += 1

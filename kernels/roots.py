@@ -3,6 +3,8 @@
 ``companion_qr_roots``: eigenvalues of the balanced upper-Hessenberg companion matrix by the Francis
 double-shift QR iteration (the algorithm of EISPACK's ``hqr``), eigenvalues only.
 ``aberth_roots``: simultaneous Aberth-Ehrlich iteration on the complex roots (complex numbers as wp.vec2d).
+``real_roots``: the real roots only, by a derivative cascade (kernels/real_roots.py), with a certificate that
+no other root lies near them or near the real axis (else the caller falls back to ``aberth_roots``).
 
 Both take coefficients in ascending order (``coeffs[k]`` multiplies z**k) with ``coeffs[degree] != 0`` and
 return ``(real parts, imaginary parts, ok)`` as ``vec8d``; entries past ``degree`` are 0. ``ok`` is 0 when the
@@ -14,6 +16,7 @@ from types import SimpleNamespace
 import warp as wp
 
 from .precision import FLOAT64, func_decorator
+from .real_roots import make_real_roots
 from .types import vec8d, vec11d
 
 MAX_QR_ITERATIONS = wp.constant(60)
@@ -322,6 +325,7 @@ def make_roots(precision):
                     im[i2] = T(0.0)
         return re, im, ok
 
+    real = make_real_roots(precision)
     return SimpleNamespace(companion_matrix=companion_matrix,
                            balance=balance,
                            sign_of=sign_of,
@@ -330,7 +334,8 @@ def make_roots(precision):
                            complex_mul=complex_mul,
                            complex_div=complex_div,
                            newton_ratio=newton_ratio,
-                           aberth_roots=aberth_roots)
+                           aberth_roots=aberth_roots,
+                           real_roots=real.real_roots)
 
 
 _float64 = make_roots(FLOAT64)
@@ -343,6 +348,7 @@ complex_mul = _float64.complex_mul
 complex_div = _float64.complex_div
 newton_ratio = _float64.newton_ratio
 aberth_roots = _float64.aberth_roots
+real_roots = _float64.real_roots
 
 
 @wp.kernel(enable_backward=False)
@@ -355,13 +361,20 @@ def polynomial_roots_kernel(
     roots_im: wp.array(dtype=vec8d),
     converged: wp.array(dtype=wp.int32),
 ):
-    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each); solver 0: QR, 1: Aberth."""
+    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each); solver 0: QR, 1: Aberth,
+    2: the real roots and nearly real pairs only (kernels/real_roots.py), NaN past them (``converged`` 1 where real_roots certified them)."""
     i = wp.tid()
     re = vec8d()
     im = vec8d()
     ok = int(0)
     if solver == 1:
         re, im, ok = aberth_roots(coeffs[i], int(degrees[i]))
+    elif solver == 2:
+        count = int(0)
+        re, im, count, ok = real_roots(coeffs[i], int(degrees[i]))
+        for k in range(8):
+            if k >= count:
+                re[k] = wp.float64(wp.nan)
     else:
         re, im, ok = companion_qr_roots(coeffs[i], int(degrees[i]))
     roots_re[i] = re

@@ -30,9 +30,10 @@ class Solver(IntEnum):
 
     QR = 0       # balanced companion matrix, Francis double-shift QR
     ABERTH = 1   # Aberth-Ehrlich; QR where it does not converge
+    REAL_ROOTS = 2  # real roots only (derivative cascade, kernels/real_roots.py); Aberth where not certified
 
 
-SOLVER_NAMES = {"qr": Solver.QR, "aberth": Solver.ABERTH}
+SOLVER_NAMES = {"qr": Solver.QR, "aberth": Solver.ABERTH, "realroots": Solver.REAL_ROOTS}
 """The ``solver=`` argument of forward_project -> the kernel's code."""
 
 
