@@ -180,12 +180,15 @@ def make_real_roots(precision):
                  inside: int):
         """1 where exactly ``inside`` roots of p lie in the disc |z - centre| <= r, proved by Pellet's test
         (|a_m| r^m > sum_{k != m} |a_k| r^k, a_k the Taylor coefficients at the centre) on p with the known
-        roots outside the group (bits of ``group`` over re + i im; pairs as consecutive conjugates) divided out,
-        so that the test is not spoilt by roots that are known to lie outside."""
+        roots outside the disc (those not in ``group``, bits over re + i im; pairs as consecutive conjugates)
+        divided out, so that the test is not spoilt by roots that are known to lie outside."""
         g = coeffs
         d = degree
         for k in range(count):
-            if (group >> k) & 1 == 0:
+            # roots known to lie outside the disc; any other root (a known one inside, not in the group) stays,
+            # so that the count fails
+            outside = (re[k] - centre) * (re[k] - centre) + im[k] * im[k] > r * r
+            if (group >> k) & 1 == 0 and outside:
                 if im[k] == T(0.0):  # divide by z - re[k], from the top
                     carry = g[d]
                     j = d - 1
@@ -286,8 +289,10 @@ def make_real_roots(precision):
                         imag[total + 1] = wp.abs(z[1])
                         total += 2
                 if a2[0] * a2[2] <= T(0.0) and near:
-                    # a maximum of |p|: no root of its own; between two close real roots, they are a pair
-                    pair_ok = int(1)
+                    # a maximum of |p|: no root of its own; between two close real roots, they are a pair. Unless
+                    # p(c) is zero to rounding: then its sign, and so the roots found next to c, mean nothing
+                    _v, _d, rounding = horner_with_bound(coeffs, n, c)
+                    pair_ok = int(wp.abs(a2[0]) > T(64.0 * EPS) * rounding)
                     for k3 in range(end_count - 1):
                         if ends[k3] < c and ends[k3 + 1] > c and ends[k3 + 1] - ends[k3] <= T(4.0 * ISOLATION) * (
                                 T(1.0) + wp.abs(c)):

@@ -18,7 +18,8 @@ def certified_rows(coeffs):
     roots = polynomial_roots(coeffs, solver="realroots")
     reference = polynomial_roots(coeffs, solver="aberth")
     # a certified row has its entries; an uncertified one is all NaN (so is a certified one with no candidate)
-    return roots, ~np.isnan(roots[:, 0]) | ~np.any(np.abs(reference.imag) <= 0.05, axis=1)
+    nearly_real = (np.abs(reference.imag) <= 0.05) & ~np.isnan(reference.real)
+    return roots, ~np.isnan(roots[:, 0]) | ~np.any(nearly_real, axis=1)
 
 
 def candidates_of(row, window):
