@@ -231,6 +231,9 @@ def make_real_roots(precision):
         point and no other stationary point has a root near it (see the module docstring), else 0 (the roots
         are then not to be relied on)."""
         n = degree
+        for k0 in range(n + 1):
+            if not wp.isfinite(coeffs[k0]):  # overflowed coefficients: no answer (Aberth-Ehrlich and QR fail too)
+                return vec8(), vec8(), int(0), int(0)
         bound = root_bound(coeffs, n)
         ends = vec8()  # the roots of the previous derivative, ascending: the inner ends of the brackets
         end_count = int(0)

@@ -109,6 +109,14 @@ def test_full_solve_gives_aberths_answers(name, mirror, cop, convex, view):
     assert_same(aberth, real, mirror.size)
 
 
+def test_overflowed_coefficients_fail_as_with_aberth():
+    # points whose squares overflow: Aberth-Ehrlich and QR report SOLVER_FAILED, and so must the real roots
+    points = [[1e200, 0.0, 0.0], [1e300, 1e300, 0.0], [2.0, 0.5, 0.1]]
+    aberth, real = project_pair(points, [0.3, 0.2, 3.0], quadproj.Mirror.sphere(1.0))
+    assert_same(aberth, real, 1.0)
+    assert list(real.status[:2]) == [quadproj.Status.SOLVER_FAILED] * 2
+
+
 @settings(max_examples=60, derandomize=True, deadline=None, database=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large])
 @given(scene=fz.scenes(), spec=fz.point_specs())
