@@ -24,6 +24,7 @@ from types import SimpleNamespace
 
 import warp as wp
 
+from .polynomial import make_polynomial
 from .precision import FLOAT64, func_decorator
 
 MAX_DEGREE = wp.constant(8)
@@ -37,6 +38,7 @@ def make_real_roots(precision):
     T = precision.scalar
     vec2, vec8, vec11 = precision.vec2, precision.vec8, precision.vec11
     func = func_decorator(precision)
+    poly_eval = make_polynomial(precision).poly_eval
     tol = precision.tolerances
     EPS = tol.eps
     # the certificate's disc radius (x (1 + |z|)): the full solve's cluster window (which reaches further than
@@ -48,16 +50,30 @@ def make_real_roots(precision):
     SMALLEST_BOUND = 1e-30  # keeps the bracket [-R, R] non-empty for p = c z^n
 
     @func
-    def horner(q: vec11, degree: int, x: T):
-        """q(x) and q'(x)."""
-        value = q[degree]
-        slope = T(0.0)
+    def complex_mul(a: vec2, b: vec2):
+        """(a0 + i a1)(b0 + i b1)."""
+        return vec2(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+    @func
+    def complex_div(a: vec2, b: vec2):
+        """a / b with one reciprocal."""
+        inv = T(1.0) / (b[0] * b[0] + b[1] * b[1])
+        return vec2((a[0] * b[0] + a[1] * b[1]) * inv, (a[1] * b[0] - a[0] * b[1]) * inv)
+
+    @func
+    def newton_ratio(coeffs: vec11, degree: int, z: vec2):
+        """p(z) / p'(z) at complex z (Horner), |p(z)|, and the rounding bound sum |c_k| |z|^k of p(z)."""
+        p = vec2(coeffs[degree], T(0.0))
+        dp = vec2(T(0.0), T(0.0))
+        bound = wp.abs(coeffs[degree])
+        modulus = wp.length(z)
         k = degree - 1
         while k >= 0:
-            slope = slope * x + value
-            value = value * x + q[k]
+            dp = complex_mul(dp, z) + p
+            p = complex_mul(p, z) + vec2(coeffs[k], T(0.0))
+            bound = bound * modulus + wp.abs(coeffs[k])
             k -= 1
-        return value, slope
+        return complex_div(p, dp), wp.length(p), bound
 
     @func
     def horner_with_bound(q: vec11, degree: int, x: T):
@@ -154,23 +170,12 @@ def make_real_roots(precision):
         or the last step below PAIR_STEP x (1 + |z|))."""
         converged = int(0)
         for it in range(MAX_PAIR_ITERATIONS):
-            p = vec2(coeffs[degree], T(0.0))
-            dp = vec2(T(0.0), T(0.0))
-            rounding = wp.abs(coeffs[degree])
-            size = wp.length(z)
-            k = degree - 1
-            while k >= 0:
-                dp = vec2(dp[0] * z[0] - dp[1] * z[1] + p[0], dp[0] * z[1] + dp[1] * z[0] + p[1])
-                p = vec2(p[0] * z[0] - p[1] * z[1] + coeffs[k], p[0] * z[1] + p[1] * z[0])
-                rounding = rounding * size + wp.abs(coeffs[k])
-                k -= 1
-            if wp.length(p) <= T(4.0 * EPS) * rounding:  # p(z) is zero to rounding
+            ratio, size, rounding = newton_ratio(coeffs, degree, z)
+            if size <= T(4.0 * EPS) * rounding:  # p(z) is zero to rounding
                 converged = 1
                 break
-            inv = T(1.0) / (dp[0] * dp[0] + dp[1] * dp[1])
-            step = vec2((p[0] * dp[0] + p[1] * dp[1]) * inv, (p[1] * dp[0] - p[0] * dp[1]) * inv)
-            z = z - step
-            if wp.length(step) <= T(PAIR_STEP) * (T(1.0) + wp.length(z)):
+            z = z - ratio
+            if wp.length(ratio) <= T(PAIR_STEP) * (T(1.0) + wp.length(z)):
                 converged = 1
                 break
         return z, converged
@@ -247,12 +252,12 @@ def make_real_roots(precision):
             found = vec8()
             count = int(0)
             left = -bound
-            f_left, _s = horner(q, d, left)
+            f_left, _s = poly_eval(q, d, left)
             for i in range(end_count + 1):
                 right = bound
                 if i < end_count:
                     right = ends[i]
-                f_right, _s2 = horner(q, d, right)
+                f_right, _s2 = poly_eval(q, d, right)
                 if (f_left < T(0.0)) != (f_right < T(0.0)):
                     root, converged = bracketed_root(q, d, left, right, f_left)
                     found[count] = root
@@ -329,14 +334,17 @@ def make_real_roots(precision):
             k4 += inside
         return ends, imag, total, certified
 
-    return SimpleNamespace(horner=horner, horner_with_bound=horner_with_bound, scaled_derivative=scaled_derivative, root_bound=root_bound,
+    return SimpleNamespace(complex_mul=complex_mul, complex_div=complex_div, newton_ratio=newton_ratio,
+                           horner_with_bound=horner_with_bound, scaled_derivative=scaled_derivative, root_bound=root_bound,
                            bracketed_root=bracketed_root, taylor_coefficients=taylor_coefficients,
                            tail_bound=tail_bound, complex_newton=complex_newton, isolated=isolated,
                            real_roots=real_roots)
 
 
 _float64 = make_real_roots(FLOAT64)
-horner = _float64.horner
+complex_mul = _float64.complex_mul
+complex_div = _float64.complex_div
+newton_ratio = _float64.newton_ratio
 horner_with_bound = _float64.horner_with_bound
 scaled_derivative = _float64.scaled_derivative
 root_bound = _float64.root_bound

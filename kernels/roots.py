@@ -31,6 +31,7 @@ def make_roots(precision):
     vec2, vec8, vec11, mat88 = precision.vec2, precision.vec8, precision.vec11, precision.mat88
     EPS, RADIX, TWO_PI = precision.tolerances.eps, 2.0, 6.283185307179586
     func = func_decorator(precision)
+    real = make_real_roots(precision)
 
     @func
     def companion_matrix(coeffs: vec11, degree: int):
@@ -239,31 +240,7 @@ def make_roots(precision):
         h = balance(companion_matrix(coeffs, degree), degree)
         return hessenberg_qr_eigenvalues(h, degree)
 
-    @func
-    def complex_mul(a: vec2, b: vec2):
-        """(a0 + i a1)(b0 + i b1)."""
-        return vec2(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
-
-    @func
-    def complex_div(a: vec2, b: vec2):
-        """a / b with one reciprocal."""
-        inv = T(1.0) / (b[0] * b[0] + b[1] * b[1])
-        return vec2((a[0] * b[0] + a[1] * b[1]) * inv, (a[1] * b[0] - a[0] * b[1]) * inv)
-
-    @func
-    def newton_ratio(coeffs: vec11, degree: int, z: vec2):
-        """p(z) / p'(z) at complex z (Horner), |p(z)|, and the rounding bound sum |c_k| |z|^k of p(z)."""
-        p = vec2(coeffs[degree], T(0.0))
-        dp = vec2(T(0.0), T(0.0))
-        bound = wp.abs(coeffs[degree])
-        modulus = wp.length(z)
-        k = degree - 1
-        while k >= 0:
-            dp = complex_mul(dp, z) + p
-            p = complex_mul(p, z) + vec2(coeffs[k], T(0.0))
-            bound = bound * modulus + wp.abs(coeffs[k])
-            k -= 1
-        return complex_div(p, dp), wp.length(p), bound
+    complex_mul, complex_div, newton_ratio = real.complex_mul, real.complex_div, real.newton_ratio
 
     @func
     def aberth_roots(coeffs: vec11, degree: int):
@@ -325,7 +302,6 @@ def make_roots(precision):
                     im[i2] = T(0.0)
         return re, im, ok
 
-    real = make_real_roots(precision)
     return SimpleNamespace(companion_matrix=companion_matrix,
                            balance=balance,
                            sign_of=sign_of,
