@@ -3,6 +3,8 @@
 ``companion_qr_roots``: eigenvalues of the balanced upper-Hessenberg companion matrix by the Francis
 double-shift QR iteration (the algorithm of EISPACK's ``hqr``), eigenvalues only.
 ``aberth_roots``: simultaneous Aberth-Ehrlich iteration on the complex roots (complex numbers as wp.vec2d).
+``real_roots``: the real roots only, by a derivative cascade (kernels/real_roots.py), with a certificate that
+no other root lies near them or near the real axis (else the caller falls back to ``aberth_roots``).
 
 Both take coefficients in ascending order (``coeffs[k]`` multiplies z**k) with ``coeffs[degree] != 0`` and
 return ``(real parts, imaginary parts, ok)`` as ``vec8d``; entries past ``degree`` are 0. ``ok`` is 0 when the
@@ -14,6 +16,7 @@ from types import SimpleNamespace
 import warp as wp
 
 from .precision import FLOAT64, func_decorator
+from .real_roots import make_real_roots
 from .types import vec8d, vec11d
 
 MAX_QR_ITERATIONS = wp.constant(60)
@@ -28,6 +31,7 @@ def make_roots(precision):
     vec2, vec8, vec11, mat88 = precision.vec2, precision.vec8, precision.vec11, precision.mat88
     EPS, RADIX, TWO_PI = precision.tolerances.eps, 2.0, 6.283185307179586
     func = func_decorator(precision)
+    real = make_real_roots(precision)
 
     @func
     def companion_matrix(coeffs: vec11, degree: int):
@@ -236,31 +240,7 @@ def make_roots(precision):
         h = balance(companion_matrix(coeffs, degree), degree)
         return hessenberg_qr_eigenvalues(h, degree)
 
-    @func
-    def complex_mul(a: vec2, b: vec2):
-        """(a0 + i a1)(b0 + i b1)."""
-        return vec2(a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
-
-    @func
-    def complex_div(a: vec2, b: vec2):
-        """a / b with one reciprocal."""
-        inv = T(1.0) / (b[0] * b[0] + b[1] * b[1])
-        return vec2((a[0] * b[0] + a[1] * b[1]) * inv, (a[1] * b[0] - a[0] * b[1]) * inv)
-
-    @func
-    def newton_ratio(coeffs: vec11, degree: int, z: vec2):
-        """p(z) / p'(z) at complex z (Horner), |p(z)|, and the rounding bound sum |c_k| |z|^k of p(z)."""
-        p = vec2(coeffs[degree], T(0.0))
-        dp = vec2(T(0.0), T(0.0))
-        bound = wp.abs(coeffs[degree])
-        modulus = wp.length(z)
-        k = degree - 1
-        while k >= 0:
-            dp = complex_mul(dp, z) + p
-            p = complex_mul(p, z) + vec2(coeffs[k], T(0.0))
-            bound = bound * modulus + wp.abs(coeffs[k])
-            k -= 1
-        return complex_div(p, dp), wp.length(p), bound
+    complex_mul, complex_div, newton_ratio = real.complex_mul, real.complex_div, real.newton_ratio
 
     @func
     def aberth_roots(coeffs: vec11, degree: int):
@@ -330,7 +310,8 @@ def make_roots(precision):
                            complex_mul=complex_mul,
                            complex_div=complex_div,
                            newton_ratio=newton_ratio,
-                           aberth_roots=aberth_roots)
+                           aberth_roots=aberth_roots,
+                           real_roots=real.real_roots)
 
 
 _float64 = make_roots(FLOAT64)
@@ -343,6 +324,7 @@ complex_mul = _float64.complex_mul
 complex_div = _float64.complex_div
 newton_ratio = _float64.newton_ratio
 aberth_roots = _float64.aberth_roots
+real_roots = _float64.real_roots
 
 
 @wp.kernel(enable_backward=False)
@@ -355,13 +337,20 @@ def polynomial_roots_kernel(
     roots_im: wp.array(dtype=vec8d),
     converged: wp.array(dtype=wp.int32),
 ):
-    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each); solver 0: QR, 1: Aberth."""
+    """Roots of a batch of polynomials (ascending coefficients, degree 1..8 each); solver 0: QR, 1: Aberth,
+    2: the real roots and nearly real pairs only (kernels/real_roots.py), NaN past them (``converged`` 1 where real_roots certified them)."""
     i = wp.tid()
     re = vec8d()
     im = vec8d()
     ok = int(0)
     if solver == 1:
         re, im, ok = aberth_roots(coeffs[i], int(degrees[i]))
+    elif solver == 2:
+        count = int(0)
+        re, im, count, ok = real_roots(coeffs[i], int(degrees[i]))
+        for k in range(8):
+            if k >= count:
+                re[k] = wp.float64(wp.nan)
     else:
         re, im, ok = companion_qr_roots(coeffs[i], int(degrees[i]))
     roots_re[i] = re
