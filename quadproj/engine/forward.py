@@ -19,7 +19,8 @@ JACOBIAN_NAMES = ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror")
 
 
 def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device: Device = None,
-                    all_solutions: bool = False, solver: Literal["aberth", "qr"] = "aberth", threads: int | None = None,
+                    all_solutions: bool = False, solver: Literal["aberth", "qr", "realroots"] = "aberth",
+                    threads: int | None = None,
                     jacobians: bool = False, fast_path: bool | None = None,
                     precision: Literal["float64", "float32"] = "float64") -> ForwardProjection:
     """Reflection points on ``mirror`` that image each 3D point into a pinhole camera centred at ``cop``.
@@ -34,7 +35,9 @@ def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device
     mirror: a ``quadproj.Mirror``.
     device: None (CUDA when present, else "cpu"), "cpu", "cuda" or "cuda:N".
     solver: "aberth" (Aberth-Ehrlich, default: 1.1-1.3x faster here, falls back to QR where it does not
-        converge) or "qr" (balanced companion matrix, Francis double-shift QR). Both give the same points.
+        converge), "qr" (balanced companion matrix, Francis double-shift QR) or "realroots" (only the real roots
+        and nearly real pairs, by a derivative cascade certified by Pellet tests, Aberth where not certified;
+        kernels/real_roots.py: slower than Aberth on the CPU, meant for the GPU). All give the same points.
     threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
     jacobians: also return, for the returned M, dM/dP, dM/dCOP (N, 3, 3) and dM/d(A, B, C) (N, 3, 3) by the
         implicit function theorem on the reflection constraints (in the kernel; not with all_solutions).
@@ -176,7 +179,7 @@ def launch_float64(arrays, n, params, solver, all_solutions, jacobians, block_di
 
 
 def forward_project_warp(points: Any, cop: ArrayLike, mirror: Mirror, *, all_solutions: bool = False,
-                         solver: Literal["aberth", "qr"] = "aberth", jacobians: bool = False,
+                         solver: Literal["aberth", "qr", "realroots"] = "aberth", jacobians: bool = False,
                          fast_path: bool | None = None, block_dim: int = 256,
                          schedule: Literal["fused", "split"] = "fused") -> dict[str, Any]:
     """The kernel on device-resident points, results left on that device (no host copies: for GPU pipelines

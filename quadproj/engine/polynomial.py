@@ -34,7 +34,8 @@ def forward_polynomial(A, B, C, d_y, d_z, u, v, w, *, device="cpu"):
 def polynomial_roots(coeffs, *, solver="qr", device="cpu"):
     """All complex roots of each row of ``coeffs`` ((N, d+1), ascending, d <= 8) by a per-thread solver.
 
-    solver: "qr" (balanced companion matrix, Francis double-shift QR) or "aberth" (Aberth-Ehrlich).
+    solver: "qr" (balanced companion matrix, Francis double-shift QR), "aberth" (Aberth-Ehrlich) or "realroots"
+        (the real roots and nearly real pairs only, NaN after them; kernels/real_roots.py).
 
     Leading zero coefficients lower a row's degree. Returns (N, 8) complex with NaN past each degree (and for
     rows whose iteration failed, or constant rows).
