@@ -312,20 +312,11 @@ def make_forward(precision):
         return vec3(p[0] * cos_a + p[1] * sin_a, -p[0] * sin_a + p[1] * cos_a, p[2])
 
     @func
-    def reflections_of_point(p_in: vec3, cop: vec3, A: T, B: T, C: T,
-                             z_min: T, z_max: T, inv_scale: T, is_cone: int,
-                             apex_z: T, axial_tol: T, plane_tol: T, z_shift: T,
+    def reflections_in_frame(p: vec3, cop: vec3, A: T, B: T, C: T,
+                             z_min: T, z_max: T, is_cone: int,
+                             apex_z: T, axial_tol: T, plane_tol: T,
                              solver: int):
-        """Every valid reflection of one point (mirror frame, caller's units), shortest path first.
-
-        Returns (sols, count, status, cos_a, sin_a, cop_r, p_r): the solutions in the rotated, normalised frame
-        (rows of sols, ``count`` of them), the status code, the rotation about z used and the COP and point in
-        that frame (for the Jacobians).
-        """
-        if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
-            return mat83(), int(0), STATUS_INVALID_POINT, T(1.0), T(0.0), vec3(), vec3()
-        p = (p_in - vec3(T(0.0), T(0.0), z_shift)) * inv_scale
-
+        """reflections_of_point for a finite point ``p`` and the COP, both in the normalised frame."""
         # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
         d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
         axial = d_y <= axial_tol
@@ -466,6 +457,45 @@ def make_forward(precision):
             if solver_ok == 0:
                 code = STATUS_SOLVER_FAILED
         return sols, count, code, cos_a, sin_a, cop_r, p_r
+
+    @func
+    def cylinder_height(cop: vec3, p: vec3, C: T):
+        """Where along the axis (normalised) the reflection of ``p`` on the cylinder x^2 + y^2 = C lies, about:
+        a camera ray keeps its slope to the axis on a cylinder, so M's height divides COP -> P in the ratio of
+        the horizontal path lengths, taken here as the distances of COP and P from the cylinder."""
+        radius = wp.sqrt(C)
+        to_cop = wp.abs(wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1]) - radius)
+        to_p = wp.abs(wp.sqrt(p[0] * p[0] + p[1] * p[1]) - radius)
+        if to_cop + to_p == T(0.0):
+            return p[2]
+        return cop[2] + (p[2] - cop[2]) * (to_cop / (to_cop + to_p))
+
+    @func
+    def reflections_of_point(p_in: vec3, cop: vec3, A: T, B: T, C: T,
+                             z_min: T, z_max: T, inv_scale: T, is_cone: int,
+                             apex_z: T, axial_tol: T, plane_tol: T, z_shift: T,
+                             solver: int):
+        """Every valid reflection of one point (mirror frame, caller's units), shortest path first.
+
+        Returns (sols, count, status, cos_a, sin_a, cop_r, p_r): the solutions in the rotated, normalised frame
+        (rows of sols, ``count`` of them), the status code, the rotation about z used and the COP and point in
+        that frame (for the Jacobians). A cylinder clipped nowhere has no place along its axis: each point is
+        solved at the height of its reflection (cylinder_height), where M, P and the COP are known to an ulp
+        of their distances (issue 12, F36: solved at the COP's height, 1e5 sizes from P, the law of reflection
+        for P next to the mirror missed by 1e-4 rad).
+        """
+        if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
+            return mat83(), int(0), STATUS_INVALID_POINT, T(1.0), T(0.0), vec3(), vec3()
+        p = (p_in - vec3(T(0.0), T(0.0), z_shift)) * inv_scale
+        height = T(0.0)
+        if A == T(0.0) and B == T(0.0) and not wp.isfinite(z_min) and not wp.isfinite(z_max):
+            height = cylinder_height(cop, p, C)
+        up = vec3(T(0.0), T(0.0), height)
+        sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_in_frame(
+            p - up, cop - up, A, B, C, z_min, z_max, is_cone, apex_z, axial_tol, plane_tol, solver)
+        for k in range(count):
+            sols[k, 2] = sols[k, 2] + height
+        return sols, count, code, cos_a, sin_a, cop_r + up, p_r + up
 
     return SimpleNamespace(check_and_insert=check_and_insert,
                            seeds_from_e3=seeds_from_e3,

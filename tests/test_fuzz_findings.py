@@ -25,7 +25,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F33 very flat hyperboloid near grazing
                                                 F34 COP just inside a concave hyperboloid
                                                 F35 paraboloid, far COP: full solve
-                                                F36 unclipped cylinder, far COP: wrong valid
+                                                F36 unclipped cylinder, far COP (fixed)
 """
 
 import importlib
@@ -608,11 +608,10 @@ def test_f35_far_cop_paraboloid_full_solve(solver):
     assert_reflects(mirror, cop, point, fast.mirror_points[0], fast_path=False, solver=solver)
 
 
-# F36 (long fuzz run, 2026-12-16; also on main at 5431584): an unclipped cylinder seen from 1e5 sizes away (the
-# kernels work at the COP's height, Mirror.working_frame, 7.5e4 sizes from these points just off the surface):
-# valid answers whose law of reflection misses by up to 1e-4 rad (the checker allows ~1e-7)
-@pytest.mark.xfail(strict=True, reason="F36: an unclipped cylinder seen from 1e5 sizes: valid answers that break the "
-                   "law of reflection by up to 1e-4 rad (the frame at the COP's height, far from the points)")
+# F36 (long fuzz run, 2026-12-16; fixed the same day): an unclipped cylinder seen from 1e5 sizes away. The kernels
+# worked at the COP's height (F8's fix), 7.5e4 sizes from these points just off the surface, so M and P were known
+# to 1.7e-11 sizes only: the law of reflection for P 3.7e-7 from M missed by up to 1.9e-5 rad (the checker allows
+# ~1e-7). Now each point is solved at its reflection's height (kernels/forward.py: cylinder_height)
 def test_f36_unclipped_cylinder_far_cop_wrong_valid():
     mirror = Mirror(0.0, 0.0, 1.0)
     cop = [0.0, -72242.26306283343, 75480.71132242942]
@@ -620,5 +619,5 @@ def test_f36_unclipped_cylinder_far_cop_wrong_valid():
                        [0.9960054858494184, -0.08929293946498823, -1.2793868073087888],
                        [-0.9954686781590135, -0.09511160379199635, 2.0646658094342554]])
     result = quadproj.forward_project(points, cop, mirror, device="cpu")
-    assert result.valid.any()  # (the reproducer still reaches the rows)
-    assert check_rows(Frame(mirror, cop), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
+    assert result.valid.all()
+    assert check_rows(Frame(mirror, cop), result.mirror_points, points, cop).ok.all()

@@ -272,7 +272,7 @@ def test_float32_hands_a_reflection_next_to_the_point_to_float64():
 def test_the_kernels_frame_is_where_the_mirror_is_smallest():
     """Mirror.centred takes the candidate origin with the smallest size: a sphere's centre, not its nearer vertex
     (size 2r there); a near-paraboloid's vertex, not its centre 5e8 away; a one-sided cylinder's rim. An
-    ellipsoid's size counts its kept poles; an unclipped cylinder is solved at the COP's height."""
+    ellipsoid's size counts its kept poles; an unclipped cylinder stays put."""
     z0, centred = Mirror.sphere(1.0, center_z=-2.9364123791651546).centred()
     assert z0 == -2.9364123791651546 and centred == Mirror(1.0, 0.0, 1.0) and centred.size == 1.0
     z0, centred = Mirror(1e-9, 1.0, 0.0, z_min=-2.0).centred()
@@ -281,7 +281,7 @@ def test_the_kernels_frame_is_where_the_mirror_is_smallest():
     assert Mirror.ellipsoid(1.0, 50.0).size == 50.0 and Mirror.ellipsoid(50.0, 1.0).size == 50.0
     assert Mirror.ellipsoid(1.0, 50.0, z_min=-1.0, z_max=1.0).size < 1.01  # a band about the equator: its rims
     z0, centred, scale = Mirror(0.0, 0.0, 4.0).working_frame(np.array([3.0, 0.0, 1e3]))
-    assert z0 == 1e3 and scale == 2.0
+    assert z0 == 0.0 and scale == 2.0  # no place along its axis: each point solved at its own height (F36)
 
 
 # F29 (fixed 2026-12-16): a clip bound within rounding of a pole opened a hole there (radius sqrt(2 R ulp)) that an

@@ -302,13 +302,11 @@ class Mirror:
         centred mirror (``centred``), and the length (caller's unit) that every length is divided by and every
         tolerance is a fraction of: the centred mirror's size. A mirror with no length of its own
         (``is_scale_free``: a cone clipped only at its apex) takes the distance of ``cop`` from its apex (the
-        scene seen from the COP is then the same in any unit, F17), and one with no place along its axis (a
-        cylinder clipped nowhere) is moved to the COP's height (where the scene is, F8). ``cop`` may be None
-        only for a mirror with a length (an unclipped cylinder then stays put)."""
+        scene seen from the COP is then the same in any unit, F17). A mirror with no place along its axis (a
+        cylinder clipped nowhere) stays put: the kernels solve each point at its reflection's height (issue 12,
+        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). ``cop`` may be None only for
+        a mirror with a length."""
         z0, centred = self.centred()
-        if cop is not None and self.A == 0.0 and self.B == 0.0 and centred.effective_bounds() == (-math.inf,
-                                                                                               math.inf):
-            z0 = float(cop[2])
         if not self.is_scale_free:
             return z0, centred, centred.size
         if cop is None:
