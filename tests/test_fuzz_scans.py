@@ -12,6 +12,8 @@ hyperboloid; the very flat hyperboloids (b/a = 3..100) missed 0.065% of pairs by
 2e-8..1.8e-4 sizes from the traced point at cos 5e-8..8e-5 from grazing) until kernels/reflection.py:
 refine_reflection re-took its differences over shorter steps, 3 in 1e5 since (F33); a COP just inside a concave
 hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue's 0.01% (MISSES_ALLOWED).
+Cylinders seen from 1e1..1e7 radii (F36; with pairs 1e-8..1e-3 radii from the mirror): 152 wrong valid rows in
+1e5 before each point was solved at its reflection's height, none since, and none missed (~7 s).
 """
 import math
 import os
@@ -88,9 +90,32 @@ def cop_just_inside_a_concave_hyperboloid(rng):
     return mirror, on - step if mirror.solid_contains(on - step) else on + step
 
 
+def cylinder_far_cop(rng):
+    """Cylinders (radius 1e-3..1e3), clipped nowhere, on both sides or on one, seen from 1e1..1e7 radii away:
+    off the axis, near it, or on it (inside the cylinder, far up or down the axis). F36: from 1e5 radii the
+    kernels worked at the COP's height and broke the law of reflection for points next to the mirror."""
+    radius = _log_uniform(rng, 1e-3, 1e3)
+    k = rng.uniform(0.5, 5.0) * radius
+    z_min, z_max = [(-math.inf, math.inf), (-math.inf, math.inf), (-k, k), (-k, math.inf), (-math.inf, k)][
+        rng.integers(5)]
+    mirror = Mirror(0.0, 0.0, radius * radius, z_min=z_min, z_max=z_max)
+    distance = 10 ** rng.uniform(1, 7) * radius
+    elevation = rng.uniform(-0.5 * np.pi, 0.5 * np.pi)
+    azimuth = rng.uniform(0, 2 * np.pi)
+    cop = distance * np.array([math.cos(elevation) * math.cos(azimuth), math.cos(elevation) * math.sin(azimuth),
+                               math.sin(elevation)])
+    if rng.random() < 0.3:  # on the axis (10^-8..1 radii off it), far up or down inside the cylinder
+        cop[:2] = radius * 10 ** rng.uniform(-8, 0) * np.array([math.cos(azimuth), math.sin(azimuth)])
+    return mirror, cop
+
+
 KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": convex_hyperboloid,
          "flat_hyperboloid": flat_hyperboloid,
-         "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid}
+         "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid,
+         "cylinder_far_cop": cylinder_far_cop}
+SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
+         "flat_hyperboloid": 15, "cylinder_far_cop": 16}
+EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3))]}  # F36: points next to the mirror
 
 
 def _tolerance(frame, truth, points, cop):
@@ -102,13 +127,14 @@ def _tolerance(frame, truth, points, cop):
     return agreement_tolerance(frame, truth) + centring_shift(frame, truth, cop) + 8 * EPS * path / cos
 
 
-def scan_configuration(mirror, cop, seed):
-    """(pairs, misses) for one scene: misses lists (what, status, error in sizes) for each pair not recovered."""
+def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
+    """(pairs, misses) for one scene: misses lists (what, status, error in sizes) for each pair not recovered,
+    tracing ``traces`` (trace_backward's options, PER_TRACE pairs each)."""
     frame = Frame(mirror, cop)
     scene = SimpleNamespace(mirror=lambda: mirror, cop=lambda: np.asarray(cop, float))
     pairs, misses = 0, []
-    for k, trace in enumerate(TRACE_KINDS):
-        points, truth = traced_pairs(scene, PER_TRACE, seed * len(TRACE_KINDS) + k, **trace)
+    for k, trace in enumerate(traces):
+        points, truth = traced_pairs(scene, PER_TRACE, seed * len(traces) + k, **trace)
         if len(points) == 0:
             continue
         pairs += len(points)
@@ -146,11 +172,11 @@ MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
 def test_traced_pairs_of_the_issue_12_misses_are_all_recovered(kind):
-    rng = np.random.default_rng(sorted(KINDS).index(kind) + 12)
+    rng = np.random.default_rng(SEEDS[kind])
     pairs, misses, configuration = 0, [], 0
     while pairs < PAIRS:
         mirror, cop = KINDS[kind](rng)
-        n, found = scan_configuration(mirror, cop, configuration)
+        n, found = scan_configuration(mirror, cop, configuration, TRACE_KINDS + EXTRA_TRACES.get(kind, []))
         pairs, configuration = pairs + n, configuration + 1
         misses += [(mirror, cop.tolist(), *miss) for miss in found]
     assert pairs >= PAIRS
