@@ -407,6 +407,8 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         shape = (0, MAX_SOLUTIONS) if all_solutions else (0,)
         return ForwardProjection(np.zeros(shape + (3,)), np.zeros(shape, bool), np.zeros(0, np.int32))
     z_shift, mirror, size = mirror.working_frame(cop)  # work at the mirror's centre, in its size (the kernels' frame)
+    if mirror.A == 0.0 and mirror.B == 0.0 and np.isinf(mirror.z_min) and np.isinf(mirror.z_max):
+        z_shift = float(cop[2])  # no place along the axis: at the COP's height (the kernels: at each point's M's)
     if size == 0.0:
         raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
     points = points - [0.0, 0.0, z_shift]
