@@ -370,6 +370,7 @@ def make_forward(precision):
                 poly = deflate_linear(poly, degree, T(1.0), -apex_z)
                 degree -= 1
         poly = normalise(poly, degree)
+        full_degree = degree  # the Newton steps on the roots keep the terms the solvers drop (F35)
         degree = effective_degree(poly, degree, T(DEGREE_TOL))
 
         sols = mat83()
@@ -401,12 +402,14 @@ def make_forward(precision):
                                 if j < k and root_gets_seeds(z_j, roots_im[j], A, B, C, z_min, z_max):
                                     first_of_cluster = 0
                         # Newton on the polynomial, kept only where it lowers |F|; not in a cluster, where |F| is
-                        # rounding noise and a step can carry all members past a vertex (rho2 < 0: no seeds)
+                        # rounding noise and a step can carry all members past a vertex (rho2 < 0: no seeds). On
+                        # the whole polynomial: coefficients below DEGREE_TOL x the largest, which the solvers
+                        # drop, still move a root 85 sizes out by 0.2 sizes (issue 12, F35: a COP 1.1e5 away)
                         for it in range(2):
-                            value, slope = poly_eval(poly, degree, z)
+                            value, slope = poly_eval(poly, full_degree, z)
                             if slope != T(0.0) and neighbours < 2:
                                 z_new = z - value / slope
-                                value_new, slope_new = poly_eval(poly, degree, z_new)
+                                value_new, slope_new = poly_eval(poly, full_degree, z_new)
                                 if wp.abs(value_new) < wp.abs(value):
                                     z = z_new
                         rho2 = C - A * z * z - B * z

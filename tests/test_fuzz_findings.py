@@ -24,7 +24,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F32 needle hyperboloid, near-axial COP
                                                 F33 very flat hyperboloid near grazing
                                                 F34 COP just inside a concave hyperboloid
-                                                F35 paraboloid, far COP: full solve
+                                                F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
 """
 
@@ -593,11 +593,11 @@ def test_f34_cop_just_inside_a_concave_hyperboloid_accuracy():
     assert error <= 2e-9
 
 
-# F35 (long fuzz run, 2026-12-16): an unclipped paraboloid seen from 1.1e5 sizes: the fast path finds a reflection
-# 86 sizes out (the check passes), the full solve says NOT_A_REFLECTION (Aberth and QR; F13's kind, just inside its
-# 100-size exclusion)
-@pytest.mark.xfail(strict=True, reason="F35: a paraboloid seen from 1.1e5 sizes, M 86 sizes out: the full solve "
-                   "says NOT_A_REFLECTION where the fast path finds it")
+# F35 (long fuzz run, 2026-12-16; fixed the same day): an unclipped paraboloid seen from 1.1e5 sizes: the fast path
+# finds a reflection 86 sizes out (the check passes), the full solve said NOT_A_REFLECTION (Aberth and QR; F13's
+# kind, just inside its 100-size exclusion): the solvers drop coefficients below 1e-12 x the largest, which moved
+# the root 0.2 sizes (seed residual 0.02, rejected before the polish); the Newton steps on the roots now take the
+# whole polynomial, as the numpy baseline did
 @pytest.mark.parametrize("solver", ["aberth", "qr"])
 def test_f35_far_cop_paraboloid_full_solve(solver):
     mirror = Mirror(0.0, 4.0, -8.770908132840614)
