@@ -26,6 +26,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F34 COP just inside a concave hyperboloid
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
+                                                F37 paraboloid, far COP, near normal incidence
 """
 
 import importlib
@@ -621,3 +622,17 @@ def test_f36_unclipped_cylinder_far_cop_wrong_valid():
     result = quadproj.forward_project(points, cop, mirror, device="cpu")
     assert result.valid.all()
     assert check_rows(Frame(mirror, cop), result.mirror_points, points, cop).ok.all()
+
+
+# F37 (tests/test_fuzz_scans.py: paraboloid_far_cop, 2026-12-16): a paraboloid seen from 1.5e3 sizes below its
+# vertex, near normal incidence (cos 0.99), M 27 sizes out: fast path, full solve (Aberth and QR) and the numpy
+# baseline all say NOT_A_REFLECTION for a traced pair that passes the independent check; 5 pairs of one scene in 3e4
+@pytest.mark.xfail(strict=True, reason="F37: a paraboloid seen from 1.5e3 sizes, near normal incidence, M 27 sizes "
+                   "out: NOT_A_REFLECTION everywhere")
+def test_f37_far_cop_paraboloid_near_normal_incidence():
+    mirror = Mirror(0.0, -4.166939111903586, 0.0)
+    cop = [-3027.1766348792758, -5398.5346415154045, -421.70741283612074]
+    point = [-35.425161963157976, -141.72119805630126, 97.83411021888841]
+    m = [-7.73278439652361, -20.066842049251285, 110.98652798443365]
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
