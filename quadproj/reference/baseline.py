@@ -5,6 +5,8 @@ Coefficients of FP(z) = c1^2 F8(z) by batched polynomial products, deflation of 
 geometric polish and the same validity rules. It is the correctness reference of the tests and the speed
 baseline of bench/. Mirror frame, float64; lengths normalised by ``mirror.size`` internally.
 """
+import math
+
 import numpy as np
 
 from ..core.array_types import ArrayLike
@@ -407,8 +409,6 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         shape = (0, MAX_SOLUTIONS) if all_solutions else (0,)
         return ForwardProjection(np.zeros(shape + (3,)), np.zeros(shape, bool), np.zeros(0, np.int32))
     z_shift, mirror, size = mirror.working_frame(cop)  # work at the mirror's centre, in its size (the kernels' frame)
-    if mirror.A == 0.0 and mirror.B == 0.0 and np.isinf(mirror.z_min) and np.isinf(mirror.z_max):
-        z_shift = float(cop[2])  # no place along the axis: at the COP's height (the kernels: at each point's M's)
     if size == 0.0:
         raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
     points = points - [0.0, 0.0, z_shift]
@@ -441,11 +441,18 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         cos_a, sin_a = np.full(n, c[1] / d_y), np.full(n, c[0] / d_y)
     rotate = lambda q: np.stack([q[..., 0] * cos_a - q[..., 1] * sin_a, q[..., 0] * sin_a + q[..., 1] * cos_a,
                                  q[..., 2]], axis=-1)
-    p_r = rotate(p)
-    cop_r = rotate(np.broadcast_to(c, p.shape))
+    # a cylinder clipped nowhere: each point solved at its reflection's height (kernels/forward.py, F36)
+    height = np.zeros(n)
+    if A == 0.0 and B == 0.0 and np.isinf(z_min) and np.isinf(z_max):
+        to_cop, to_p = np.abs(np.hypot(c[0], c[1]) - math.sqrt(C)), np.abs(np.hypot(p[:, 0], p[:, 1]) - math.sqrt(C))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            height = np.where(to_cop + to_p > 0, c[2] + (p[:, 2] - c[2]) * (to_cop / (to_cop + to_p)), p[:, 2])
+        height[both_on_axis] = 0.0
+    p_r = rotate(p - height[:, None] * [0.0, 0.0, 1.0])
+    cop_r = rotate(np.broadcast_to(c, p.shape) - height[:, None] * [0.0, 0.0, 1.0])
     u, v, w = p_r[:, 0], p_r[:, 1], p_r[:, 2]
     d_y_poly = np.zeros(n) if axial else cop_r[:, 1]
-    d_z = c[2]
+    d_z = cop_r[:, 2]
     in_plane = np.zeros(n, bool) if axial else np.abs(u) <= PLANE_TOLERANCE
     u_poly = np.where(in_plane | axial, 0.0, u)
 
@@ -500,7 +507,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     if fallback.any():
         rows, cols = np.nonzero(fallback)
         e3 = np.full((n, MAX_SOLUTIONS * 4, 3), np.nan)
-        sub = _seeds_from_e3(z[rows, cols], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
+        sub = _seeds_from_e3(z[rows, cols], A, B, C, d_y_poly[rows], d_z[rows], v[rows], w[rows])
         for j in range(4):
             e3[rows, cols * 4 + j] = sub[:, j]
         groups.append(e3)
@@ -508,7 +515,8 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     if pair.any():
         rows = np.nonzero(pair)[0]
         extra = np.full((n, 4, 3), np.nan)
-        extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z, v[rows], w[rows])
+        extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z[rows], v[rows],
+                                      w[rows])
         groups.append(extra)
     groups.append(_seeds_next_to_surface(cop_r, p_r, A, B, C))  # no precheck is made near the COP or P anyway
     # a cluster: start the polish all around the circle (no precheck),
@@ -554,7 +562,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     status = np.where(status < 0, int(Status.NO_REAL_ROOT), status).astype(np.int32)
     unrotated = np.stack([accepted[..., 0] * cos_a[:, None] + accepted[..., 1] * sin_a[:, None],
                           -accepted[..., 0] * sin_a[:, None] + accepted[..., 1] * cos_a[:, None],
-                          accepted[..., 2]], axis=-1) * size + [0.0, 0.0, z_shift]
+                          accepted[..., 2] + height[:, None]], axis=-1) * size + [0.0, 0.0, z_shift]
     if all_solutions:
         return ForwardProjection(unrotated, valid, status)
     return ForwardProjection(unrotated[:, 0], valid[:, 0], status)
