@@ -13,7 +13,8 @@ hyperboloid; the very flat hyperboloids (b/a = 3..100) missed 0.065% of pairs by
 refine_reflection re-took its differences over shorter steps, 3 in 1e5 since (F33); a COP just inside a concave
 hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue's 0.01% (MISSES_ALLOWED).
 Cylinders seen from 1e1..1e7 radii (F36; with pairs 1e-8..1e-3 radii from the mirror): 152 wrong valid rows in
-1e5 before each point was solved at its reflection's height, none since, and none missed (~7 s).
+1e5 before each point was solved at its reflection's height, none since, and none missed (~10 s). Paraboloids
+seen from 1e2..1e6 sizes (F35): 26 missed in 1e5 (F13's CAMERA_RAY_BLOCKED and F37), none wrong valid (~10 s).
 """
 import math
 import os
@@ -186,8 +187,8 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
 # issue's bar of 99.99% recovered (measured 2026-12-16: 3 and 1 in 1e5; the flat ones were 6.5e-4 before the fix)
 MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
                   "cop_just_inside_a_concave_hyperboloid": 1e-4,  # F34
-                  # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 19 in
-                  # 3e4 (102 before F35's fix), none wrong valid
+                  # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 26 in
+                  # 1e5 (5 of them F37; in 3e4: 19, 102 before F35's fix), none wrong valid
                   "paraboloid_far_cop": 1e-3}
 
 
