@@ -24,8 +24,9 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F32 needle hyperboloid, near-axial COP
                                                 F33 very flat hyperboloid near grazing
                                                 F34 COP just inside a concave hyperboloid
-                                                F35 paraboloid, far COP: full solve
-                                                F36 unclipped cylinder, far COP: wrong valid
+                                                F35 paraboloid, far COP: full solve (fixed)
+                                                F36 unclipped cylinder, far COP (fixed)
+                                                F37 paraboloid, far COP, near normal incidence
 """
 
 import importlib
@@ -593,11 +594,11 @@ def test_f34_cop_just_inside_a_concave_hyperboloid_accuracy():
     assert error <= 2e-9
 
 
-# F35 (long fuzz run, 2026-12-16): an unclipped paraboloid seen from 1.1e5 sizes: the fast path finds a reflection
-# 86 sizes out (the check passes), the full solve says NOT_A_REFLECTION (Aberth and QR; F13's kind, just inside its
-# 100-size exclusion)
-@pytest.mark.xfail(strict=True, reason="F35: a paraboloid seen from 1.1e5 sizes, M 86 sizes out: the full solve "
-                   "says NOT_A_REFLECTION where the fast path finds it")
+# F35 (long fuzz run, 2026-12-16; fixed the same day): an unclipped paraboloid seen from 1.1e5 sizes: the fast path
+# finds a reflection 86 sizes out (the check passes), the full solve said NOT_A_REFLECTION (Aberth and QR; F13's
+# kind, just inside its 100-size exclusion): the solvers drop coefficients below 1e-12 x the largest, which moved
+# the root 0.2 sizes (seed residual 0.02, rejected before the polish); the Newton steps on the roots now take the
+# whole polynomial, as the numpy baseline did
 @pytest.mark.parametrize("solver", ["aberth", "qr"])
 def test_f35_far_cop_paraboloid_full_solve(solver):
     mirror = Mirror(0.0, 4.0, -8.770908132840614)
@@ -608,11 +609,10 @@ def test_f35_far_cop_paraboloid_full_solve(solver):
     assert_reflects(mirror, cop, point, fast.mirror_points[0], fast_path=False, solver=solver)
 
 
-# F36 (long fuzz run, 2026-12-16; also on main at 5431584): an unclipped cylinder seen from 1e5 sizes away (the
-# kernels work at the COP's height, Mirror.working_frame, 7.5e4 sizes from these points just off the surface):
-# valid answers whose law of reflection misses by up to 1e-4 rad (the checker allows ~1e-7)
-@pytest.mark.xfail(strict=True, reason="F36: an unclipped cylinder seen from 1e5 sizes: valid answers that break the "
-                   "law of reflection by up to 1e-4 rad (the frame at the COP's height, far from the points)")
+# F36 (long fuzz run, 2026-12-16; fixed the same day): an unclipped cylinder seen from 1e5 sizes away. The kernels
+# worked at the COP's height (F8's fix), 7.5e4 sizes from these points just off the surface, so M and P were known
+# to 1.7e-11 sizes only: the law of reflection for P 3.7e-7 from M missed by up to 1.9e-5 rad (the checker allows
+# ~1e-7). Now each point is solved at its reflection's height (kernels/forward.py: cylinder_height)
 def test_f36_unclipped_cylinder_far_cop_wrong_valid():
     mirror = Mirror(0.0, 0.0, 1.0)
     cop = [0.0, -72242.26306283343, 75480.71132242942]
@@ -620,5 +620,19 @@ def test_f36_unclipped_cylinder_far_cop_wrong_valid():
                        [0.9960054858494184, -0.08929293946498823, -1.2793868073087888],
                        [-0.9954686781590135, -0.09511160379199635, 2.0646658094342554]])
     result = quadproj.forward_project(points, cop, mirror, device="cpu")
-    assert result.valid.any()  # (the reproducer still reaches the rows)
-    assert check_rows(Frame(mirror, cop), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
+    assert result.valid.all()
+    assert check_rows(Frame(mirror, cop), result.mirror_points, points, cop).ok.all()
+
+
+# F37 (tests/test_fuzz_scans.py: paraboloid_far_cop, 2026-12-16): a paraboloid seen from 1.5e3 sizes below its
+# vertex, near normal incidence (cos 0.99), M 27 sizes out: fast path, full solve (Aberth and QR) and the numpy
+# baseline all say NOT_A_REFLECTION for a traced pair that passes the independent check; 5 pairs of one scene in 3e4
+@pytest.mark.xfail(strict=True, reason="F37: a paraboloid seen from 1.5e3 sizes, near normal incidence, M 27 sizes "
+                   "out: NOT_A_REFLECTION everywhere")
+def test_f37_far_cop_paraboloid_near_normal_incidence():
+    mirror = Mirror(0.0, -4.166939111903586, 0.0)
+    cop = [-3027.1766348792758, -5398.5346415154045, -421.70741283612074]
+    point = [-35.425161963157976, -141.72119805630126, 97.83411021888841]
+    m = [-7.73278439652361, -20.066842049251285, 110.98652798443365]
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
