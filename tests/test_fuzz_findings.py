@@ -27,6 +27,8 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
                                                 F37 paraboloid, far COP, near normal incidence
+                                                F38 COP on a hyperboloid's clip plane: full solve
+                                                F39 far P, COP next to an oblate ellipsoid's equator
 """
 
 import importlib
@@ -634,5 +636,33 @@ def test_f37_far_cop_paraboloid_near_normal_incidence():
     cop = [-3027.1766348792758, -5398.5346415154045, -421.70741283612074]
     point = [-35.425161963157976, -141.72119805630126, 97.83411021888841]
     m = [-7.73278439652361, -20.066842049251285, 110.98652798443365]
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)
+
+
+# F38 (long fuzz on main 4447e62, 2026-12-16): an off-axis COP exactly on the clip plane z_max of a clipped
+# lower-sheet hyperboloid (at the rim's height, 0.73 sizes from the axis); the fast path finds the traced M, the full
+# solve (Aberth and QR) says NOT_A_REFLECTION for it
+@pytest.mark.xfail(strict=True, reason="F38: COP on a hyperboloid's clip plane, full solve NOT_A_REFLECTION")
+def test_f38_cop_on_clip_plane_full_solve():
+    mirror = Mirror(-0.039810717055349755, 0.22393060899210523, 0.31331095240269285,
+                    z_min=0.1283820898254029, z_max=2.8124412916347294)
+    cop = [-0.2144245703541232, -0.6999999999999998, 2.8124412916347294]
+    point = [-0.04168839318376795, -0.02139604503617145, 2.6676651608621196]
+    m = [-0.005691716147233554, -0.008086934934437889, 2.6068514207186375]
+    assert_true_reflection(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m)  # the default (fast path) passes
+    assert_reflects(mirror, cop, point, m, fast_path=False)
+
+
+# F39 (long fuzz on main 4447e62, 2026-12-16): an unclipped ellipsoid x^2 + y^2 + 51.6 z^2 = 1 with B ~ 7e-51 (a
+# shift of 7e-53), the COP just outside its equator (0.0173 radii out), P 3e4 radii away: NO_REAL_ROOT with every
+# solver, fast path or not
+@pytest.mark.xfail(strict=True, reason="F39: far P, COP next to an oblate ellipsoid's equator: NO_REAL_ROOT")
+def test_f39_far_point_cop_next_to_equator():
+    mirror = Mirror(51.63292736393318, 7.163866483206722e-51, 1.0)
+    cop = [-0.18902705180500345, -0.99999, -1.3874608411629306e-52]
+    point = [-25206.38030355085, 5288.669621497649, -22865.28836893825]
+    m = [-0.21062027990464305, -0.9741658825955718, -0.011340139709385404]
     assert_true_reflection(mirror, cop, point, m)
     assert_reflects(mirror, cop, point, m)
