@@ -253,11 +253,14 @@ def make_fast_path(precision):
         if outcome == CERTIFIED_REFLECTION:
             mirror_points[i] = m / params.inv_scale + shift
 
-    return SimpleNamespace(certified_reflection=certified_reflection, kernel=fast_path_kernel)
+    return SimpleNamespace(certified_reflection=certified_reflection, is_certified=is_certified,
+                           kernel=fast_path_kernel)
 
 
 _float64 = make_fast_path(FLOAT64)
 certified_reflection = _float64.certified_reflection
 """float64, called by kernels/forward.forward_project_kernel."""
+is_certified = _float64.is_certified
+"""float64, the certificate of a converged M (kernels/stereo_warm.py certifies its warm-started Newton with it)."""
 fast_path_kernel_float64 = _float64.kernel
 fast_path_kernel_float32 = make_fast_path(FLOAT32).kernel

@@ -6,15 +6,15 @@ on the start), so the sample is the exact projection's; where it refuses, the ca
 (image_of_point: the cold fast path, then the full solve). Frame and units: the solve's (kernels/fast_path.py),
 the mirror moved to its centre and divided by its size.
 
-``warm_certificate`` restates kernels/fast_path.py's is_certified (that module's factory does not export it): the
-same rules with the same tolerances, so a certificate here is one there. ``warm_newton`` is its newton_on_mirror
+The certificate is kernels/fast_path.py's own is_certified, so a certificate here is one there.
+``warm_newton`` is the fast path's newton_on_mirror
 made cheaper for a close start: the KKT step by its Schur complement (a 3x3 inverse, not 4x4; a singular one only
 fails the certificate) and a stop one step sooner (WARM_STOP_STEP). tests/test_stereo_warm.py holds the warm
 samples equal to CatadioptricCamera.project's.
 """
 import warp as wp
 
-from .fast_path import CERTIFIED_BEYOND_RIM, CERTIFIED_REFLECTION, FAST_POLISH_ITERATIONS, NOT_CERTIFIED
+from .fast_path import FAST_POLISH_ITERATIONS, NOT_CERTIFIED, is_certified
 from .geometry import make_geometry
 from .precision import FLOAT64
 
@@ -24,9 +24,6 @@ WARM_STOP_STEP = wp.constant(_tol.converged_step ** 0.5)
 """warm_newton stops after a step below this x (1 + |M|): Newton converges quadratically, so the M it returns
 is then within ~ converged_step of the root, as the fast path's rule leaves it, one iteration sooner (that rule
 takes a last step only to see it below converged_step)."""
-SURFACE_TOL = wp.constant(_tol.surface)
-CLIP_TOL = wp.constant(_tol.clip)
-RIM_SLACK = wp.constant(_tol.rim_slack)
 FARTHEST_POINT = wp.constant(_tol.farthest_point)
 
 
@@ -55,35 +52,6 @@ def warm_newton(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: w
 
 
 @wp.func
-def warm_certificate(m: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64, C: wp.float64,
-                     z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
-    """fast_path.is_certified of a converged M: CERTIFIED_REFLECTION (the only valid reflection),
-    CERTIFIED_BEYOND_RIM (the clipped mirror shows none), else NOT_CERTIFIED."""
-    zero = wp.float64(0.0)
-    if not (wp.length(m) < wp.float64(1e6)):
-        return int(NOT_CERTIFIED)
-    grad = _geometry.mirror_gradient(m, A, B)
-    if not (wp.abs(_geometry.mirror_value(m, A, B, C)) <= wp.float64(SURFACE_TOL) * wp.length(grad)):
-        return int(NOT_CERTIFIED)
-    if A < zero and not (sheet_side * (m[2] + B / (wp.float64(2.0) * A)) > zero):  # the other sheet
-        return int(NOT_CERTIFIED)
-    outside = m[2] < z_min - wp.float64(CLIP_TOL) or m[2] > z_max + wp.float64(CLIP_TOL)
-    far_outside = m[2] < z_min - wp.float64(RIM_SLACK) or m[2] > z_max + wp.float64(RIM_SLACK)
-    if outside and not far_outside:
-        return int(NOT_CERTIFIED)
-    if not (wp.dot(grad, cop - m) > zero and wp.dot(grad, point - m) > zero):
-        return int(NOT_CERTIFIED)
-    if not (_geometry.reflection_residual(m, cop, point, A, B) <= _geometry.reflection_tolerance(m, cop, point)):
-        return int(NOT_CERTIFIED)
-    if far_outside:
-        return int(CERTIFIED_BEYOND_RIM)
-    if (_geometry.segment_blocked(m, cop, A, B, z_min, z_max) != 0
-            or _geometry.segment_blocked(m, point, A, B, z_min, z_max) != 0):
-        return int(NOT_CERTIFIED)
-    return int(CERTIFIED_REFLECTION)
-
-
-@wp.func
 def warm_reflection(start: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float64, B: wp.float64,
                     C: wp.float64, z_min: wp.float64, z_max: wp.float64, sheet_side: wp.float64):
     """(M, outcome) of Newton from ``start`` and the certificate (solve frame); NOT_CERTIFIED for a point too far
@@ -93,4 +61,4 @@ def warm_reflection(start: wp.vec3d, cop: wp.vec3d, point: wp.vec3d, A: wp.float
     m, converged = warm_newton(start, cop, point, A, B, C)
     if converged == 0:
         return m, int(NOT_CERTIFIED)
-    return m, warm_certificate(m, cop, point, A, B, C, z_min, z_max, sheet_side)
+    return m, is_certified(m, cop, point, A, B, C, z_min, z_max, sheet_side)
