@@ -19,12 +19,14 @@ def make_reflection(precision):
     func = func_decorator(precision)
     tol = precision.tolerances
     TINY, RIM_SLACK, POLISH_STEP = tol.tiny, tol.rim_slack, tol.polish_step
-    REFINE_STEP = 10.0 * tol.eps ** 0.5  # refine_reflection's finite-difference step (x (1 + |M|))
-    REFINE_STEP_MIN = 1e4 * tol.eps  # ... as the steps shrink, not below this (rounding of the miss vector)
     # polish_reflection refines a candidate whose reflection residual lies between these (radians): above a few
     # ulps (a polish that stalled), below 100x the validity tolerance (a candidate, not a stray seed)
     REFINE_FROM, REFINE_UP_TO = 64.0 * tol.eps, 100.0 * tol.reflection
-    NEAR_DISTANCE = tol.near_distance  # and not next to the COP or the point (its finite differences would be)
+    # ... or, above REFINE_NOISE, whose residual over the miss's weakest slope (its position error, sizes) exceeds
+    # REFINE_ERROR: where the miss hardly changes along one tangent direction a residual of a few ulps can still be
+    # 1e-9 sizes off (issue 12, F34)
+    REFINE_NOISE, REFINE_ERROR = 4.0 * tol.eps, 0.01 * tol.eps ** 0.5
+    NEAR_DISTANCE = tol.near_distance  # and not within this of the COP or the point (F3: the polish finishes those)
     geometry = make_geometry(precision)
     mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
     reflection_residual, lagrange_system = geometry.reflection_residual, geometry.lagrange_system
@@ -79,33 +81,76 @@ def make_reflection(precision):
         return wp.normalize(point - m) - (T(2.0) * wp.dot(to_cop, n) * n - to_cop)
 
     @func
+    def tangent_basis(m: vec3, A: T, B: T):
+        """Two orthonormal directions e1, e2 of the tangent plane at M (e1 x e2 = the outward normal)."""
+        n = wp.normalize(mirror_gradient(m, A, B))
+        helper = vec3(T(1.0), T(0.0), T(0.0))
+        if wp.abs(n[0]) > T(0.9):
+            helper = vec3(T(0.0), T(1.0), T(0.0))
+        e1 = wp.normalize(wp.cross(n, helper))
+        return e1, wp.cross(n, e1)
+
+    @func
+    def reflection_miss_slope(m: vec3, cop: vec3, point: vec3, A: T, B: T, e: vec3):
+        """The derivative of reflection_miss as M moves along the tangent direction e (radians per size),
+        analytic: d unit(X - M) = -(e - u (u . e)) / |X - M| for u = unit(X - M), d n = (I - n n^T) H e / |grad F|
+        with H = diag(2, 2, 2A), and the reflected ray 2 (u_c . n) n - u_c differentiated by the product rule. (M
+        stays on the mirror to first order; the curvature of the path is second order.)"""
+        len_cop = wp.length(cop - m)
+        len_point = wp.length(point - m)
+        u_c = (cop - m) / len_cop
+        u_p = (point - m) / len_point
+        g = mirror_gradient(m, A, B)
+        len_g = wp.length(g)
+        n = g / len_g
+        d_u_c = -(e - u_c * wp.dot(u_c, e)) / len_cop
+        d_u_p = -(e - u_p * wp.dot(u_p, e)) / len_point
+        h_e = vec3(T(2.0) * e[0], T(2.0) * e[1], T(2.0) * A * e[2])
+        d_n = (h_e - n * wp.dot(n, h_e)) / len_g
+        d_reflected = T(2.0) * (wp.dot(d_u_c, n) + wp.dot(u_c, d_n)) * n + T(2.0) * wp.dot(u_c, n) * d_n - d_u_c
+        return d_u_p - d_reflected
+
+    @func
+    def weakest_miss_slope(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """The smallest singular value of the miss's tangent Jacobian [j1 j2] (reflection_miss_slope; radians per
+        size): a residual r leaves M up to r / this from the reflection. Its square is det / lambda_max of the
+        2x2 normal matrix, det = |j1 x j2|^2 (no cancellation)."""
+        e1, e2 = tangent_basis(m, A, B)
+        j1 = reflection_miss_slope(m, cop, point, A, B, e1)
+        j2 = reflection_miss_slope(m, cop, point, A, B, e2)
+        a11 = wp.dot(j1, j1)
+        a22 = wp.dot(j2, j2)
+        a12 = wp.dot(j1, j2)
+        cross = wp.cross(j1, j2)
+        half_trace = T(0.5) * (a11 + a22)
+        largest = half_trace + wp.sqrt(wp.max(half_trace * half_trace - (a11 * a22 - a12 * a12), T(0.0)))
+        if not (largest > T(0.0)):
+            return T(0.0)
+        return wp.sqrt(wp.dot(cross, cross) / largest)
+
+    @func
     def refine_reflection(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
         """Gauss-Newton on the miss vector of the reflected camera ray (reflection_miss), M kept on the mirror
-        and moved in its tangent plane, Jacobian by finite differences: unlike Fermat's equations it does not
-        subtract nearly opposite unit vectors, so it reaches the point to ~1e-12 sizes near grazing incidence
-        where the polish stalls at 1e-9..5e-6 (numbers of tests/test_fuzz_findings.py F19, F23, F28). At most
-        24 steps; a step that does not shrink the miss is tried at a quarter of its length, then not taken, and
-        the differences are taken again over a step 100x shorter (down to REFINE_STEP_MIN), later ones over a
-        tenth of the last step: on a very flat hyperboloid at cos 1e-6 from grazing the miss bends on the scale
-        of the error itself, and four steps over the first difference step left M up to 1.8e-4 sizes off
-        (issue 12's "very flat hyperboloid"; tests/test_fuzz_scans.py, F33)."""
+        and moved in its tangent plane, with the miss's analytic Jacobian (reflection_miss_slope): unlike
+        Fermat's equations it does not subtract nearly opposite unit vectors, so it reaches the point to ~1e-12
+        sizes near grazing incidence where the polish stalls at 1e-9..5e-6 (numbers of
+        tests/test_fuzz_findings.py F19, F23, F28). At most 24 steps; a step that does not shrink the miss is
+        tried at a quarter of its length, then the refinement stops. (Finite differences of the miss, as before
+        2026-12-16, were biased over long steps and rounding noise over short ones: on a very flat hyperboloid at
+        cos 2.6e-6 from grazing the miss's weakest slope is 5e-5 rad per size, which the noise of differences
+        over 1e4 ulps equalled, and M stayed 2.7e-7 sizes off: issue 12, F33.)"""
         m = onto_mirror(m, A, B, C)
         miss = reflection_miss(m, cop, point, A, B)
-        h = T(REFINE_STEP) * (T(1.0) + wp.length(m))
         for it in range(24):
-            n = wp.normalize(mirror_gradient(m, A, B))
-            helper = vec3(T(1.0), T(0.0), T(0.0))
-            if wp.abs(n[0]) > T(0.9):
-                helper = vec3(T(0.0), T(1.0), T(0.0))
-            e1 = wp.normalize(wp.cross(n, helper))
-            e2 = wp.cross(n, e1)
-            j1 = (reflection_miss(onto_mirror(m + h * e1, A, B, C), cop, point, A, B) - miss) / h
-            j2 = (reflection_miss(onto_mirror(m + h * e2, A, B, C), cop, point, A, B) - miss) / h
-            # least squares for the tangent step (s, t): the 2x2 normal equations
+            e1, e2 = tangent_basis(m, A, B)
+            j1 = reflection_miss_slope(m, cop, point, A, B, e1)
+            j2 = reflection_miss_slope(m, cop, point, A, B, e2)
+            # least squares for the tangent step (s, t): the 2x2 normal equations, det = |j1 x j2|^2
             a11 = wp.dot(j1, j1)
             a12 = wp.dot(j1, j2)
             a22 = wp.dot(j2, j2)
-            det = a11 * a22 - a12 * a12
+            cross = wp.cross(j1, j2)
+            det = wp.dot(cross, cross)
             if not (det > T(0.0)):
                 break
             b1 = -wp.dot(j1, miss)
@@ -116,17 +161,10 @@ def make_reflection(precision):
             if not (wp.length(trial_miss) < wp.length(miss)):  # overshot where the miss bends: a quarter step
                 trial = onto_mirror(m + T(0.25) * step, A, B, C)
                 trial_miss = reflection_miss(trial, cop, point, A, B)
-            floor = T(REFINE_STEP_MIN) * (T(1.0) + wp.length(m))
             if wp.length(mirror_gradient(trial, A, B)) < T(1e-6) * (T(1.0) + wp.length(trial)):
                 break  # a cone's apex, where the normal (and so the miss) means nothing: no step there
             if not (wp.length(trial_miss) < wp.length(miss)):
-                if h <= floor:
-                    break
-                h = wp.max(T(0.01) * h, floor)  # differences over a shorter step, and try again
-                continue
-            # the next differences over a tenth of this step (not below 1e4 ulps): near grazing the miss bends
-            # on the scale of the error itself, and differences over a longer step are not its Jacobian
-            h = wp.min(h, wp.max(T(0.1) * wp.length(trial - m), floor))
+                break
             m = trial
             miss = trial_miss
         return m
@@ -144,7 +182,8 @@ def make_reflection(precision):
         step overshoots by |M - P|^-2 and the polish diverges (issue 12, F3). Near grazing incidence the KKT
         matrix is nearly singular and the rounding of unit(M - COP) + unit(M - P), two nearly opposite vectors,
         makes Newton walk at random around M (up to 5e-6 sizes away, reflection residual 1e-13..1e-11: issue 12,
-        F19, F23, F28); a candidate whose residual is above a few ulps is then finished by refine_reflection.
+        F19, F23, F28); a candidate whose residual is above a few ulps, or whose residual over the miss's weakest
+        slope (the position error it leaves) is above REFINE_ERROR sizes, is then finished by refine_reflection.
         Returns M.
         """
         for it in range(iterations):
@@ -160,8 +199,9 @@ def make_reflection(precision):
                 break
         miss = reflection_residual(m, cop, point, A, B)
         near = wp.min(wp.length(cop - m), wp.length(point - m)) <= T(NEAR_DISTANCE)
-        if miss > T(REFINE_FROM) and miss < T(REFINE_UP_TO) and wp.length(m) < T(1e6) and not near:
-            m = refine_reflection(m, cop, point, A, B, C)
+        if miss > T(REFINE_NOISE) and miss < T(REFINE_UP_TO) and wp.length(m) < T(1e6) and not near:
+            if miss > T(REFINE_FROM) or miss > T(REFINE_ERROR) * weakest_miss_slope(m, cop, point, A, B):
+                m = refine_reflection(m, cop, point, A, B, C)
         return m
 
     @func
@@ -194,6 +234,7 @@ def make_reflection(precision):
                            segment_blocked=geometry.segment_blocked,
                            seeds_on_circle=seeds_on_circle, fermat_system=fermat_system,
                            polish_reflection=polish_reflection, refine_reflection=refine_reflection,
+                           weakest_miss_slope=weakest_miss_slope,
                            reflection_jacobians=reflection_jacobians)
 
 
@@ -207,4 +248,5 @@ seeds_on_circle = _float64.seeds_on_circle
 fermat_system = _float64.fermat_system
 polish_reflection = _float64.polish_reflection
 refine_reflection = _float64.refine_reflection
+weakest_miss_slope = _float64.weakest_miss_slope
 reflection_jacobians = _float64.reflection_jacobians

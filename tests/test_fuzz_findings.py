@@ -22,8 +22,8 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F30 COP next to a cylinder: grazing (fixed)
                                                 F31 cone, far COP: the checker's size (fixed)
                                                 F32 needle hyperboloid, near-axial COP
-                                                F33 very flat hyperboloid near grazing
-                                                F34 COP just inside a concave hyperboloid
+                                                F33 very flat hyperboloid near grazing (fixed)
+                                                F34 COP just inside a concave hyperboloid (fixed)
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
                                                 F37 paraboloid, far COP, near normal incidence
@@ -564,12 +564,13 @@ def test_f32_needle_hyperboloid_near_axial_cop_loses_images_by_azimuth():
 
 
 # F33, F34 (tests/test_fuzz_scans.py, 2026-12-16) -------------------------------------------------------------
-# F33 was 0.064% of traced pairs on very flat hyperboloids (b/a = 3..100, seen near grazing, cos 5e-7..8e-5):
-# valid answers 2e-8..1.8e-4 sizes from the traced M; refine_reflection's shorter differences and quarter steps
-# brought that to 3 in 1e5, which stay: the miss vector's Gauss-Newton stops at a residual of 1e-11 (the traced
-# M's is 2.5e-14), 2.7e-7 sizes off (the rounding floor there, 8 eps x path / cos, is 5e-8 sizes)
-@pytest.mark.xfail(strict=True, reason="F33: a very flat hyperboloid (b/a = 67) at cos 2.6e-6 from grazing: a valid "
-                   "answer 2.7e-7 sizes from the traced M (refine_reflection stalls at a residual of 1.5e-11)")
+# fixed 2026-12-16 (sixth session): cause, a refine_reflection whose Jacobian, finite differences of the miss, was
+# biased over its first (long) step and rounding noise over the 1e4-ulp steps it then shrank to: on this very flat
+# hyperboloid at cos 2.6e-6 from grazing the miss's weakest slope is 5.5e-5 rad per size, as small as that noise,
+# and the Gauss-Newton steps went astray (stuck at a residual of 1.5e-11, M 2.7e-7 sizes off; the rounding floor,
+# 8 eps x path / cos, is 5e-8 sizes); fix, the miss's analytic Jacobian (kernels/reflection.py:
+# reflection_miss_slope): M within 4e-11 sizes of a long-double solve. It was F33: 0.064% of traced pairs on very
+# flat hyperboloids (b/a = 3..100, seen near grazing, cos 5e-7..8e-5), 3 in 1e5 after the shorter differences
 def test_f33_very_flat_hyperboloid_near_grazing_accuracy():
     mirror = Mirror(-4548.672879181183, 0.0, -4548.672879181183, z_min=0.0)
     cop = [20.37128681685011, -28.174755338047564, -0.447477802649082]
@@ -579,12 +580,16 @@ def test_f33_very_flat_hyperboloid_near_grazing_accuracy():
     result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True)
     error = np.nanmin(np.linalg.norm(result.mirror_points[0] - m, axis=1)) / Frame(mirror, cop).size
     assert error <= 5.5e-8  # the scan's tolerance for this pair (rounding floor included)
+    assert error <= 2 * ACCURACY  # and the documented accuracy (the traced M is 1e-10 sizes from the exact one)
 
 
-# F34: a COP ~1e-8 sizes inside a concave hyperboloid, a ray 0.75 degrees from grazing: the valid answer's residual
-# (5.7e-15) is below the polish's REFINE_FROM (64 eps), yet it lies 3.8e-9 sizes from the traced M (1 pair in 1e5)
-@pytest.mark.xfail(strict=True, reason="F34: COP just inside a concave hyperboloid, near grazing: a valid answer "
-                   "3.8e-9 sizes from the traced M with a residual of 5.7e-15 (flat path length, not refined)")
+# fixed 2026-12-16 (sixth session): cause, the polish refined a candidate only when its reflection residual was
+# above 64 eps, and here a residual of 18 eps (after the Fermat polish) is 2.5e-9 sizes off: the miss's weakest
+# slope is 1.6e-6 rad per size (the third image lies 1.2e-3 sizes away, near a fold); fix, polish_reflection also
+# refines where the residual over that slope (kernels/reflection.py: weakest_miss_slope), the position error it
+# leaves, exceeds REFINE_ERROR (0.01 sqrt(eps) sizes): M within 7e-11 sizes of a long-double solve. It was F34: a
+# COP ~1e-8 sizes inside a concave hyperboloid, a ray 0.75 degrees from grazing, a valid answer 3.8e-9 sizes from
+# the traced M with a residual of 5.7e-15 (1 pair in 1e5)
 def test_f34_cop_just_inside_a_concave_hyperboloid_accuracy():
     mirror = Mirror(-6.5257828232280035, 0.0, -6.5257828232280035, z_min=0.0)
     cop = [0.1450005707676315, 5.0468090086843755, 2.2150052301730163]
