@@ -11,7 +11,8 @@ Measured 2026-12-16 (this 2-core VM, 1e5 pairs a kind): no miss seen from inside
 hyperboloid; the very flat hyperboloids (b/a = 3..100) missed 0.065% of pairs by accuracy (valid answers
 2e-8..1.8e-4 sizes from the traced point at cos 5e-8..8e-5 from grazing) until kernels/reflection.py:
 refine_reflection re-took its differences over shorter steps, 3 in 1e5 since (F33); a COP just inside a concave
-hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue's 0.01% (MISSES_ALLOWED).
+hyperboloid missed 1 (F34, 3.8e-9 sizes off). Both none since refine_reflection takes the miss's analytic Jacobian
+and also refines where the residual over the miss's weakest slope is large (2026-12-16, sixth session).
 Cylinders seen from 1e1..1e7 radii (F36; with pairs 1e-8..1e-3 radii from the mirror): 152 wrong valid rows in
 1e5 before each point was solved at its reflection's height, none since, and none missed (~10 s). Paraboloids
 seen from 1e2..1e6 sizes (F35): 26 missed in 1e5 (F13's CAMERA_RAY_BLOCKED and F37), none wrong valid (~10 s).
@@ -183,11 +184,9 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
     return pairs, misses
 
 
-# open findings (strict xfail reproducers in test_fuzz_findings.py): the fraction of pairs they may miss, the
-# issue's bar of 99.99% recovered (measured 2026-12-16: 3 and 1 in 1e5; the flat ones were 6.5e-4 before the fix)
-MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
-                  "cop_just_inside_a_concave_hyperboloid": 1e-4,  # F34
-                  # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 26 in
+# open findings (strict xfail reproducers in test_fuzz_findings.py): the fraction of pairs they may miss. (F33 and
+# F34, 3 and 1 in 1e5 flat hyperboloids / COPs just inside a concave one, are fixed: none allowed since)
+MISSES_ALLOWED = {  # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 26 in
                   # 1e5 (5 of them F37; in 3e4: 19, 102 before F35's fix), none wrong valid
                   "paraboloid_far_cop": 1e-3}
 
@@ -206,3 +205,41 @@ def test_traced_pairs_of_the_issue_12_misses_are_all_recovered(kind):
     assert not wrong, f"{len(wrong)} wrong valid rows: {wrong[:3]}"
     allowed = math.floor(MISSES_ALLOWED.get(kind, 0.0) * pairs)
     assert len(misses) <= allowed, f"{len(misses)} of {pairs} traced pairs ({configuration} scenes): {misses[:3]}"
+
+
+def test_numpy_baseline_refines_as_the_kernels_on_very_flat_hyperboloids():
+    """The numpy baseline (quadproj/reference/baseline.py: refine_reflection, its trigger in polish_reflection)
+    mirrors kernels/reflection.py: on very flat hyperboloids seen near grazing (F33's kind: b/a = 3..100,
+    incidence 89.5..90 degrees) both find every traced M that the kernel finds, each within the scan's tolerance
+    of the traced point, and they agree with each other. Before 2026-12-16 (sixth session) the baseline had 4 fixed
+    finite-difference steps and no quarter steps: 1.5e-7 sizes off on F33's pair (the kernel 2.7e-7)."""
+    from quadproj.reference.baseline import forward_project_numpy
+
+    rng = np.random.default_rng(33)
+    checked = 0
+    for configuration in range(12):
+        mirror, cop = flat_hyperboloid(rng)
+        scene = SimpleNamespace(mirror=lambda: mirror, cop=lambda: np.asarray(cop, float))
+        points, truth = traced_pairs(scene, 150, configuration, min_incidence_deg=89.5)
+        if len(points) == 0:
+            continue
+        frame = Frame(mirror, cop)
+        tol = _tolerance(frame, truth, points, cop)
+        kernel = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True)
+        baseline = forward_project_numpy(points, cop, mirror, all_solutions=True)
+        errors = [np.where(r.valid, np.linalg.norm(r.mirror_points - truth[:, None], axis=2), np.inf).min(axis=1)
+                  for r in (kernel, baseline)]
+        assert (errors[0] <= tol).all() and (errors[1] <= tol).all(), (mirror, cop)
+        nearest = [r.mirror_points[np.arange(len(points)), np.where(r.valid, np.linalg.norm(
+            r.mirror_points - truth[:, None], axis=2), np.inf).argmin(axis=1)] for r in (kernel, baseline)]
+        assert (np.linalg.norm(nearest[0] - nearest[1], axis=1) <= tol).all()
+        checked += len(points)
+    assert checked >= 300
+    # F33's own pair, where the baseline was 1.5e-7 sizes off before
+    mirror = Mirror(-4548.672879181183, 0.0, -4548.672879181183, z_min=0.0)
+    cop = [20.37128681685011, -28.174755338047564, -0.447477802649082]
+    point = [-538.3618613062266, 5168.737479794604, 77.05871006285166]
+    m = np.array([-538.0144457849701, 5165.506083942144, 77.01053441920229])
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0]
+    assert np.linalg.norm(baseline.mirror_points[0] - m) <= 2e-9 * Frame(mirror, cop).size

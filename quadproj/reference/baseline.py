@@ -28,8 +28,9 @@ _DUPLICATE_TOL, _SIDE_TOL, _SEED_TOL = FLOAT64.duplicate, FLOAT64.side, FLOAT64.
 _BLOCKING_TOL, _TINY, _RIM_SLACK = FLOAT64.blocking, FLOAT64.tiny, FLOAT64.rim_slack
 _POLISH_STEP = FLOAT64.polish_step
 _POLISH_ITERATIONS = POLISH_ITERATIONS
-_REFINE_STEP = 10.0 * FLOAT64.eps ** 0.5  # as kernels/reflection.py
+# when the polish's answer is refined (as kernels/reflection.py: polish_reflection)
 _REFINE_FROM, _REFINE_UP_TO = 64.0 * FLOAT64.eps, 100.0 * FLOAT64.reflection
+_REFINE_NOISE, _REFINE_ERROR = 4.0 * FLOAT64.eps, 0.01 * FLOAT64.eps ** 0.5
 AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
 
 
@@ -77,13 +78,17 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
     active = np.ones(len(m), bool)
     with np.errstate(all="ignore"):  # a diverging polish overflows; the validity rules reject what it gives
         m = _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active)
-        # a stalled polish near grazing incidence (kernels/reflection.py: polish_reflection) is refined
+        # a stalled polish near grazing incidence, or one whose residual over the miss's weakest slope (the
+        # position error it leaves) is large, is refined (kernels/reflection.py: polish_reflection)
         miss = reflection_residual(m, cop, point, A, B)
         near = np.minimum(np.linalg.norm(cop - m, axis=1), np.linalg.norm(point - m, axis=1)) <= _NEAR_DISTANCE
-        stalled = np.nonzero((miss > _REFINE_FROM) & (miss < _REFINE_UP_TO) & (np.linalg.norm(m, axis=1) < 1e6)
-                             & ~near)[0]
-        if len(stalled):
-            m[stalled] = refine_reflection(m[stalled], cop[stalled], point[stalled], A, B, C)
+        refine = (miss > _REFINE_NOISE) & (miss < _REFINE_UP_TO) & (np.linalg.norm(m, axis=1) < 1e6) & ~near
+        unstalled = np.nonzero(refine & ~(miss > _REFINE_FROM))[0]
+        refine[unstalled] = miss[unstalled] > _REFINE_ERROR * weakest_miss_slope(
+            m[unstalled], cop[unstalled], point[unstalled], A, B)
+        rows = np.nonzero(refine)[0]
+        if len(rows):
+            m[rows] = refine_reflection(m[rows], cop[rows], point[rows], A, B, C)
     return m
 
 
@@ -99,29 +104,77 @@ def _reflection_miss(m, cop, point, A, B):
     return _unit(point - m) - (2 * _dot(to_cop, n)[:, None] * n - to_cop)
 
 
+def _tangent_basis(m, A, B):
+    """Orthonormal tangent directions e1, e2 (K, 3) at M (as kernels/reflection.py: tangent_basis)."""
+    n = _unit(_gradient(m, A, B))
+    helper = np.where((np.abs(n[:, 0]) > 0.9)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
+    e1 = _unit(np.cross(n, helper))
+    return e1, np.cross(n, e1)
+
+
+def _miss_slope(m, cop, point, A, B, e):
+    """The derivative of the miss vector as M moves along tangent directions e (K, 3), analytic (as
+    kernels/reflection.py: reflection_miss_slope)."""
+    to_cop, to_point = cop - m, point - m
+    len_cop = np.linalg.norm(to_cop, axis=1, keepdims=True)
+    len_point = np.linalg.norm(to_point, axis=1, keepdims=True)
+    u_c, u_p = to_cop / len_cop, to_point / len_point
+    g = _gradient(m, A, B)
+    len_g = np.linalg.norm(g, axis=1, keepdims=True)
+    n = g / len_g
+    d_u_c = -(e - u_c * _dot(u_c, e)[:, None]) / len_cop
+    d_u_p = -(e - u_p * _dot(u_p, e)[:, None]) / len_point
+    h_e = np.stack([2 * e[:, 0], 2 * e[:, 1], 2 * A * e[:, 2]], axis=1)
+    d_n = (h_e - n * _dot(n, h_e)[:, None]) / len_g
+    d_reflected = 2 * (_dot(d_u_c, n) + _dot(u_c, d_n))[:, None] * n + 2 * _dot(u_c, n)[:, None] * d_n - d_u_c
+    return d_u_p - d_reflected
+
+
+def _miss_jacobian(m, cop, point, A, B):
+    """Tangent directions e1, e2 and the miss's slopes j1, j2 along them, and the normal matrix's entries
+    a11, a12, a22 and det = |j1 x j2|^2 (K,)."""
+    e1, e2 = _tangent_basis(m, A, B)
+    j1, j2 = _miss_slope(m, cop, point, A, B, e1), _miss_slope(m, cop, point, A, B, e2)
+    det = np.sum(np.cross(j1, j2) ** 2, axis=1)
+    return e1, e2, j1, j2, _dot(j1, j1), _dot(j1, j2), _dot(j2, j2), det
+
+
+def weakest_miss_slope(m, cop, point, A, B):
+    """The smallest singular value of the miss's tangent Jacobian (radians per size; as kernels/reflection.py):
+    a residual r leaves M up to r / this from the reflection."""
+    _, _, _, _, a11, a12, a22, det = _miss_jacobian(m, cop, point, A, B)
+    half_trace = 0.5 * (a11 + a22)
+    largest = half_trace + np.sqrt(np.maximum(half_trace ** 2 - (a11 * a22 - a12 * a12), 0.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(largest > 0, np.sqrt(det / largest), 0.0)
+
+
 def refine_reflection(m, cop, point, A, B, C):
     """Gauss-Newton on the miss vector of the reflected camera ray in the tangent plane, M kept on the mirror,
-    Jacobian by finite differences (as kernels/reflection.py: refine_reflection); (K, 3) arrays."""
+    with the miss's analytic Jacobian; at most 24 steps, a step that does not shrink the miss tried at a quarter
+    of its length, then the refinement of that row stops, and no step onto a point where the gradient vanishes (a
+    cone's apex) (as kernels/reflection.py: refine_reflection); (K, 3) arrays."""
     m = _onto_mirror(m, A, B, C)
     miss = _reflection_miss(m, cop, point, A, B)
     active = np.ones(len(m), bool)
-    for _ in range(4):
-        n = _unit(_gradient(m, A, B))
-        helper = np.where((np.abs(n[:, 0]) > 0.9)[:, None], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0])
-        e1 = _unit(np.cross(n, helper))
-        e2 = np.cross(n, e1)
-        h = (_REFINE_STEP * (1 + np.linalg.norm(m, axis=1)))[:, None]
-        j1 = (_reflection_miss(_onto_mirror(m + h * e1, A, B, C), cop, point, A, B) - miss) / h
-        j2 = (_reflection_miss(_onto_mirror(m + h * e2, A, B, C), cop, point, A, B) - miss) / h
-        a11, a12, a22 = _dot(j1, j1), _dot(j1, j2), _dot(j2, j2)
-        det = a11 * a22 - a12 * a12
-        b1, b2 = -_dot(j1, miss), -_dot(j2, miss)
-        trial = _onto_mirror(m + ((a22 * b1 - a12 * b2) / det)[:, None] * e1
-                             + ((a11 * b2 - a12 * b1) / det)[:, None] * e2, A, B, C)
-        trial_miss = _reflection_miss(trial, cop, point, A, B)
-        active &= (det > 0) & (np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(miss, axis=1))
-        m = np.where(active[:, None], trial, m)
-        miss = np.where(active[:, None], trial_miss, miss)
+    for _ in range(24):
+        rows = np.nonzero(active)[0]
+        if not len(rows):
+            break
+        mm, cc, pp, rr = m[rows], cop[rows], point[rows], miss[rows]
+        e1, e2, j1, j2, a11, a12, a22, det = _miss_jacobian(mm, cc, pp, A, B)
+        b1, b2 = -_dot(j1, rr), -_dot(j2, rr)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            step = ((a22 * b1 - a12 * b2) / det)[:, None] * e1 + ((a11 * b2 - a12 * b1) / det)[:, None] * e2
+        trial = _onto_mirror(mm + step, A, B, C)
+        trial_miss = _reflection_miss(trial, cc, pp, A, B)
+        worse = ~(np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(rr, axis=1))  # a quarter step there
+        trial[worse] = _onto_mirror(mm[worse] + 0.25 * step[worse], A, B, C)
+        trial_miss[worse] = _reflection_miss(trial[worse], cc[worse], pp[worse], A, B)
+        apex = np.linalg.norm(_gradient(trial, A, B), axis=1) < 1e-6 * (1 + np.linalg.norm(trial, axis=1))
+        better = (det > 0) & ~apex & (np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(rr, axis=1))
+        m[rows[better]], miss[rows[better]] = trial[better], trial_miss[better]
+        active[rows[~better]] = False
     return m
 
 
