@@ -372,3 +372,37 @@ def test_no_reflection_is_valid_at_a_cone_apex():
             assert check_rows(Frame(mirror, cop), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
         apex = np.linalg.norm(result.mirror_points - [0.0, 0.0, mirror.apex_z], axis=1)
         assert not np.any(result.valid & (apex < 1e-6))
+
+
+# issue 12, F33 / F34 (fixed 2026-12-16, sixth session): refine_reflection's Gauss-Newton takes the miss's analytic
+# Jacobian, and polish_reflection refines where the residual over its weakest slope is large. The analytic slopes
+# (here those of the numpy baseline, which mirrors kernels/reflection.py: reflection_miss_slope) against central
+# differences of the miss itself, M kept on the mirror, at the traced M of both reproducers (normalised frame)
+@pytest.mark.parametrize("A, m, cop, point, weakest", [
+    (-4548.672879181183, [-538.0144457849701, 5165.506083942144, 77.01053441920229],
+     [20.37128681685011, -28.174755338047564, -0.447477802649082],
+     [-538.3618613062266, 5168.737479794604, 77.05871006285166], 5.45e-5),  # F33: size 67.44
+    (-6.5257828232280035, [2.780432759104155, 12.372532318799527, 5.0638236387595335],
+     [0.1450005707676315, 5.0468090086843755, 2.2150052301730163],
+     [6.557253992903784, 22.830079746504484, 9.463970736383162], 1.56e-6),  # F34: size 2.5546
+], ids=["F33", "F34"])
+def test_the_miss_slopes_are_its_derivatives(A, m, cop, point, weakest):
+    from quadproj.reference import baseline
+
+    size = Mirror(A, 0.0, A, z_min=0.0).size  # x^2 + y^2 + A z^2 - A = 0: an upper sheet, vertex at z = 1
+    m, cop, point = (np.array([x]) / size for x in (m, cop, point))
+    C = A / size ** 2
+    m = baseline._onto_mirror(m, A, 0.0, C)
+    e1, e2 = baseline._tangent_basis(m, A, 0.0)
+    columns = []
+    for e in (e1, e2):
+        h = 1e-6
+        ahead = baseline._reflection_miss(baseline._onto_mirror(m + h * e, A, 0.0, C), cop, point, A, 0.0)
+        behind = baseline._reflection_miss(baseline._onto_mirror(m - h * e, A, 0.0, C), cop, point, A, 0.0)
+        difference = (ahead - behind) / (2 * h)
+        slope = baseline._miss_slope(m, cop, point, A, 0.0, e)
+        assert np.linalg.norm(slope - difference) <= 1e-6 * np.linalg.norm(difference)
+        columns.append(difference[0])
+    smallest = np.linalg.svd(np.stack(columns, axis=1), compute_uv=False)[-1]
+    assert smallest == pytest.approx(weakest, rel=0.01)
+    assert baseline.weakest_miss_slope(m, cop, point, A, 0.0)[0] == pytest.approx(smallest, rel=1e-4)
