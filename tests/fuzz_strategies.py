@@ -511,7 +511,6 @@ CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip 
 AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
-CYLINDER_OFFSET = 10.0    # F8: a clipped cylinder with the COP this many sizes along the axis from its centre
 FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
@@ -572,10 +571,10 @@ def axial_inside(scene, frame):
 def known_scene(scene, frame):
     """The name of the scene-level known finding this scene falls in, or None.
 
-    (F5 a COP near a cylinder, F7 prolate ellipsoids, F24 oblate ones, F27 a COP next to a prolate one, F8 for an
-    unclipped cylinder or one clipped on one side, and F11, a COP next to a cone's apex, were fixed on
-    2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F8 a clipped
-    cylinder with the COP more than CYLINDER_OFFSET sizes along the axis from its centre; F12 a COP within
+    (F5 a COP near a cylinder, F7 prolate ellipsoids, F24 oblate ones, F27 a COP next to a prolate one, F8 cylinders
+    with the COP far along the axis (its last exclusion, clipped ones > 10 sizes along, went on 2026-12-16, sixth
+    session: a targeted fuzz of that region found nothing), and F11, a COP next to a cone's apex, were fixed on
+    2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F12 a COP within
     CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away (a long run found 20% of traced
     pairs missed with the COP exactly on it, a paraboloid's cut-away vertex); F17 an unclipped cone (no length of
     its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a two-sheet hyperboloid flatter than
@@ -591,9 +590,6 @@ def known_scene(scene, frame):
         return "F6"
     if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
         return "F30"
-    if (is_cylinder(mirror) and mirror.effective_bounds() != (-math.inf, math.inf)
-            and abs(frame.to_frame(cop[None])[0, 2]) > CYLINDER_OFFSET):
-        return "F8"
     if mirror.is_cone and d < CONE_NEAR_COP:
         return "F28"
     if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
