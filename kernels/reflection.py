@@ -111,22 +111,27 @@ def make_reflection(precision):
         return d_u_p - d_reflected
 
     @func
-    def weakest_miss_slope(m: vec3, cop: vec3, point: vec3, A: T, B: T):
-        """The smallest singular value of the miss's tangent Jacobian [j1 j2] (reflection_miss_slope; radians per
-        size): a residual r leaves M up to r / this from the reflection. Its square is det / lambda_max of the
-        2x2 normal matrix, det = |j1 x j2|^2 (no cancellation)."""
+    def miss_jacobian(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """Tangent directions e1, e2 at M (tangent_basis), the miss's slopes j1, j2 along them
+        (reflection_miss_slope), and the entries a11, a12, a22 of the 2x2 normal matrix [j1 j2]^T [j1 j2] with
+        its determinant |j1 x j2|^2 (no cancellation)."""
         e1, e2 = tangent_basis(m, A, B)
         j1 = reflection_miss_slope(m, cop, point, A, B, e1)
         j2 = reflection_miss_slope(m, cop, point, A, B, e2)
-        a11 = wp.dot(j1, j1)
-        a22 = wp.dot(j2, j2)
-        a12 = wp.dot(j1, j2)
         cross = wp.cross(j1, j2)
+        return e1, e2, j1, j2, wp.dot(j1, j1), wp.dot(j1, j2), wp.dot(j2, j2), wp.dot(cross, cross)
+
+    @func
+    def weakest_miss_slope(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """The smallest singular value of the miss's tangent Jacobian [j1 j2] (miss_jacobian; radians per size):
+        a residual r leaves M up to r / this from the reflection. Its square is det / lambda_max of the normal
+        matrix."""
+        e1, e2, j1, j2, a11, a12, a22, det = miss_jacobian(m, cop, point, A, B)
         half_trace = T(0.5) * (a11 + a22)
         largest = half_trace + wp.sqrt(wp.max(half_trace * half_trace - (a11 * a22 - a12 * a12), T(0.0)))
         if not (largest > T(0.0)):
             return T(0.0)
-        return wp.sqrt(wp.dot(cross, cross) / largest)
+        return wp.sqrt(det / largest)
 
     @func
     def refine_reflection(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
@@ -142,15 +147,8 @@ def make_reflection(precision):
         m = onto_mirror(m, A, B, C)
         miss = reflection_miss(m, cop, point, A, B)
         for it in range(24):
-            e1, e2 = tangent_basis(m, A, B)
-            j1 = reflection_miss_slope(m, cop, point, A, B, e1)
-            j2 = reflection_miss_slope(m, cop, point, A, B, e2)
-            # least squares for the tangent step (s, t): the 2x2 normal equations, det = |j1 x j2|^2
-            a11 = wp.dot(j1, j1)
-            a12 = wp.dot(j1, j2)
-            a22 = wp.dot(j2, j2)
-            cross = wp.cross(j1, j2)
-            det = wp.dot(cross, cross)
+            # least squares for the tangent step (s, t): the 2x2 normal equations
+            e1, e2, j1, j2, a11, a12, a22, det = miss_jacobian(m, cop, point, A, B)
             if not (det > T(0.0)):
                 break
             b1 = -wp.dot(j1, miss)

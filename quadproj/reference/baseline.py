@@ -132,7 +132,7 @@ def _miss_slope(m, cop, point, A, B, e):
 
 def _miss_jacobian(m, cop, point, A, B):
     """Tangent directions e1, e2 and the miss's slopes j1, j2 along them, and the normal matrix's entries
-    a11, a12, a22 and det = |j1 x j2|^2 (K,)."""
+    a11, a12, a22 and det = |j1 x j2|^2 (K,) (as kernels/reflection.py: miss_jacobian)."""
     e1, e2 = _tangent_basis(m, A, B)
     j1, j2 = _miss_slope(m, cop, point, A, B, e1), _miss_slope(m, cop, point, A, B, e2)
     det = np.sum(np.cross(j1, j2) ** 2, axis=1)
