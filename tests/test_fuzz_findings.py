@@ -27,7 +27,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
                                                 F37 paraboloid, far COP, near normal incidence
-                                                F38 COP on a hyperboloid's clip plane: full solve
+                                                F38 COP on a hyperboloid's clip plane (fixed)
                                                 F39 far P, COP next to an oblate ellipsoid's equator
 """
 
@@ -640,10 +640,16 @@ def test_f37_far_cop_paraboloid_near_normal_incidence():
     assert_reflects(mirror, cop, point, m)
 
 
-# F38 (long fuzz on main 4447e62, 2026-12-16): an off-axis COP exactly on the clip plane z_max of a clipped
+# fixed 2026-12-16 (sixth session): cause: not the COP on the clip plane (z_max is the hyperboloid's centre, in the
+# gap between the sheets), but a needle-like lower sheet (b/a = 0.2) clipped 13 a along, centred at the middle of its
+# clip range: its vertex (radius of curvature b^2/a = 0.006 sizes) 0.85 sizes from the origin, where the degree-8
+# polynomial's coefficients are differences of large terms; the roots near the vertex came out 1e-4..8e-4 off (a
+# nearly real pair 0.84707 +- 5e-4 i for the true 0.846807), the seeds' residual 0.046 failed the 1e-2 pre-check
+# (kernels and numpy baseline alike; 0.25% of the traced pairs near the vertex, with the COP anywhere above it).
+# Fix: Mirror.centred takes such a kept vertex as the origin (Mirror._sharp_kept_vertex): roots 1e-15 off there.
+# It was F38 (long fuzz on main 4447e62, 2026-12-16): an off-axis COP exactly on the clip plane z_max of a clipped
 # lower-sheet hyperboloid (at the rim's height, 0.73 sizes from the axis); the fast path finds the traced M, the full
 # solve (Aberth and QR) says NOT_A_REFLECTION for it
-@pytest.mark.xfail(strict=True, reason="F38: COP on a hyperboloid's clip plane, full solve NOT_A_REFLECTION")
 def test_f38_cop_on_clip_plane_full_solve():
     mirror = Mirror(-0.039810717055349755, 0.22393060899210523, 0.31331095240269285,
                     z_min=0.1283820898254029, z_max=2.8124412916347294)
@@ -653,6 +659,9 @@ def test_f38_cop_on_clip_plane_full_solve():
     assert_true_reflection(mirror, cop, point, m)
     assert_reflects(mirror, cop, point, m)  # the default (fast path) passes
     assert_reflects(mirror, cop, point, m, fast_path=False)
+    assert_reflects(mirror, cop, point, m, fast_path=False, solver="qr")
+    baseline = forward_project_numpy([point], cop, mirror)  # the numpy baseline had the same flaw
+    assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size
 
 
 # F39 (long fuzz on main 4447e62, 2026-12-16): an unclipped ellipsoid x^2 + y^2 + 51.6 z^2 = 1 with B ~ 7e-51 (a

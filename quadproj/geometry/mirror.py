@@ -280,10 +280,11 @@ class Mirror:
             elif self.A == 0.0 and self.B == 0.0:  # a cylinder clipped on one side: to its rim (F8)
                 candidates += [(z, "rim") for z in (z_min, z_max) if math.isfinite(z)]
         unmoved = (0.0, Mirror(self.A, self.B, self.C, z_min, z_max))
-        moved = []
+        moved, vertices = [], []
         for z0, kind in candidates:
             if z0 == 0.0:
                 moved.append(unmoved)
+                vertices += [unmoved] if kind == "vertex" else []
                 continue
             B = 0.0 if kind in ("centre", "apex") else 2.0 * self.A * z0 + self.B
             C = 0.0 if kind in ("vertex", "apex") else self.C - self.A * z0 * z0 - self.B * z0
@@ -292,10 +293,31 @@ class Mirror:
             except ValueError:
                 # the move rounded a thin clipped band (a cap next to the far vertex) away: not this one
                 continue
+            vertices += [moved[-1]] if kind == "vertex" else []
         if not moved:
             return unmoved
         smallest = min(mirror._own_length() for _, mirror in moved)
-        return min((c for c in moved if c[1]._own_length() <= smallest * (1.0 + 1e-6)), key=lambda c: abs(c[0]))
+        chosen = min((c for c in moved if c[1]._own_length() <= smallest * (1.0 + 1e-6)), key=lambda c: abs(c[0]))
+        return self._sharp_kept_vertex(chosen, vertices) or chosen
+
+    def _sharp_kept_vertex(self, chosen, vertices):
+        """The (z0, mirror) of ``vertices`` (centred frames at the vertices) to use instead of ``chosen``, or None:
+        a two-sheet hyperboloid that keeps one vertex is centred there where that vertex's radius of curvature
+        (|B| / 2 of the mirror moved to it: b^2 / a) is shorter than its distance from ``chosen``. Near such a vertex
+        rho^2 = C - A z^2 - B z is a small difference of large terms in any frame far from it, and the
+        coefficients of the degree-8 polynomial lose the reflections there: roots off by ~eps (distance /
+        radius)^5.5 (issue 12, F38: a needle, b/a = 0.2, clipped 13 a along, the vertex 0.85 sizes from the middle
+        of the clip range: roots 1e-4..8e-4 off, 0.25% of traced pairs missed by the full solve; 1e-15 off at the
+        vertex). At the vertex C = 0 and rho^2 = -z (A z + B) is a sum of terms of one sign on the kept sheet. The
+        size grows by at most about 2x (the vertex lies in the clip range); a flat vertex (b / a large) is left
+        where the size is smallest: there the rounding does not grow, and its radius would set the size."""
+        if not (self.A < 0.0 and not self.is_cone and self.C + self.B * self.B / (4.0 * self.A) < 0.0):
+            return None
+        kept = [(z0, mirror) for z0, mirror in vertices if mirror.z_min <= 0.0 <= mirror.z_max]
+        if len(kept) != 1:
+            return None
+        z0, mirror = kept[0]
+        return kept[0] if abs(z0 - chosen[0]) > 0.5 * abs(mirror.B) else None
 
     def working_frame(self, cop: Vector3 | None = None) -> tuple[float, Self, float]:
         """(z0, centred, scale): the frame a projection from ``cop`` (3,) works in. The centring move and the
