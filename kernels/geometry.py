@@ -120,10 +120,13 @@ def make_geometry(precision):
             z = m[2] + t * d[2]
             if z >= z_min and z <= z_max:
                 return int(1)
-        elif t > T(0.0):
+        elif t > T(0.0) and t * wp.length(d) <= T(blocking_tol):
             # the crossing is within blocking_tol of M (a grazing segment, e.g. to a target 1e8 sizes away):
             # the segment leaves M into F < 0 (lin < 0) and ends where F = lin + q > 0, so it does cross the
-            # quadric right next to M, which is on the mirror when M is not at the rim
+            # quadric right next to M, which is on the mirror when M is not at the rim. Not for a crossing at the
+            # target's end (t ~ 1): a target on the quadric (a COP on its clipped-away part) has F = lin + q = 0
+            # up to rounding, whose sign blocked half of its reflections (issue 12, F12; the numpy baseline had
+            # this condition)
             lin = wp.dot(mirror_gradient(m, A, B), d)
             q = d[0] * d[0] + d[1] * d[1] + A * d[2] * d[2]
             if lin < T(0.0) and lin + q > T(0.0):

@@ -26,7 +26,8 @@ import pytest
 import quadproj
 from quadproj import Mirror
 
-from .fuzz_strategies import EPS, Frame, agreement_tolerance, centring_shift, check_rows, incidence_sine, traced_pairs
+from .fuzz_strategies import (EPS, Frame, agreement_tolerance, centring_shift, check_rows, incidence_sine,
+                              surface_distance, traced_pairs)
 
 PAIRS = int(float(os.environ.get("QUADPROJ_SCAN_PAIRS", 1e5)))
 PER_TRACE = 400  # pairs asked of each trace kind, per configuration
@@ -127,12 +128,116 @@ def paraboloid_far_cop(rng):
             return mirror, cop
 
 
+def needle_sheet_clipped_far(rng):
+    """F38's neighbourhood: one sheet of a needle-like two-sheet hyperboloid (b/a = 0.1..0.3), its vertex kept and
+    its other end clipped 8..14 a along the axis, with a bound at the centre (in the gap between the sheets, where
+    the fuzz had it), seen from up to 4 a off the axis between the bound and 2 a beyond the vertex (on the axis
+    too). Centred at the middle of the clip range, the vertex (radius of curvature b^2/a) lay up to 0.85 sizes
+    from the origin and the full solve lost reflections near it."""
+    b, far = _log_uniform(rng, 0.1, 0.3), rng.uniform(8.0, 14.0)
+    side = rng.choice([-1.0, 1.0])  # the upper or the lower sheet
+    z_min, z_max = sorted((0.0, side * (1.0 + far)))
+    mirror = Mirror(-b * b, 0.0, -b * b, z_min, z_max)
+    while True:
+        radius = 0.0 if rng.random() < 0.1 else rng.uniform(0.05, 4.0)
+        phi = rng.uniform(0, 2 * np.pi)
+        cop = _checked_cop(mirror, np.array([radius * math.cos(phi), radius * math.sin(phi),
+                                             side * rng.uniform(0.0, 3.0)]))
+        if cop is not None:
+            return mirror, cop
+
+
+def _clipped_quadric(rng):
+    """(mirror, (lo, hi)): a quadric of a random family (sphere, ellipsoid, paraboloid opening up or down, one sheet
+    of a two-sheet hyperboloid, a cone's nappe, a one-sheet hyperboloid, a cylinder; unit size) clipped below, above
+    or both, and the z range of the family's sheet (its vertex to 4 sizes along where it is unbounded) that the
+    clip bounds cut."""
+    family = rng.integers(7)
+    if family == 0:
+        A, B, C, lo, hi = 1.0, 0.0, 1.0, -1.0, 1.0
+    elif family == 1:
+        h = _log_uniform(rng, 0.3, 3.0)
+        A, B, C, lo, hi = 1.0 / h ** 2, 0.0, 1.0, -h, h
+    elif family == 2:
+        f = _log_uniform(rng, 0.25, 1.0) * rng.choice([-1.0, 1.0])
+        A, B, C, lo, hi = 0.0, -4 * f, 0.0, *((0.0, 4.0) if f > 0 else (-4.0, 0.0))
+    elif family == 3:  # (z/1)^2 - rho^2/b^2 = 1, one sheet: its vertex at +-1 (F38: b = 0.2, 13 along)
+        b, far = _log_uniform(rng, 0.15, 2.0), rng.choice([5.0, 14.0])
+        A, B, C, lo, hi = -b * b, 0.0, -b * b, *((1.0, far) if rng.random() < 0.5 else (-far, -1.0))
+    elif family == 4:
+        t = math.tan(rng.uniform(0.3, 1.2))
+        A, B, C, lo, hi = -t * t, 0.0, 0.0, *((0.0, 4.0) if rng.random() < 0.5 else (-4.0, 0.0))
+    elif family == 5:  # one sheet: rho^2 = 1 + k z^2
+        A, B, C, lo, hi = -_log_uniform(rng, 0.2, 2.0), 0.0, 1.0, -3.0, 3.0
+    else:
+        A, B, C, lo, hi = 0.0, 0.0, 1.0, -3.0, 3.0
+    u = np.sort(rng.uniform(0.1, 0.9, 2))
+    cut = rng.integers(3)  # below, above, both
+    z_min = lo + u[0] * (hi - lo) if cut != 1 else -math.inf
+    z_max = lo + u[1] * (hi - lo) if cut != 0 else math.inf
+    if family in (3, 4):  # keep one sheet / nappe: a bound at the centre (apex) where the clip leaves it open
+        z_min = max(z_min, 0.0) if lo >= 0.0 else z_min
+        z_max = min(z_max, 0.0) if hi <= 0.0 else z_max
+    return Mirror(A, B, C, z_min, z_max), (lo, hi)
+
+
+def _checked_cop(mirror, cop):
+    """cop where forward_project takes it (not on the kept mirror, a length it can square), else None."""
+    try:
+        quadproj.engine.parameters.check_cop(cop, mirror)
+    except ValueError:
+        return None
+    return cop
+
+
+def cop_on_a_clip_plane(rng):
+    """F12's neighbourhood (a): the COP exactly at the height of a clip bound (a plane where the mirror is cut),
+    on the axis, inside the rim's circle or outside it, for each family of _clipped_quadric."""
+    while True:
+        mirror, _ = _clipped_quadric(rng)
+        z = rng.choice([bound for bound in (mirror.z_min, mirror.z_max) if math.isfinite(bound)])
+        rim = math.sqrt(max(mirror.radius_squared(z), 0.0)) or 1.0
+        radius = rim * [0.0, rng.uniform(0.05, 0.95), rng.uniform(1.05, 3.0)][rng.integers(3)]
+        phi = rng.uniform(0, 2 * np.pi)
+        cop = _checked_cop(mirror, np.array([radius * math.cos(phi), radius * math.sin(phi), z]))
+        if cop is not None:
+            return mirror, cop
+
+
+def cop_on_the_cut_away_quadric(rng):
+    """F12 (b): the COP exactly on the quadric where the clip range has cut it away (as float64 rounds
+    sqrt(rho^2(z)) at its height): anywhere on the cut-away part of the sheet, or on the other sheet or nappe where
+    the family has one, or (one in four) at a cut-away vertex or pole, on the axis (not a cone's apex: its rays run
+    along the mirror or miss it)."""
+    while True:
+        mirror, (lo, hi) = _clipped_quadric(rng)
+        vertices = [z for z in mirror.extent() if math.isfinite(z)]  # poles, a paraboloid's vertex
+        if mirror.A < 0.0 and mirror.C < 0.0:  # a two-sheet hyperboloid: rho^2 = b^2 (z^2 - 1)
+            vertices = [-1.0, 1.0]
+        vertices = [z for z in vertices if not mirror.contains_height(z)]
+        if vertices and rng.random() < 0.25:
+            z, rho = rng.choice(vertices), 0.0
+        else:
+            z = rng.uniform(min(lo, -hi), max(hi, -lo))  # the sheet, and the other one where there is one
+            rho2 = mirror.radius_squared(z)
+            if mirror.contains_height(z) or not rho2 > 0.0:
+                continue
+            rho = math.sqrt(rho2)
+        phi = rng.uniform(0, 2 * np.pi)
+        cop = _checked_cop(mirror, np.array([rho * math.cos(phi), rho * math.sin(phi), z]))
+        if cop is not None:
+            return mirror, cop
+
+
 KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": convex_hyperboloid,
          "flat_hyperboloid": flat_hyperboloid,
          "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid,
-         "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop}
+         "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop,
+         "cop_on_a_clip_plane": cop_on_a_clip_plane, "cop_on_the_cut_away_quadric": cop_on_the_cut_away_quadric,
+         "needle_sheet_clipped_far": needle_sheet_clipped_far}
 SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
-         "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17}
+         "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17, "cop_on_a_clip_plane": 18,
+         "cop_on_the_cut_away_quadric": 19, "needle_sheet_clipped_far": 20}
 EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3))],  # F36: points next to the mirror
                 "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))]}  # F35: M far out
 
@@ -146,6 +251,16 @@ def _tolerance(frame, truth, points, cop):
     return agreement_tolerance(frame, truth) + centring_shift(frame, truth, cop) + 8 * EPS * path / cos
 
 
+def _camera_ray_in_the_mirror(frame, cop, truth):
+    """(n,) True where the camera ray COP -> M lies in the quadric (a COP on a cone, cylinder or one-sheet
+    hyperboloid, M on the generator through it): F vanishes all along it (at the COP, at M, and its quadratic term
+    d_x^2 + d_y^2 + A d_z^2), the ray grazes every point of the generator, and each one within the clip range
+    reflects P as well as the traced M (the same path length): no single answer to recover."""
+    d = frame.to_frame(truth) - frame.to_frame(np.asarray(cop, float)[None])
+    quadratic = d[:, 0] ** 2 + d[:, 1] ** 2 + frame.A * d[:, 2] ** 2
+    return (surface_distance(frame, cop)[0] <= 1e-9) & (np.abs(quadratic) <= 1e-9 * np.sum(d * d, axis=1))
+
+
 def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
     """(pairs, misses) for one scene: misses lists (what, status, error in sizes) for each pair not recovered,
     tracing ``traces`` (trace_backward's options, PER_TRACE pairs each)."""
@@ -154,6 +269,8 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
     pairs, misses = 0, []
     for k, trace in enumerate(traces):
         points, truth = traced_pairs(scene, PER_TRACE, seed * len(traces) + k, **trace)
+        keep = ~_camera_ray_in_the_mirror(frame, cop, truth)
+        points, truth = points[keep], truth[keep]
         if len(points) == 0:
             continue
         pairs += len(points)
@@ -189,7 +306,10 @@ MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
                   "cop_just_inside_a_concave_hyperboloid": 1e-4,  # F34
                   # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 26 in
                   # 1e5 (5 of them F37; in 3e4: 19, 102 before F35's fix), none wrong valid
-                  "paraboloid_far_cop": 1e-3}
+                  "paraboloid_far_cop": 1e-3,
+                  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-6 (cos) from grazing along it: an
+                  # answer 5.9e-9 sizes from the traced M (allowed 3.8e-9), 1 pair in 1e5 (2026-12-16)
+                  "cop_on_the_cut_away_quadric": 1e-5}
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
