@@ -506,8 +506,6 @@ def centring_shift(frame, m_caller, cop):
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
 # (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder and F25 a near ring of images were fixed on
 # 2026-12-16: no longer excluded)
-CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off (its reproducer,
-                            # 7e-7 sizes, is fixed; a COP exactly on the cut-away part still misses reflections)
 AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
@@ -575,12 +573,12 @@ def known_scene(scene, frame):
     (F5 a COP near a cylinder, F7 prolate ellipsoids, F24 oblate ones, F27 a COP next to a prolate one, F8 for an
     unclipped cylinder or one clipped on one side, and F11, a COP next to a cone's apex, were fixed on
     2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F8 a clipped
-    cylinder with the COP more than CYLINDER_OFFSET sizes along the axis from its centre; F12 a COP within
-    CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away (a long run found 20% of traced
-    pairs missed with the COP exactly on it, a paraboloid's cut-away vertex); F17 an unclipped cone (no length of
-    its own: size 1.0 in any unit) at a scale away from 1 (0.25..4 kept); F19 a two-sheet hyperboloid flatter than
-    FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP sizes of the quadric (the near-surface COPs of the strategy
-    start there); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface;
+    cylinder with the COP more than CYLINDER_OFFSET sizes along the axis from its centre; (F12, a COP on the
+    quadric where the clip range has cut it away, was fixed in the sixth session: tests/test_fuzz_scans.py scans
+    COPs exactly on it); F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away from 1
+    (0.25..4 kept); F19 a two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within VERY_NEAR_COP
+    sizes of the quadric at a height the mirror keeps (the near-surface COPs of the strategy start there); F23 a
+    cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface;
     F30 a COP within CYLINDER_NEAR_COP sizes of a cylinder (rays grazing along a generator: valid answers up to
     6e-4 sizes from the traced ones, the path length is that flat there).
     F10 (tiny sizes) is filtered in ``scenes``.
@@ -596,13 +594,11 @@ def known_scene(scene, frame):
         return "F8"
     if mirror.is_cone and d < CONE_NEAR_COP:
         return "F28"
-    if d < CLIPPED_QUADRIC_COP and not mirror.contains_height(cop[2]):
-        return "F12"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
     if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
         return "F19"
-    if d < VERY_NEAR_COP:
+    if d < VERY_NEAR_COP and mirror.contains_height(cop[2]):
         return "F20"
     if mirror.is_cone and mirror.A < WIDE_CONE_A:
         return "F23"

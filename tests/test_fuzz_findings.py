@@ -16,7 +16,7 @@ F8 cylinders: COP far along the axis            F21 axial COP inside a concave m
 F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
 F10 sizes below ~1e-154 (fixed)                 F24 oblate ellipsoids: full solve (fixed)
 F11 COP at a cone's apex (fixed)                F25 near ring of images (fixed)
-F12 COP on the clipped-away quadric (partly)    F26 full solve far up the axis (fixed)
+F12 COP on the clipped-away quadric (fixed)      F26 full solve far up the axis (fixed)
 F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing (fixed)
@@ -280,6 +280,30 @@ def test_f11_cop_at_a_cone_apex_wrong_valid():
 def test_qr_misses_what_aberth_finds(mirror, cop, point):
     assert_reflects(mirror, cop, point, solver="aberth")
     assert_reflects(mirror, cop, point, solver="qr")
+
+
+# fixed 2026-12-16 (sixth session): cause: kernels/geometry.py: segment_blocked took the branch meant for a crossing
+# merged with M (a grazing segment) for every crossing it did not count, including one at the target's end (t ~ 1):
+# with the COP on the quadric (its cut-away part) the camera ray's other crossing is the COP itself, F(COP) = lin + q
+# = 0 up to rounding, and its sign blocked about half of the reflections (the numpy baseline had the branch's
+# distance condition and found them). Fix: that branch only for a crossing within blocking_tol of M. It was F12's
+# remainder: a COP exactly on the cut-away part (a paraboloid's vertex, clipped away; or off the axis) missed ~20%
+# of the traced pairs with CAMERA_RAY_BLOCKED (tests/test_fuzz_scans.py: cop_on_the_cut_away_quadric, 34% before)
+@pytest.mark.parametrize("cop, point, m", [
+    pytest.param([0.0, 0.0, 0.0], [1.4784786875563645, -1.0909625849541584, 5.05846742210791],
+                 [0.6245427580713778, -0.4608472124045917, 0.6024338098404867], id="cop_at_the_cut_away_vertex"),
+    pytest.param([0.4272394662141687, 0.13216065416390826, 0.2],
+                 [-0.5829956008790846, -0.11154777703513075, 9.310709473327826],
+                 [-1.329655800683124, -0.5695785020639, 2.0924042183036358], id="cop_on_the_cut_away_side"),
+])
+def test_f12_cop_exactly_on_the_cut_away_quadric(cop, point, m):
+    mirror = Mirror.paraboloid(0.25, z_min=0.5, z_max=3.0)  # x^2 + y^2 = z, its vertex clipped away
+    assert abs(cop[0] ** 2 + cop[1] ** 2 - cop[2]) <= 1e-16  # the COP on the quadric, up to rounding
+    assert_true_reflection(mirror, cop, point, m)
+    for options in ({}, dict(fast_path=False), dict(fast_path=False, solver="qr")):
+        assert_reflects(mirror, cop, point, m, **options)
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size
 
 
 # F13 -----------------------------------------------------------------------------------------------------------

@@ -15,6 +15,10 @@ hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue
 Cylinders seen from 1e1..1e7 radii (F36; with pairs 1e-8..1e-3 radii from the mirror): 152 wrong valid rows in
 1e5 before each point was solved at its reflection's height, none since, and none missed (~10 s). Paraboloids
 seen from 1e2..1e6 sizes (F35): 26 missed in 1e5 (F13's CAMERA_RAY_BLOCKED and F37), none wrong valid (~10 s).
+Sixth session (2026-12-16): COPs exactly on a clip plane (none missed) and exactly on the cut-away quadric (F12:
+34% missed, CAMERA_RAY_BLOCKED, until kernels/geometry.py: segment_blocked stopped treating a crossing at the COP
+itself as one merged with M; 1 in 1e5 since, F30's kind), and needle-like sheets clipped far (F38: 6 in 3e4 until
+Mirror.centred took the sharp kept vertex as the origin; none in 1e5 since), ~15 s each.
 """
 import math
 import os
