@@ -256,10 +256,11 @@ class Mirror:
         """(z0, mirror): the same surface in a frame moved by z0 along the axis (z = z' + z0). z0 is, of the
         surface's centre, its vertices, the apex of a cone, the middle of a finite clip range and a cylinder's
         one finite clip bound, the one where the moved mirror's size is smallest (ties: the one nearest to
-        z = 0, so that a mirror near the origin stays put), and the apex wherever it exists. There the
-        coefficients and the tolerances measure the surface itself: at a vertex of an ellipsoid |B| = 2 a^2 / h
-        is no length of it (issue 12, F14, F22, F24, F26), and a cylinder clipped far along the axis is no
-        larger (F8). The kernels work there, so that a mirror far from the origin keeps its precision. The moved
+        z = 0, so that a mirror near the origin stays put), and the apex wherever it exists; a two-sheet
+        hyperboloid's one kept vertex where it is sharper than its distance from that choice (_sharp_kept_vertex,
+        F38). There the coefficients and the tolerances measure the surface itself: at a vertex of an ellipsoid
+        |B| = 2 a^2 / h is no length of it (issue 12, F14, F22, F24, F26), and a cylinder clipped far along the
+        axis is no larger (F8). The kernels work there, so that a mirror far from the origin keeps its precision. The moved
         mirror has the effective_bounds (a bound that cuts nothing becomes +-inf)."""
         z_min, z_max = self.effective_bounds()
         candidates = []  # (z, "centre" | "vertex" | "middle")
