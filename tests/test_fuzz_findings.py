@@ -16,7 +16,7 @@ F8 cylinders: COP far along the axis            F21 axial COP inside a concave m
 F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
 F10 sizes below ~1e-154 (fixed)                 F24 oblate ellipsoids: full solve (fixed)
 F11 COP at a cone's apex (fixed)                F25 near ring of images (fixed)
-F12 COP on the clipped-away quadric (partly)    F26 full solve far up the axis (fixed)
+F12 COP on the clipped-away quadric (fixed)      F26 full solve far up the axis (fixed)
 F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing (fixed)
@@ -27,7 +27,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
                                                 F37 paraboloid, far COP, near normal incidence
-                                                F38 COP on a hyperboloid's clip plane: full solve
+                                                F38 COP on a hyperboloid's clip plane (fixed)
                                                 F39 far P, COP next to an oblate ellipsoid's equator
 """
 
@@ -280,6 +280,30 @@ def test_f11_cop_at_a_cone_apex_wrong_valid():
 def test_qr_misses_what_aberth_finds(mirror, cop, point):
     assert_reflects(mirror, cop, point, solver="aberth")
     assert_reflects(mirror, cop, point, solver="qr")
+
+
+# fixed 2026-12-16 (sixth session): cause: kernels/geometry.py: segment_blocked took the branch meant for a crossing
+# merged with M (a grazing segment) for every crossing it did not count, including one at the target's end (t ~ 1):
+# with the COP on the quadric (its cut-away part) the camera ray's other crossing is the COP itself, F(COP) = lin + q
+# = 0 up to rounding, and its sign blocked about half of the reflections (the numpy baseline had the branch's
+# distance condition and found them). Fix: that branch only for a crossing within blocking_tol of M. It was F12's
+# remainder: a COP exactly on the cut-away part (a paraboloid's vertex, clipped away; or off the axis) missed ~20%
+# of the traced pairs with CAMERA_RAY_BLOCKED (tests/test_fuzz_scans.py: cop_on_the_cut_away_quadric, 34% before)
+@pytest.mark.parametrize("cop, point, m", [
+    pytest.param([0.0, 0.0, 0.0], [1.4784786875563645, -1.0909625849541584, 5.05846742210791],
+                 [0.6245427580713778, -0.4608472124045917, 0.6024338098404867], id="cop_at_the_cut_away_vertex"),
+    pytest.param([0.4272394662141687, 0.13216065416390826, 0.2],
+                 [-0.5829956008790846, -0.11154777703513075, 9.310709473327826],
+                 [-1.329655800683124, -0.5695785020639, 2.0924042183036358], id="cop_on_the_cut_away_side"),
+])
+def test_f12_cop_exactly_on_the_cut_away_quadric(cop, point, m):
+    mirror = Mirror.paraboloid(0.25, z_min=0.5, z_max=3.0)  # x^2 + y^2 = z, its vertex clipped away
+    assert abs(cop[0] ** 2 + cop[1] ** 2 - cop[2]) <= 1e-16  # the COP on the quadric, up to rounding
+    assert_true_reflection(mirror, cop, point, m)
+    for options in ({}, dict(fast_path=False), dict(fast_path=False, solver="qr")):
+        assert_reflects(mirror, cop, point, m, **options)
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size
 
 
 # F13 -----------------------------------------------------------------------------------------------------------
@@ -645,10 +669,16 @@ def test_f37_far_cop_paraboloid_near_normal_incidence():
     assert_reflects(mirror, cop, point, m)
 
 
-# F38 (long fuzz on main 4447e62, 2026-12-16): an off-axis COP exactly on the clip plane z_max of a clipped
+# fixed 2026-12-16 (sixth session): cause: not the COP on the clip plane (z_max is the hyperboloid's centre, in the
+# gap between the sheets), but a needle-like lower sheet (b/a = 0.2) clipped 13 a along, centred at the middle of its
+# clip range: its vertex (radius of curvature b^2/a = 0.006 sizes) 0.85 sizes from the origin, where the degree-8
+# polynomial's coefficients are differences of large terms; the roots near the vertex came out 1e-4..8e-4 off (a
+# nearly real pair 0.84707 +- 5e-4 i for the true 0.846807), the seeds' residual 0.046 failed the 1e-2 pre-check
+# (kernels and numpy baseline alike; 0.25% of the traced pairs near the vertex, with the COP anywhere above it).
+# Fix: Mirror.centred takes such a kept vertex as the origin (Mirror._sharp_kept_vertex): roots 1e-15 off there.
+# It was F38 (long fuzz on main 4447e62, 2026-12-16): an off-axis COP exactly on the clip plane z_max of a clipped
 # lower-sheet hyperboloid (at the rim's height, 0.73 sizes from the axis); the fast path finds the traced M, the full
 # solve (Aberth and QR) says NOT_A_REFLECTION for it
-@pytest.mark.xfail(strict=True, reason="F38: COP on a hyperboloid's clip plane, full solve NOT_A_REFLECTION")
 def test_f38_cop_on_clip_plane_full_solve():
     mirror = Mirror(-0.039810717055349755, 0.22393060899210523, 0.31331095240269285,
                     z_min=0.1283820898254029, z_max=2.8124412916347294)
@@ -658,6 +688,9 @@ def test_f38_cop_on_clip_plane_full_solve():
     assert_true_reflection(mirror, cop, point, m)
     assert_reflects(mirror, cop, point, m)  # the default (fast path) passes
     assert_reflects(mirror, cop, point, m, fast_path=False)
+    assert_reflects(mirror, cop, point, m, fast_path=False, solver="qr")
+    baseline = forward_project_numpy([point], cop, mirror)  # the numpy baseline had the same flaw
+    assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size
 
 
 # F39 (long fuzz on main 4447e62, 2026-12-16): an unclipped ellipsoid x^2 + y^2 + 51.6 z^2 = 1 with B ~ 7e-51 (a
