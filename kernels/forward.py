@@ -60,10 +60,12 @@ def make_forward(precision):
     SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
     SURFACE_TOL, CLIP_TOL = tol.surface, tol.clip
     TINY = tol.tiny
+    FARTHEST_ROOT = 1e6  # |M| below this (sizes) is a candidate (check_and_insert): the largest reach of relevant_degree
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
     poly_eval = polynomial.poly_eval
     effective_degree, forward_polynomial = polynomial.effective_degree, polynomial.forward_polynomial
+    relevant_degree = polynomial.relevant_degree
     normalise, plane_coefficients = polynomial.normalise, polynomial.plane_coefficients
     poly1, poly2, poly_mul = polynomial.poly1, polynomial.poly2, polynomial.poly_mul
     aberth_roots, companion_qr_roots, real_roots = roots.aberth_roots, roots.companion_qr_roots, roots.real_roots
@@ -372,7 +374,9 @@ def make_forward(precision):
                 degree -= 1
         poly = normalise(poly, degree)
         full_degree = degree  # the Newton steps on the roots keep the terms the solvers drop (F35)
-        degree = effective_degree(poly, degree, T(DEGREE_TOL))
+        # terms compared over |z| <= the scene's extent, where reflections lie (F37)
+        reach = wp.min(T(1.0) + wp.max(wp.length(cop_r), wp.length(p_r)), T(FARTHEST_ROOT))
+        degree = relevant_degree(poly, degree, T(DEGREE_TOL), reach)
 
         sols = mat83()
         lens = vec8()

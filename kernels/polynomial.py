@@ -120,8 +120,15 @@ def make_polynomial(precision):
                 k -= 1
         else:
             s = -alpha / beta
+            # from the bottom, the quotient's coefficients at and above p's actual degree (exact leading zeros:
+            # a paraboloid's z^10) would be the remainder's rounding, not zeros (issue 12, F37: a root of 2.7e10
+            # that kept the z^8 term); a constant factor (alpha = 0) divides nothing, so its p[degree] goes
+            top = degree
+            if alpha != T(0.0):
+                while top > 0 and p[top] == T(0.0):
+                    top -= 1
             carry = T(0.0)
-            for k2 in range(degree):
+            for k2 in range(top):
                 carry = p[k2] + s * carry
                 q[k2] = carry
         return q
@@ -148,6 +155,24 @@ def make_polynomial(precision):
         return n
 
     @func
+    def relevant_degree(p: vec11, degree: int, rel_tol: T, reach: T):
+        """Highest k <= degree whose term |p_k| reach^k exceeds rel_tol x the largest term |p_j| reach^j: the
+        degree of p where its roots matter, |z| <= reach (reach >= 1; effective_degree is reach = 1). A leading
+        coefficient that is small beside the largest coefficient may still hold roots near reach apart (issue 12,
+        F37: 4e-13 x the largest, dropped, made two real roots 27 sizes out a complex pair)."""
+        big = T(0.0)
+        power = T(1.0)
+        for k in range(degree + 1):
+            big = wp.max(big, wp.abs(p[k]) * power)
+            power = power * reach
+        n = degree
+        power = power / reach
+        while n > 0 and wp.abs(p[n]) * power <= rel_tol * big:
+            n -= 1
+            power = power / reach
+        return n
+
+    @func
     def poly_eval(p: vec11, degree: int, z: T):
         """p(z) and p'(z) by Horner's rule."""
         value = p[degree]
@@ -168,6 +193,7 @@ def make_polynomial(precision):
                            deflate_linear=deflate_linear,
                            normalise=normalise,
                            effective_degree=effective_degree,
+                           relevant_degree=relevant_degree,
                            poly_eval=poly_eval)
 
 
@@ -181,6 +207,7 @@ forward_polynomial = _float64.forward_polynomial
 deflate_linear = _float64.deflate_linear
 normalise = _float64.normalise
 effective_degree = _float64.effective_degree
+relevant_degree = _float64.relevant_degree
 poly_eval = _float64.poly_eval
 
 

@@ -17,7 +17,7 @@ F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
 F10 sizes below ~1e-154 (fixed)                 F24 oblate ellipsoids: full solve (fixed)
 F11 COP at a cone's apex (fixed)                F25 near ring of images (fixed)
 F12 COP on the clipped-away quadric (partly)    F26 full solve far up the axis (fixed)
-F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
+F13 reflection points far out (fixed)         F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing (fixed)
                                                 F31 cone, far COP: the checker's size (fixed)
@@ -26,7 +26,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F34 COP just inside a concave hyperboloid
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
-                                                F37 paraboloid, far COP, near normal incidence
+                                                F37 paraboloid, far COP, normal inc. (fixed)
                                                 F38 COP on a hyperboloid's clip plane: full solve
                                                 F39 far P, COP next to an oblate ellipsoid's equator
 """
@@ -283,9 +283,12 @@ def test_qr_misses_what_aberth_finds(mirror, cop, point):
 
 
 # F13 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F13: a reflection point 2.3e4 sizes out on an unclipped paraboloid (COP "
-                                       "and P ~1e5 sizes away): CAMERA_RAY_BLOCKED, where the numpy baseline finds "
-                                       "it")
+# fixed 2026-12-16 (sixth session): cause, the solvers' degree: coefficients below 1e-12 x the largest were dropped
+# (z^5..z^7 here, 2e-16..6e-31), though over the scene's extent (|z| ~ 1e5 sizes) their terms are 1e-1..1e-5 of
+# the largest: the two close roots at z = -22612 and -22100 moved and the seed polished to a reflection whose camera
+# ray the mirror blocks (CAMERA_RAY_BLOCKED from every solver and, since its F35-like Newton steps do not reach
+# there either, the numpy baseline, whatever the old comment said); fix: the degree is taken where the terms
+# matter, |z| <= 1 + max(|COP|, |P|) (kernels/polynomial.py: relevant_degree; the baseline's polynomial_roots)
 def test_f13_far_reflection_point():
     mirror = Mirror(0.0, 6.119998903037714, 611.9999742975592)  # x^2 + y^2 = -6.12 (z - 100), unclipped
     cop = [731716.9202748394, 529663.5435587837, 429107.1720957578]
@@ -628,9 +631,12 @@ def test_f36_unclipped_cylinder_far_cop_wrong_valid():
 
 # F37 (tests/test_fuzz_scans.py: paraboloid_far_cop, 2026-12-16): a paraboloid seen from 1.5e3 sizes below its
 # vertex, near normal incidence (cos 0.99), M 27 sizes out: fast path, full solve (Aberth and QR) and the numpy
-# baseline all say NOT_A_REFLECTION for a traced pair that passes the independent check; 5 pairs of one scene in 3e4
-@pytest.mark.xfail(strict=True, reason="F37: a paraboloid seen from 1.5e3 sizes, near normal incidence, M 27 sizes "
-                   "out: NOT_A_REFLECTION everywhere")
+# baseline all said NOT_A_REFLECTION for a traced pair that passes the independent check; 5 pairs of one scene in 3e4.
+# fixed 2026-12-16 (sixth session): cause, the solvers dropped the z^7 coefficient (4e-13 x the largest; its term is
+# 1e-5 of the largest at z = 27), which turned the real roots 26.635 (M) and 26.850 into the pair 26.79 +- 0.45i, and
+# the bottom-up deflation by c1 left the remainder's rounding as a z^8 coefficient (a root at -2.7e10); fix: the
+# degree is taken where the terms matter (kernels/polynomial.py: relevant_degree, reach 1 + max(|COP|, |P|)) and
+# deflate_linear leaves p's exact leading zeros zero (the numpy baseline likewise)
 def test_f37_far_cop_paraboloid_near_normal_incidence():
     mirror = Mirror(0.0, -4.166939111903586, 0.0)
     cop = [-3027.1766348792758, -5398.5346415154045, -421.70741283612074]

@@ -31,6 +31,7 @@ _POLISH_ITERATIONS = POLISH_ITERATIONS
 _REFINE_STEP = 10.0 * FLOAT64.eps ** 0.5  # as kernels/reflection.py
 _REFINE_FROM, _REFINE_UP_TO = 64.0 * FLOAT64.eps, 100.0 * FLOAT64.reflection
 AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
+_FARTHEST_ROOT = 1e6  # |M| below this (mirror sizes) is a candidate (kernels/forward.py: check_and_insert)
 
 
 # geometry ------------------------------------------------------------------------------------------------------
@@ -469,7 +470,10 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         for _ in range(4):
             poly = deflate_linear(poly, np.ones(n), np.full(n, -apex))
     poly = _normalise(poly)
-    roots = polynomial_roots(poly)
+    # terms are compared over |z| <= the scene's extent (F37: the z^7 term of a COP 1.5e3 sizes away, 4e-13 x the
+    # largest coefficient, still held two roots 27 sizes out apart; kernels/forward.py: relevant_reach)
+    reach = np.minimum(1.0 + np.maximum(np.linalg.norm(cop_r, axis=1), np.linalg.norm(p_r, axis=1)), _FARTHEST_ROOT)
+    roots = polynomial_roots(poly, reach)
 
     # real roots -> polished z -> one seed each
     z = roots.real

@@ -97,7 +97,12 @@ def deflate_linear(poly, alpha, beta):
     for k in range(width - 1):
         carry = poly[:, k] + s * carry
         q[:, k] = np.where(top, q[:, k], carry)
-    return q
+    # from the bottom, the quotient's coefficients at and above p's actual degree (exact leading zeros, e.g. a
+    # paraboloid's z^10) are the remainder's rounding, not zeros: they made a root of 2.7e10 (kernels/polynomial.py)
+    nonzero = poly != 0
+    actual = np.where(nonzero.any(axis=1), width - 1 - np.argmax(nonzero[:, ::-1], axis=1), 0)
+    garbage = ~top[:, None] & (alpha != 0)[:, None] & (np.arange(width - 1)[None, :] >= actual[:, None])
+    return np.where(garbage, 0.0, q)
 
 
 def _normalise(poly):
@@ -105,11 +110,16 @@ def _normalise(poly):
     return poly / np.where(big > 0, big, 1.0)
 
 
-def polynomial_roots(poly):
-    """Roots (N, 8) complex (NaN padding) of rows of poly (N, <= 9 coefficients), by eigvals per degree group."""
+def polynomial_roots(poly, reach=None):
+    """Roots (N, 8) complex (NaN padding) of rows of poly (N, <= 9 coefficients), by eigvals per degree group.
+
+    Leading coefficients whose terms are below the degree tolerance x the largest term for |z| <= ``reach`` (N,)
+    (default 1: the coefficients themselves) are dropped (kernels/polynomial.py: relevant_degree)."""
     n = poly.shape[0]
-    big = np.abs(poly).max(axis=1)
-    significant = np.abs(poly) > _DEGREE_TOL * big[:, None]
+    reach = np.ones(n) if reach is None else np.asarray(reach, dtype=np.float64)
+    terms = np.abs(poly) * reach[:, None] ** np.arange(poly.shape[1])
+    big = terms.max(axis=1)
+    significant = terms > _DEGREE_TOL * big[:, None]
     degree = np.where(significant.any(axis=1), poly.shape[1] - 1 - np.argmax(significant[:, ::-1], axis=1), 0)
     roots = np.full((n, MAX_SOLUTIONS), np.nan + 0j)
     for d in range(1, poly.shape[1]):
