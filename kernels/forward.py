@@ -163,6 +163,32 @@ def make_forward(precision):
                 and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN))
 
     @func
+    def seeds_from_complex_pairs(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
+                                 u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
+                                 sols: mat83, lens: vec8, count: int, fail: int):
+        """Seeds at the real parts of the complex roots within CLUSTER_WINDOW of the real axis, polished without
+        the precheck: for a point where no real root led to a candidate. Near a fold of the reflection map (two
+        reflections about to merge) the rounding of FP's coefficients, about 1e-14 of them when P is far, splits
+        two real roots into a complex pair, but the geometric polish from its real part converges to the
+        reflection (issue 12, F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator,
+        near the meridian's centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i).
+        One check_and_insert call site (stack space); one seed per pair (positive imaginary part)."""
+        pc1, pc2, pc3 = plane_coefficients(A, B, d_y, d_z, u, v, w)
+        for k in range(root_count):
+            z = roots_re[k]
+            rho2 = C - A * z * z - B * z
+            near_axis = roots_im[k] > T(0.0) and roots_im[k] <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(z))
+            if near_axis and rho2 >= T(-RIM_SLACK) and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN):
+                e1, _s1 = poly_eval(pc1, 1, z)
+                e2, _s2 = poly_eval(pc2, 1, z)
+                e3, _s3 = poly_eval(pc3, 1, z)
+                best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop, point, A, B)
+                if seed_ok != 0:
+                    sols, lens, count, fail = check_and_insert(best, cop, point, A, B, C, z_min, z_max, sols, lens,
+                                                               count, fail, 0)
+        return sols, lens, count, fail
+
+    @func
     def seeds_around_circle(z: T, rho2: T, cop: vec3, point: vec3, A: T,
                             B: T, C: T, z_min: T, z_max: T,
                             sols: mat83, lens: vec8, count: int, fail: int):
@@ -453,6 +479,10 @@ def make_forward(precision):
                                 sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min,
                                                                               z_max,
                                                                               sols, lens, count, fail)
+                if count == 0 and fail == STATUS_NO_REAL_ROOT:  # no real root led anywhere (F39)
+                    sols, lens, count, fail = seeds_from_complex_pairs(roots_re, roots_im, root_count, A, B, C,
+                                                                       d_y_poly, d_z, u_poly, v, w, cop_r, p_r,
+                                                                       z_min, z_max, sols, lens, count, fail)
         if in_plane and c1[1] != T(0.0):
             # the deflated factor c1^2 holds the mirror-symmetric pair of reflections off the plane
             z_pair = -c1[0] / c1[1]
@@ -516,6 +546,7 @@ def make_forward(precision):
                            seeds_at_normal_incidence=seeds_at_normal_incidence,
                            ring_reflects=ring_reflects,
                            seeds_around_circle=seeds_around_circle,
+                           seeds_from_complex_pairs=seeds_from_complex_pairs,
                            rotate_z=rotate_z,
                            unrotate_z=unrotate_z,
                            reflections_of_point=reflections_of_point)

@@ -28,7 +28,7 @@ F13 reflection points far out (fixed)         F27 COP next to a prolate ellipsoi
                                                 F36 unclipped cylinder, far COP (fixed)
                                                 F37 paraboloid, far COP, normal inc. (fixed)
                                                 F38 COP on a hyperboloid's clip plane: full solve
-                                                F39 far P, COP next to an oblate ellipsoid's equator
+                                                F39 far P, COP next to an equator (fixed)
 """
 
 import importlib
@@ -663,12 +663,21 @@ def test_f38_cop_on_clip_plane_full_solve():
 
 # F39 (long fuzz on main 4447e62, 2026-12-16): an unclipped ellipsoid x^2 + y^2 + 51.6 z^2 = 1 with B ~ 7e-51 (a
 # shift of 7e-53), the COP just outside its equator (0.0173 radii out), P 3e4 radii away: NO_REAL_ROOT with every
-# solver, fast path or not
-@pytest.mark.xfail(strict=True, reason="F39: far P, COP next to an oblate ellipsoid's equator: NO_REAL_ROOT")
-def test_f39_far_point_cop_next_to_equator():
+# solver, fast path or not, and the numpy baseline.
+# fixed 2026-12-16 (sixth session): cause, the COP lies near the centre of curvature of the meridian at the equator
+# (radius 1/51.6 = 0.019), next to a fold where two reflections merge: FP's real roots -0.01134 (M) and -0.00864 lie
+# so close to a double root that the coefficients' rounding (1e-14 of them, P that far) made them the complex pair
+# -0.0115 +- 0.0048i (and the pair 0.0087, 0.0109 likewise): no real root, no seed. The geometric polish from the
+# pair's real part converges to M; fix: where no real root led to a candidate, the real parts of the complex roots
+# within the cluster window of the real axis are seeds, polished without the precheck (kernels/forward.py:
+# seeds_from_complex_pairs; the numpy baseline's _complex_pair_seeds)
+@pytest.mark.parametrize("options", [dict(), dict(fast_path=False), dict(fast_path=False, solver="qr")])
+def test_f39_far_point_cop_next_to_equator(options):
     mirror = Mirror(51.63292736393318, 7.163866483206722e-51, 1.0)
     cop = [-0.18902705180500345, -0.99999, -1.3874608411629306e-52]
     point = [-25206.38030355085, 5288.669621497649, -22865.28836893825]
     m = [-0.21062027990464305, -0.9741658825955718, -0.011340139709385404]
     assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m, **options)
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size

@@ -313,6 +313,20 @@ def _real_roots(poly):
     return np.where(real, roots.real, np.nan)
 
 
+def _complex_pair_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
+    """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) within the
+    cluster window above the real axis, on the mirror's circle and the clip range, the better point of the plane of
+    reflection (``plane``: its coefficient polynomials c1, c2, c3)."""
+    z, imag = roots.real, roots.imag
+    with np.errstate(invalid="ignore"):
+        rho2 = C - A * z * z - B * z
+        near_axis = (lost[:, None] & (imag > 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z))) & (rho2 >= -_RIM_SLACK)
+                     & (z >= z_min - _CLIP_MARGIN) & (z <= z_max + _CLIP_MARGIN))
+        e = [_evaluate(pc, np.where(near_axis, z, 0.0))[0] for pc in plane]
+        best, _, ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
+    return np.where((near_axis & ok)[..., None], best, np.nan)
+
+
 def _seeds_next_to_surface(cop, point, A, B, C):
     """Seeds (n, 2, 3) (NaN: none): the foot points, to first order, of the point and of the COP where either lies
     within the near distance of the mirror (kernels/forward.py: seeds_next_to_surface). cop, point (n, 3)."""
@@ -547,6 +561,18 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     # polish every seed, then the validity rules
     rows, m, code, fail = _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max)
     fail = np.maximum(fail, np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
+
+    # no real root led anywhere: seeds at the real parts of the complex roots near the real axis, no precheck
+    # (kernels/forward.py: seeds_from_complex_pairs; F39, coefficients' rounding splits two real roots near a fold)
+    found = np.zeros(n, bool)
+    found[rows[code == Status.VALID]] = True
+    lost = finite & ~both_on_axis & ~found & (np.maximum(fail, int(Status.NO_REAL_ROOT)) == Status.NO_REAL_ROOT)
+    if lost.any():
+        rows_c, m_c, code_c, fail_c = _check_seeds(
+            _complex_pair_seeds(roots, lost, (pc1, pc2, pc3), cop_r, p_r, A, B, C, z_min, z_max),
+            np.zeros((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max)
+        fail = np.maximum(fail, fail_c)
+        rows, m, code = np.concatenate([rows, rows_c]), np.concatenate([m, m_c]), np.concatenate([code, code_c])
 
     # COP and P in one meridian plane with no reflection yet: they may lie on one normal line (normal incidence)
     found = np.zeros(n, bool)
