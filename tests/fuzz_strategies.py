@@ -512,7 +512,6 @@ AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 CYLINDER_OFFSET = 10.0    # F8: a clipped cylinder with the COP this many sizes along the axis from its centre
-FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
 # F19, F23, F28 (grazing accuracy) are fixed (kernels/reflection.py: refine_reflection), but their exclusions stay:
@@ -545,10 +544,9 @@ def known_rows(scene, frame, points, mirror_points, valid):
     (the traced truth, or the answer of whichever run found one).
 
     (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder and F25 a near
-    ring of images were fixed on 2026-12-16: no longer excluded.)
+    ring of images were fixed on 2026-12-16, F13 reflection points far out on the sixth session: no longer
+    excluded.)
     F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed.
-    F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
-       the full solve where the fast path or the baseline finds it, or the other way round.
     F32 every row of a two-sheet hyperboloid narrower than NEEDLE_HYPERBOLOID_A with the COP within
        NEEDLE_AXIAL_COP sizes of the axis: reflections found or NOT_A_REFLECTION by the azimuth of the scene.
     """
@@ -558,8 +556,6 @@ def known_rows(scene, frame, points, mirror_points, valid):
     if axial_inside(scene, frame) or (two_sheet(mirror) and mirror.A > NEEDLE_HYPERBOLOID_A
                                       and math.hypot(c[0], c[1]) < NEEDLE_AXIAL_COP):
         known[:] = True
-    if valid.any():
-        known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION
     return known
 
 
