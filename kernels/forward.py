@@ -89,7 +89,9 @@ def make_forward(precision):
         side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
         # (angles at a seed err by seed error / distance: trust them only away from the COP and the point)
         far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > T(NEAR_DISTANCE)
-        if precheck != 0 and far and (side0 < -T(SIDE_TOL) or reflection_residual(m0, cop, point, A, B) > T(SEED_TOL)):
+        # (precheck 2: the side test only, for seeds of inaccurate roots: seeds_from_complex_pairs)
+        if precheck != 0 and far and (side0 < -T(SIDE_TOL)
+                                      or (precheck == 1 and reflection_residual(m0, cop, point, A, B) > T(SEED_TOL))):
             return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
         m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
         # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
@@ -166,23 +168,34 @@ def make_forward(precision):
     def seeds_from_complex_pairs(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
                                  u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
                                  sols: mat83, lens: vec8, count: int, fail: int):
-        """Seeds at the real parts of the complex roots within CLUSTER_WINDOW of the real axis, polished without
-        the precheck: for a point where no real root led to a candidate. Near a fold of the reflection map (two
-        reflections about to merge) the rounding of FP's coefficients, about 1e-14 of them when P is far, splits
-        two real roots into a complex pair, but the geometric polish from its real part converges to the
-        reflection (issue 12, F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator,
-        near the meridian's centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i).
-        One check_and_insert call site (stack space); one seed per pair (positive imaginary part)."""
+        """Seeds at the real roots and the real parts of the complex roots within CLUSTER_WINDOW of the real axis,
+        polished after the side test alone (no residual precheck): for a point where no root led to a valid
+        reflection. Near a fold of the reflection map (two reflections about to merge) the rounding of FP's
+        coefficients (1e-14..1e-13 of them) moves the roots by up to 20% of their spacing or splits two real
+        roots into a complex pair; where the meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far
+        beyond the precheck's SEED_TOL, but the geometric polish from it converges to the reflection (issue 12,
+        F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator, near the meridian's
+        centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i). One check_and_insert
+        call site (stack space); one seed per root or pair (imaginary part >= 0), the better of the two, or where
+        the plane at that z misses the circle, the circle's point nearest the plane."""
         pc1, pc2, pc3 = plane_coefficients(A, B, d_y, d_z, u, v, w)
         for k in range(root_count):
             z = roots_re[k]
             rho2 = C - A * z * z - B * z
-            near_axis = roots_im[k] > T(0.0) and roots_im[k] <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(z))
+            near_axis = roots_im[k] >= T(0.0) and roots_im[k] <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(z))
             if near_axis and rho2 >= T(-RIM_SLACK) and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN):
                 e1, _s1 = poly_eval(pc1, 1, z)
                 e2, _s2 = poly_eval(pc2, 1, z)
                 e3, _s3 = poly_eval(pc3, 1, z)
                 best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop, point, A, B)
+                norm = wp.sqrt(e1 * e1 + e2 * e2)
+                if seed_ok == 0 and norm > T(TINY) * (wp.abs(e3) + T(1.0)):
+                    # the plane at an inaccurate z misses the circle: its point nearest the plane
+                    scale = wp.sqrt(wp.max(rho2, T(0.0))) / norm
+                    if e3 > T(0.0):
+                        scale = -scale
+                    best = vec3(e1 * scale, e2 * scale, z)
+                    seed_ok = 1
                 if seed_ok != 0:
                     sols, lens, count, fail = check_and_insert(best, cop, point, A, B, C, z_min, z_max, sols, lens,
                                                                count, fail, 0)
@@ -479,7 +492,7 @@ def make_forward(precision):
                                 sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min,
                                                                               z_max,
                                                                               sols, lens, count, fail)
-                if count == 0 and fail == STATUS_NO_REAL_ROOT:  # no real root led anywhere (F39)
+                if count == 0:  # no root led to a reflection (F39)
                     sols, lens, count, fail = seeds_from_complex_pairs(roots_re, roots_im, root_count, A, B, C,
                                                                        d_y_poly, d_z, u_poly, v, w, cop_r, p_r,
                                                                        z_min, z_max, sols, lens, count, fail)

@@ -14,7 +14,9 @@ refine_reflection re-took its differences over shorter steps, 3 in 1e5 since (F3
 hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue's 0.01% (MISSES_ALLOWED).
 Cylinders seen from 1e1..1e7 radii (F36; with pairs 1e-8..1e-3 radii from the mirror): 152 wrong valid rows in
 1e5 before each point was solved at its reflection's height, none since, and none missed (~10 s). Paraboloids
-seen from 1e2..1e6 sizes (F35): 26 missed in 1e5 (F13's CAMERA_RAY_BLOCKED and F37), none wrong valid (~10 s).
+seen from 1e2..1e6 sizes (F35): 26 missed in 1e5 (F13's CAMERA_RAY_BLOCKED and F37), none wrong valid (~10 s); none
+missed since the sixth session's fix (the solvers' degree, F13, F37). Oblate ellipsoids with the COP next to the
+equator's fold (F39; P out to 1e5 radii): 142 missed in 1e5, 2 since the fallback seeds (sixth session).
 """
 import math
 import os
@@ -127,14 +129,28 @@ def paraboloid_far_cop(rng):
             return mirror, cop
 
 
+def cop_near_an_equator_fold(rng):
+    """Oblate ellipsoids x^2 + y^2 + A z^2 = 1 (A = 4..200), unclipped, with the COP just outside the equator,
+    0.3..3 times the meridian's radius of curvature there (1/A) out and within 0.3 h of its plane: next to the fold
+    where two reflections merge; traced out to 1e5 radii (EXTRA_TRACES). F39: with P 3e4 radii away the
+    coefficients' rounding turned FP's two real roots into a complex pair (NO_REAL_ROOT)."""
+    A = _log_uniform(rng, 4.0, 200.0)
+    azimuth = rng.uniform(0, 2 * np.pi)
+    radius = 1.0 + _log_uniform(rng, 0.3, 3.0) / A
+    height = rng.uniform(-0.3, 0.3) / math.sqrt(A)
+    return Mirror(A, 0.0, 1.0), np.array([radius * math.cos(azimuth), radius * math.sin(azimuth), height])
+
+
 KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": convex_hyperboloid,
          "flat_hyperboloid": flat_hyperboloid,
          "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid,
-         "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop}
+         "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop,
+         "cop_near_an_equator_fold": cop_near_an_equator_fold}
 SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
-         "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17}
+         "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17, "cop_near_an_equator_fold": 18}
 EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3))],  # F36: points next to the mirror
-                "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))]}  # F35: M far out
+                "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))],  # F35: M far out
+                "cop_near_an_equator_fold": [dict(distance=(1e2, 1e5))]}  # F39: P far away
 
 
 def _tolerance(frame, truth, points, cop):
@@ -187,9 +203,11 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
 # issue's bar of 99.99% recovered (measured 2026-12-16: 3 and 1 in 1e5; the flat ones were 6.5e-4 before the fix)
 MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
                   "cop_just_inside_a_concave_hyperboloid": 1e-4,  # F34
-                  # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 26 in
-                  # 1e5 (5 of them F37; in 3e4: 19, 102 before F35's fix), none wrong valid
-                  "paraboloid_far_cop": 1e-3}
+                  # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
+                  # seeds_from_complex_pairs), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
+                  "cop_near_an_equator_fold": 1e-4}
+# (paraboloid_far_cop: 26 misses in 1e5, F13's CAMERA_RAY_BLOCKED and F37, until the solvers' degree was taken
+# where the terms matter, kernels/polynomial.py: relevant_degree; none since, so none allowed)
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))

@@ -243,9 +243,10 @@ def reflection_jacobians(m, cop, points, A, B):
     return d[:, :, 0:3], d[:, :, 3:6], d[:, :, 6:9]
 
 
-def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max):
+def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max, side_only=False):
     """Polish every seed (n, S, 3) (rotated, normalised frame; NaN rows: no seed) and apply the validity rules, as
-    the kernel's check_and_insert. ``precheck`` (n, S) rejects clear non-reflections before the polish. Returns
+    the kernel's check_and_insert. ``precheck`` (n, S) rejects clear non-reflections before the polish (with
+    ``side_only`` only those with COP and P on opposite sides: the kernel's precheck 2). Returns
     rows (K,) and polished points m (K, 3) of the polished seeds, their Status codes (K,), and per point the
     largest failure code (n,) (-1 where none failed)."""
     n = len(seeds)
@@ -257,7 +258,7 @@ def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max):
         # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
         far = np.minimum(np.linalg.norm(cop_r[:, None] - seeds, axis=2),
                          np.linalg.norm(p_r[:, None] - seeds, axis=2)) > _NEAR_DISTANCE
-    refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
+    refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | ((not side_only) & (residual0 > _SEED_TOL)))
     has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
     m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)
@@ -314,17 +315,23 @@ def _real_roots(poly):
 
 
 def _complex_pair_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
-    """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) within the
-    cluster window above the real axis, on the mirror's circle and the clip range, the better point of the plane of
-    reflection (``plane``: its coefficient polynomials c1, c2, c3)."""
+    """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) on or within
+    the cluster window above the real axis, on the mirror's circle and the clip range, the better point of the
+    plane of reflection (``plane``: its coefficient polynomials c1, c2, c3) or, where the plane misses the circle,
+    the circle's point nearest it."""
     z, imag = roots.real, roots.imag
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", divide="ignore"):
         rho2 = C - A * z * z - B * z
-        near_axis = (lost[:, None] & (imag > 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z))) & (rho2 >= -_RIM_SLACK)
-                     & (z >= z_min - _CLIP_MARGIN) & (z <= z_max + _CLIP_MARGIN))
+        near_axis = (lost[:, None] & (imag >= 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z)))
+                     & (rho2 >= -_RIM_SLACK) & (z >= z_min - _CLIP_MARGIN) & (z <= z_max + _CLIP_MARGIN))
         e = [_evaluate(pc, np.where(near_axis, z, 0.0))[0] for pc in plane]
         best, _, ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
-    return np.where((near_axis & ok)[..., None], best, np.nan)
+        norm = np.hypot(e[0], e[1])
+        scale = -np.sign(e[2]) * np.sqrt(np.maximum(rho2, 0.0)) / norm
+        scale = np.where(e[2] == 0, np.sqrt(np.maximum(rho2, 0.0)) / norm, scale)
+        nearest = np.stack([e[0] * scale, e[1] * scale, z], axis=-1)
+        missed = ~ok & (norm > _TINY * (np.abs(e[2]) + 1.0))
+    return np.where((near_axis & ok)[..., None], best, np.where((near_axis & missed)[..., None], nearest, np.nan))
 
 
 def _seeds_next_to_surface(cop, point, A, B, C):
@@ -562,15 +569,16 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     rows, m, code, fail = _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max)
     fail = np.maximum(fail, np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
 
-    # no real root led anywhere: seeds at the real parts of the complex roots near the real axis, no precheck
-    # (kernels/forward.py: seeds_from_complex_pairs; F39, coefficients' rounding splits two real roots near a fold)
+    # no root led to a reflection: seeds at the real roots and the real parts of the complex roots near the real
+    # axis, after the side test alone (kernels/forward.py: seeds_from_complex_pairs; F39, near a fold the
+    # coefficients' rounding moves the roots or splits two real ones into a complex pair)
     found = np.zeros(n, bool)
     found[rows[code == Status.VALID]] = True
-    lost = finite & ~both_on_axis & ~found & (np.maximum(fail, int(Status.NO_REAL_ROOT)) == Status.NO_REAL_ROOT)
+    lost = finite & ~both_on_axis & ~found
     if lost.any():
         rows_c, m_c, code_c, fail_c = _check_seeds(
             _complex_pair_seeds(roots, lost, (pc1, pc2, pc3), cop_r, p_r, A, B, C, z_min, z_max),
-            np.zeros((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max)
+            np.ones((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max, side_only=True)
         fail = np.maximum(fail, fail_c)
         rows, m, code = np.concatenate([rows, rows_c]), np.concatenate([m, m_c]), np.concatenate([code, code_c])
 
