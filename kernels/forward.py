@@ -89,9 +89,7 @@ def make_forward(precision):
         side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
         # (angles at a seed err by seed error / distance: trust them only away from the COP and the point)
         far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > T(NEAR_DISTANCE)
-        # (precheck 2: the side test only, for seeds of inaccurate roots: seeds_from_complex_pairs)
-        if precheck != 0 and far and (side0 < -T(SIDE_TOL)
-                                      or (precheck == 1 and reflection_residual(m0, cop, point, A, B) > T(SEED_TOL))):
+        if precheck != 0 and far and (side0 < -T(SIDE_TOL) or reflection_residual(m0, cop, point, A, B) > T(SEED_TOL)):
             return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
         m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
         # a diverged polish (far away, or non-finite) is no candidate; |M| < 1e6 mirror sizes also keeps F finite
@@ -169,11 +167,11 @@ def make_forward(precision):
                                  u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
                                  sols: mat83, lens: vec8, count: int, fail: int):
         """Seeds at the real roots and the real parts of the complex roots within CLUSTER_WINDOW of the real axis,
-        polished after the side test alone (no residual precheck): for a point where no root led to a valid
-        reflection. Near a fold of the reflection map (two reflections about to merge) the rounding of FP's
+        polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the reflection map (two reflections about to merge) the rounding of FP's
         coefficients (1e-14..1e-13 of them) moves the roots by up to 20% of their spacing or splits two real
         roots into a complex pair; where the meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far
-        beyond the precheck's SEED_TOL, but the geometric polish from it converges to the reflection (issue 12,
+        beyond the precheck's SEED_TOL, and may lie on the wrong side of the tangent plane (by 1e-2), but the
+        geometric polish from it converges to the reflection (issue 12,
         F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator, near the meridian's
         centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i). One check_and_insert
         call site (stack space); one seed per root or pair (imaginary part >= 0), the better of the two, or where

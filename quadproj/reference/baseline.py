@@ -243,10 +243,9 @@ def reflection_jacobians(m, cop, points, A, B):
     return d[:, :, 0:3], d[:, :, 3:6], d[:, :, 6:9]
 
 
-def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max, side_only=False):
+def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max):
     """Polish every seed (n, S, 3) (rotated, normalised frame; NaN rows: no seed) and apply the validity rules, as
-    the kernel's check_and_insert. ``precheck`` (n, S) rejects clear non-reflections before the polish (with
-    ``side_only`` only those with COP and P on opposite sides: the kernel's precheck 2). Returns
+    the kernel's check_and_insert. ``precheck`` (n, S) rejects clear non-reflections before the polish. Returns
     rows (K,) and polished points m (K, 3) of the polished seeds, their Status codes (K,), and per point the
     largest failure code (n,) (-1 where none failed)."""
     n = len(seeds)
@@ -258,7 +257,7 @@ def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max, side_only=F
         # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
         far = np.minimum(np.linalg.norm(cop_r[:, None] - seeds, axis=2),
                          np.linalg.norm(p_r[:, None] - seeds, axis=2)) > _NEAR_DISTANCE
-    refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | ((not side_only) & (residual0 > _SEED_TOL)))
+    refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
     has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
     m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)
@@ -570,7 +569,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     fail = np.maximum(fail, np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
 
     # no root led to a reflection: seeds at the real roots and the real parts of the complex roots near the real
-    # axis, after the side test alone (kernels/forward.py: seeds_from_complex_pairs; F39, near a fold the
+    # axis, no precheck (kernels/forward.py: seeds_from_complex_pairs; F39, near a fold the
     # coefficients' rounding moves the roots or splits two real ones into a complex pair)
     found = np.zeros(n, bool)
     found[rows[code == Status.VALID]] = True
@@ -578,7 +577,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     if lost.any():
         rows_c, m_c, code_c, fail_c = _check_seeds(
             _complex_pair_seeds(roots, lost, (pc1, pc2, pc3), cop_r, p_r, A, B, C, z_min, z_max),
-            np.ones((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max, side_only=True)
+            np.zeros((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max)
         fail = np.maximum(fail, fail_c)
         rows, m, code = np.concatenate([rows, rows_c]), np.concatenate([m, m_c]), np.concatenate([code, code_c])
 
