@@ -550,9 +550,11 @@ def test_f31_unclipped_cone_far_cop_aberth_and_qr_agree_within_the_call_size():
 
 
 # F32 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F32: a needle-like hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis "
-                   "below the vertex: reflections the same scene rotated by 1 rad about the axis finds (and the "
-                   "check passes, margin 1.7e-4) are NOT_A_REFLECTION")
+# passes since 2026-12-16 (sixth session, the "far" branch): the points that came out NOT_A_REFLECTION (no root led to
+# a reflection) are found by the fallback seeds of kernels/forward.py: seeds_from_complex_pairs (F39's fix); its
+# cause is for the axial engineer's fix (its fuzz exclusion stays). It was a strict xfail: a needle-like
+# hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis below the vertex: reflections the same scene rotated by 1 rad
+# about the axis finds (and the check passes, margin 1.7e-4) were NOT_A_REFLECTION
 def test_f32_needle_hyperboloid_near_axial_cop_loses_images_by_azimuth():
     mirror = Mirror(-0.0009999999999999998, 0.0, -0.0001, z_min=0.3162278852261275, z_max=2.316227766016838)
     cop = np.array([1e-05, 0.0, 0.0])
@@ -649,7 +651,8 @@ def test_f37_far_cop_paraboloid_near_normal_incidence():
 # F38 (long fuzz on main 4447e62, 2026-12-16): an off-axis COP exactly on the clip plane z_max of a clipped
 # lower-sheet hyperboloid (at the rim's height, 0.73 sizes from the axis); the fast path finds the traced M, the full
 # solve (Aberth and QR) says NOT_A_REFLECTION for it
-@pytest.mark.xfail(strict=True, reason="F38: COP on a hyperboloid's clip plane, full solve NOT_A_REFLECTION")
+# passes since 2026-12-16 (sixth session, the "far" branch): the full solve's NOT_A_REFLECTION is found by the
+# fallback seeds of kernels/forward.py: seeds_from_complex_pairs (F39's fix); its cause is for the clip engineer's fix
 def test_f38_cop_on_clip_plane_full_solve():
     mirror = Mirror(-0.039810717055349755, 0.22393060899210523, 0.31331095240269285,
                     z_min=0.1283820898254029, z_max=2.8124412916347294)
