@@ -60,7 +60,9 @@ def make_forward(precision):
     SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
     SURFACE_TOL, CLIP_TOL = tol.surface, tol.clip
     TINY = tol.tiny
-    FARTHEST_ROOT = 1e6  # |M| below this (sizes) is a candidate (check_and_insert): the largest reach of relevant_degree
+    # relevant_degree's largest reach: |M| < 1e6 sizes is a candidate (check_and_insert); float32 stops at 1e3,
+    # where reach^10 still fits
+    FARTHEST_ROOT = 1e6 if precision.scalar == wp.float64 else 1e3
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
     poly_eval = polynomial.poly_eval
@@ -163,19 +165,20 @@ def make_forward(precision):
                 and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN))
 
     @func
-    def seeds_from_complex_pairs(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
+    def seeds_from_every_root(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
                                  u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
                                  sols: mat83, lens: vec8, count: int, fail: int):
         """Seeds at the real roots and the real parts of the complex roots within CLUSTER_WINDOW of the real axis,
-        polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the reflection map (two reflections about to merge) the rounding of FP's
-        coefficients (1e-14..1e-13 of them) moves the roots by up to 20% of their spacing or splits two real
-        roots into a complex pair; where the meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far
-        beyond the precheck's SEED_TOL, and may lie on the wrong side of the tangent plane (by 1e-2), but the
-        geometric polish from it converges to the reflection (issue 12,
-        F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator, near the meridian's
-        centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i). One check_and_insert
-        call site (stack space); one seed per root or pair (imaginary part >= 0), the better of the two, or where
-        the plane at that z misses the circle, the circle's point nearest the plane."""
+        polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the
+        reflection map (two reflections about to merge) the rounding of FP's coefficients (1e-14..1e-13 of them)
+        moves the roots by up to 20% of their spacing or splits two real roots into a complex pair; where the
+        meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far beyond the precheck's SEED_TOL, and
+        may lie 1e-2 on the wrong side of the tangent plane, but the geometric polish from it converges to the
+        reflection (issue 12, F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator,
+        near the meridian's centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i).
+        One seed per root or pair (imaginary part >= 0): the better of the plane's two points on the circle at
+        that z or, where the plane misses the circle, the circle's point nearest it. One check_and_insert call
+        site (stack space)."""
         pc1, pc2, pc3 = plane_coefficients(A, B, d_y, d_z, u, v, w)
         for k in range(root_count):
             z = roots_re[k]
@@ -491,7 +494,7 @@ def make_forward(precision):
                                                                               z_max,
                                                                               sols, lens, count, fail)
                 if count == 0:  # no root led to a reflection (F39)
-                    sols, lens, count, fail = seeds_from_complex_pairs(roots_re, roots_im, root_count, A, B, C,
+                    sols, lens, count, fail = seeds_from_every_root(roots_re, roots_im, root_count, A, B, C,
                                                                        d_y_poly, d_z, u_poly, v, w, cop_r, p_r,
                                                                        z_min, z_max, sols, lens, count, fail)
         if in_plane and c1[1] != T(0.0):
@@ -557,7 +560,7 @@ def make_forward(precision):
                            seeds_at_normal_incidence=seeds_at_normal_incidence,
                            ring_reflects=ring_reflects,
                            seeds_around_circle=seeds_around_circle,
-                           seeds_from_complex_pairs=seeds_from_complex_pairs,
+                           seeds_from_every_root=seeds_from_every_root,
                            rotate_z=rotate_z,
                            unrotate_z=unrotate_z,
                            reflections_of_point=reflections_of_point)

@@ -551,7 +551,7 @@ def test_f31_unclipped_cone_far_cop_aberth_and_qr_agree_within_the_call_size():
 
 # F32 -----------------------------------------------------------------------------------------------------------
 # passes since 2026-12-16 (sixth session, the "far" branch): the points that came out NOT_A_REFLECTION (no root led to
-# a reflection) are found by the fallback seeds of kernels/forward.py: seeds_from_complex_pairs (F39's fix); its
+# a reflection) are found by the fallback seeds of kernels/forward.py: seeds_from_every_root (F39's fix); its
 # cause is for the axial engineer's fix (its fuzz exclusion stays). It was a strict xfail: a needle-like
 # hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis below the vertex: reflections the same scene rotated by 1 rad
 # about the axis finds (and the check passes, margin 1.7e-4) were NOT_A_REFLECTION
@@ -652,7 +652,7 @@ def test_f37_far_cop_paraboloid_near_normal_incidence():
 # lower-sheet hyperboloid (at the rim's height, 0.73 sizes from the axis); the fast path finds the traced M, the full
 # solve (Aberth and QR) says NOT_A_REFLECTION for it
 # passes since 2026-12-16 (sixth session, the "far" branch): the full solve's NOT_A_REFLECTION is found by the
-# fallback seeds of kernels/forward.py: seeds_from_complex_pairs (F39's fix); its cause is for the clip engineer's fix
+# fallback seeds of kernels/forward.py: seeds_from_every_root (F39's fix); its cause is for the clip engineer's fix
 def test_f38_cop_on_clip_plane_full_solve():
     mirror = Mirror(-0.039810717055349755, 0.22393060899210523, 0.31331095240269285,
                     z_min=0.1283820898254029, z_max=2.8124412916347294)
@@ -673,7 +673,7 @@ def test_f38_cop_on_clip_plane_full_solve():
 # -0.0115 +- 0.0048i (and the pair 0.0087, 0.0109 likewise): no real root, no seed. The geometric polish from the
 # pair's real part converges to M; fix: where no real root led to a candidate, the real parts of the complex roots
 # within the cluster window of the real axis are seeds, polished without the precheck (kernels/forward.py:
-# seeds_from_complex_pairs; the numpy baseline's _complex_pair_seeds)
+# seeds_from_every_root; the numpy baseline's _every_root_seeds)
 @pytest.mark.parametrize("options", [dict(), dict(fast_path=False), dict(fast_path=False, solver="qr")])
 def test_f39_far_point_cop_next_to_equator(options):
     mirror = Mirror(51.63292736393318, 7.163866483206722e-51, 1.0)

@@ -204,7 +204,7 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
 MISSES_ALLOWED = {"flat_hyperboloid": 1e-4,  # F33
                   "cop_just_inside_a_concave_hyperboloid": 1e-4,  # F34
                   # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
-                  # seeds_from_complex_pairs), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
+                  # seeds_from_every_root), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
                   "cop_near_an_equator_fold": 1e-4}
 # (paraboloid_far_cop: 26 misses in 1e5, F13's CAMERA_RAY_BLOCKED and F37, until the solvers' degree was taken
 # where the terms matter, kernels/polynomial.py: relevant_degree; none since, so none allowed)

@@ -313,7 +313,7 @@ def _real_roots(poly):
     return np.where(real, roots.real, np.nan)
 
 
-def _complex_pair_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
+def _every_root_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
     """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) on or within
     the cluster window above the real axis, on the mirror's circle and the clip range, the better point of the
     plane of reflection (``plane``: its coefficient polynomials c1, c2, c3) or, where the plane misses the circle,
@@ -569,14 +569,14 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     fail = np.maximum(fail, np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
 
     # no root led to a reflection: seeds at the real roots and the real parts of the complex roots near the real
-    # axis, no precheck (kernels/forward.py: seeds_from_complex_pairs; F39, near a fold the
+    # axis, no precheck (kernels/forward.py: seeds_from_every_root; F39, near a fold the
     # coefficients' rounding moves the roots or splits two real ones into a complex pair)
     found = np.zeros(n, bool)
     found[rows[code == Status.VALID]] = True
     lost = finite & ~both_on_axis & ~found
     if lost.any():
         rows_c, m_c, code_c, fail_c = _check_seeds(
-            _complex_pair_seeds(roots, lost, (pc1, pc2, pc3), cop_r, p_r, A, B, C, z_min, z_max),
+            _every_root_seeds(roots, lost, (pc1, pc2, pc3), cop_r, p_r, A, B, C, z_min, z_max),
             np.zeros((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max)
         fail = np.maximum(fail, fail_c)
         rows, m, code = np.concatenate([rows, rows_c]), np.concatenate([m, m_c]), np.concatenate([code, code_c])
