@@ -60,10 +60,14 @@ def make_forward(precision):
     SEED_TOL, NEAR_DISTANCE, DEGREE_TOL = tol.seed, tol.near_distance, tol.degree
     SURFACE_TOL, CLIP_TOL = tol.surface, tol.clip
     TINY = tol.tiny
+    # relevant_degree's largest reach: |M| < 1e6 sizes is a candidate (check_and_insert); float32 stops at 1e3,
+    # where reach^10 still fits
+    FARTHEST_ROOT = 1e6 if precision.scalar == wp.float64 else 1e3
     polynomial, roots, reflection = make_polynomial(precision), make_roots(precision), make_reflection(precision)
     deflate_linear, e3_coefficients = polynomial.deflate_linear, polynomial.e3_coefficients
     poly_eval = polynomial.poly_eval
     effective_degree, forward_polynomial = polynomial.effective_degree, polynomial.forward_polynomial
+    relevant_degree = polynomial.relevant_degree
     normalise, plane_coefficients = polynomial.normalise, polynomial.plane_coefficients
     poly1, poly2, poly_mul = polynomial.poly1, polynomial.poly2, polynomial.poly_mul
     aberth_roots, companion_qr_roots, real_roots = roots.aberth_roots, roots.companion_qr_roots, roots.real_roots
@@ -159,6 +163,44 @@ def make_forward(precision):
         rho2 = C - A * z * z - B * z
         return (wp.abs(imag) <= T(IMAG_TOL) * (T(1.0) + wp.abs(z)) and rho2 >= T(-RIM_SLACK)
                 and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN))
+
+    @func
+    def seeds_from_every_root(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
+                                 u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
+                                 sols: mat83, lens: vec8, count: int, fail: int):
+        """Seeds at the real roots and the real parts of the complex roots within CLUSTER_WINDOW of the real axis,
+        polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the
+        reflection map (two reflections about to merge) the rounding of FP's coefficients (1e-14..1e-13 of them)
+        moves the roots by up to 20% of their spacing or splits two real roots into a complex pair; where the
+        meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far beyond the precheck's SEED_TOL, and
+        may lie 1e-2 on the wrong side of the tangent plane, but the geometric polish from it converges to the
+        reflection (issue 12, F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator,
+        near the meridian's centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i).
+        One seed per root or pair (imaginary part >= 0): the better of the plane's two points on the circle at
+        that z or, where the plane misses the circle, the circle's point nearest it. One check_and_insert call
+        site (stack space)."""
+        pc1, pc2, pc3 = plane_coefficients(A, B, d_y, d_z, u, v, w)
+        for k in range(root_count):
+            z = roots_re[k]
+            rho2 = C - A * z * z - B * z
+            near_axis = roots_im[k] >= T(0.0) and roots_im[k] <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(z))
+            if near_axis and rho2 >= T(-RIM_SLACK) and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN):
+                e1, _s1 = poly_eval(pc1, 1, z)
+                e2, _s2 = poly_eval(pc2, 1, z)
+                e3, _s3 = poly_eval(pc3, 1, z)
+                best, other, seed_ok = seeds_on_circle(z, rho2, e1, e2, e3, cop, point, A, B)
+                norm = wp.sqrt(e1 * e1 + e2 * e2)
+                if seed_ok == 0 and norm > T(TINY) * (wp.abs(e3) + T(1.0)):
+                    # the plane at an inaccurate z misses the circle: its point nearest the plane
+                    scale = wp.sqrt(wp.max(rho2, T(0.0))) / norm
+                    if e3 > T(0.0):
+                        scale = -scale
+                    best = vec3(e1 * scale, e2 * scale, z)
+                    seed_ok = 1
+                if seed_ok != 0:
+                    sols, lens, count, fail = check_and_insert(best, cop, point, A, B, C, z_min, z_max, sols, lens,
+                                                               count, fail, 0)
+        return sols, lens, count, fail
 
     @func
     def seeds_around_circle(z: T, rho2: T, cop: vec3, point: vec3, A: T,
@@ -372,7 +414,9 @@ def make_forward(precision):
                 degree -= 1
         poly = normalise(poly, degree)
         full_degree = degree  # the Newton steps on the roots keep the terms the solvers drop (F35)
-        degree = effective_degree(poly, degree, T(DEGREE_TOL))
+        # terms compared over |z| <= the scene's extent, where reflections lie (F37)
+        reach = wp.min(T(1.0) + wp.max(wp.length(cop_r), wp.length(p_r)), T(FARTHEST_ROOT))
+        degree = relevant_degree(poly, degree, T(DEGREE_TOL), reach)
 
         sols = mat83()
         lens = vec8()
@@ -449,6 +493,10 @@ def make_forward(precision):
                                 sols, lens, count, fail = seeds_around_circle(z, rho2, cop_r, p_r, A, B, C, z_min,
                                                                               z_max,
                                                                               sols, lens, count, fail)
+                if count == 0:  # no root led to a reflection (F39)
+                    sols, lens, count, fail = seeds_from_every_root(roots_re, roots_im, root_count, A, B, C,
+                                                                       d_y_poly, d_z, u_poly, v, w, cop_r, p_r,
+                                                                       z_min, z_max, sols, lens, count, fail)
         if in_plane and c1[1] != T(0.0):
             # the deflated factor c1^2 holds the mirror-symmetric pair of reflections off the plane
             z_pair = -c1[0] / c1[1]
@@ -512,6 +560,7 @@ def make_forward(precision):
                            seeds_at_normal_incidence=seeds_at_normal_incidence,
                            ring_reflects=ring_reflects,
                            seeds_around_circle=seeds_around_circle,
+                           seeds_from_every_root=seeds_from_every_root,
                            rotate_z=rotate_z,
                            unrotate_z=unrotate_z,
                            reflections_of_point=reflections_of_point)

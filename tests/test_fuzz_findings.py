@@ -17,7 +17,7 @@ F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
 F10 sizes below ~1e-154 (fixed)                 F24 oblate ellipsoids: full solve (fixed)
 F11 COP at a cone's apex (fixed)                F25 near ring of images (fixed)
 F12 COP on the clipped-away quadric (fixed)      F26 full solve far up the axis (fixed)
-F13 reflection points far out (unclipped)       F27 COP next to a prolate ellipsoid (fixed)
+F13 reflection points far out (fixed)           F27 COP next to a prolate ellipsoid (fixed)
                                                 F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing (fixed)
                                                 F31 cone, far COP: the checker's size (fixed)
@@ -26,9 +26,9 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F34 COP just inside a concave hyperboloid (fixed)
                                                 F35 paraboloid, far COP: full solve (fixed)
                                                 F36 unclipped cylinder, far COP (fixed)
-                                                F37 paraboloid, far COP, near normal incidence
+                                                F37 paraboloid, far COP, normal inc. (fixed)
                                                 F38 COP on a hyperboloid's clip plane (fixed)
-                                                F39 far P, COP next to an oblate ellipsoid's equator
+                                                F39 far P, COP next to an equator (fixed)
 """
 
 import importlib
@@ -307,9 +307,12 @@ def test_f12_cop_exactly_on_the_cut_away_quadric(cop, point, m):
 
 
 # F13 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F13: a reflection point 2.3e4 sizes out on an unclipped paraboloid (COP "
-                                       "and P ~1e5 sizes away): CAMERA_RAY_BLOCKED, where the numpy baseline finds "
-                                       "it")
+# fixed 2026-12-16 (sixth session): cause, the solvers' degree: coefficients below 1e-12 x the largest were dropped
+# (z^5..z^7 here, 2e-16..6e-31), though over the scene's extent (|z| ~ 1e5 sizes) their terms are 1e-1..1e-5 of
+# the largest: the two close roots at z = -22612 and -22100 moved and the seed polished to a reflection whose camera
+# ray the mirror blocks (CAMERA_RAY_BLOCKED from every solver and, since its F35-like Newton steps do not reach
+# there either, the numpy baseline, whatever the old comment said); fix: the degree is taken where the terms
+# matter, |z| <= 1 + max(|COP|, |P|) (kernels/polynomial.py: relevant_degree; the baseline's polynomial_roots)
 def test_f13_far_reflection_point():
     mirror = Mirror(0.0, 6.119998903037714, 611.9999742975592)  # x^2 + y^2 = -6.12 (z - 100), unclipped
     cop = [731716.9202748394, 529663.5435587837, 429107.1720957578]
@@ -571,9 +574,11 @@ def test_f31_unclipped_cone_far_cop_aberth_and_qr_agree_within_the_call_size():
 
 
 # F32 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F32: a needle-like hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis "
-                   "below the vertex: reflections the same scene rotated by 1 rad about the axis finds (and the "
-                   "check passes, margin 1.7e-4) are NOT_A_REFLECTION")
+# passes since 2026-12-16 (sixth session, the "far" branch): the points that came out NOT_A_REFLECTION (no root led to
+# a reflection) are found by the fallback seeds of kernels/forward.py: seeds_from_every_root (F39's fix); its
+# cause is for the axial engineer's fix (its fuzz exclusion stays). It was a strict xfail: a needle-like
+# hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis below the vertex: reflections the same scene rotated by 1 rad
+# about the axis finds (and the check passes, margin 1.7e-4) were NOT_A_REFLECTION
 def test_f32_needle_hyperboloid_near_axial_cop_loses_images_by_azimuth():
     mirror = Mirror(-0.0009999999999999998, 0.0, -0.0001, z_min=0.3162278852261275, z_max=2.316227766016838)
     cop = np.array([1e-05, 0.0, 0.0])
@@ -657,9 +662,12 @@ def test_f36_unclipped_cylinder_far_cop_wrong_valid():
 
 # F37 (tests/test_fuzz_scans.py: paraboloid_far_cop, 2026-12-16): a paraboloid seen from 1.5e3 sizes below its
 # vertex, near normal incidence (cos 0.99), M 27 sizes out: fast path, full solve (Aberth and QR) and the numpy
-# baseline all say NOT_A_REFLECTION for a traced pair that passes the independent check; 5 pairs of one scene in 3e4
-@pytest.mark.xfail(strict=True, reason="F37: a paraboloid seen from 1.5e3 sizes, near normal incidence, M 27 sizes "
-                   "out: NOT_A_REFLECTION everywhere")
+# baseline all said NOT_A_REFLECTION for a traced pair that passes the independent check; 5 pairs of one scene in 3e4.
+# fixed 2026-12-16 (sixth session): cause, the solvers dropped the z^7 coefficient (4e-13 x the largest; its term is
+# 1e-5 of the largest at z = 27), which turned the real roots 26.635 (M) and 26.850 into the pair 26.79 +- 0.45i, and
+# the bottom-up deflation by c1 left the remainder's rounding as a z^8 coefficient (a root at -2.7e10); fix: the
+# degree is taken where the terms matter (kernels/polynomial.py: relevant_degree, reach 1 + max(|COP|, |P|)) and
+# deflate_linear leaves p's exact leading zeros zero (the numpy baseline likewise)
 def test_f37_far_cop_paraboloid_near_normal_incidence():
     mirror = Mirror(0.0, -4.166939111903586, 0.0)
     cop = [-3027.1766348792758, -5398.5346415154045, -421.70741283612074]
@@ -695,12 +703,21 @@ def test_f38_cop_on_clip_plane_full_solve():
 
 # F39 (long fuzz on main 4447e62, 2026-12-16): an unclipped ellipsoid x^2 + y^2 + 51.6 z^2 = 1 with B ~ 7e-51 (a
 # shift of 7e-53), the COP just outside its equator (0.0173 radii out), P 3e4 radii away: NO_REAL_ROOT with every
-# solver, fast path or not
-@pytest.mark.xfail(strict=True, reason="F39: far P, COP next to an oblate ellipsoid's equator: NO_REAL_ROOT")
-def test_f39_far_point_cop_next_to_equator():
+# solver, fast path or not, and the numpy baseline.
+# fixed 2026-12-16 (sixth session): cause, the COP lies near the centre of curvature of the meridian at the equator
+# (radius 1/51.6 = 0.019), next to a fold where two reflections merge: FP's real roots -0.01134 (M) and -0.00864 lie
+# so close to a double root that the coefficients' rounding (1e-14 of them, P that far) made them the complex pair
+# -0.0115 +- 0.0048i (and the pair 0.0087, 0.0109 likewise): no real root, no seed. The geometric polish from the
+# pair's real part converges to M; fix: where no real root led to a candidate, the real parts of the complex roots
+# within the cluster window of the real axis are seeds, polished without the precheck (kernels/forward.py:
+# seeds_from_every_root; the numpy baseline's _every_root_seeds)
+@pytest.mark.parametrize("options", [dict(), dict(fast_path=False), dict(fast_path=False, solver="qr")])
+def test_f39_far_point_cop_next_to_equator(options):
     mirror = Mirror(51.63292736393318, 7.163866483206722e-51, 1.0)
     cop = [-0.18902705180500345, -0.99999, -1.3874608411629306e-52]
     point = [-25206.38030355085, 5288.669621497649, -22865.28836893825]
     m = [-0.21062027990464305, -0.9741658825955718, -0.011340139709385404]
     assert_true_reflection(mirror, cop, point, m)
-    assert_reflects(mirror, cop, point, m)
+    assert_reflects(mirror, cop, point, m, **options)
+    baseline = forward_project_numpy([point], cop, mirror)
+    assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size

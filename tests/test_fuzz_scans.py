@@ -20,6 +20,9 @@ Sixth session (2026-12-16): COPs exactly on a clip plane (none missed) and exact
 34% missed, CAMERA_RAY_BLOCKED, until kernels/geometry.py: segment_blocked stopped treating a crossing at the COP
 itself as one merged with M; 1 in 1e5 since, F30's kind), and needle-like sheets clipped far (F38: 6 in 3e4 until
 Mirror.centred took the sharp kept vertex as the origin; none in 1e5 since), ~15 s each.
+Paraboloids seen from far: none missed since the sixth session's fix (the solvers' degree, F13, F37). Oblate
+ellipsoids with the COP next to the equator's fold (F39; P out to 1e5 radii): 142 missed in 1e5, 2 since the
+fallback seeds (sixth session).
 """
 import math
 import os
@@ -234,17 +237,30 @@ def cop_on_the_cut_away_quadric(rng):
             return mirror, cop
 
 
+def cop_near_an_equator_fold(rng):
+    """Oblate ellipsoids x^2 + y^2 + A z^2 = 1 (A = 4..200), unclipped, with the COP just outside the equator,
+    0.3..3 times the meridian's radius of curvature there (1/A) out and within 0.3 h of its plane: next to the fold
+    where two reflections merge; traced out to 1e5 radii (EXTRA_TRACES). F39: with P 3e4 radii away the
+    coefficients' rounding turned FP's two real roots into a complex pair (NO_REAL_ROOT)."""
+    A = _log_uniform(rng, 4.0, 200.0)
+    azimuth = rng.uniform(0, 2 * np.pi)
+    radius = 1.0 + _log_uniform(rng, 0.3, 3.0) / A
+    height = rng.uniform(-0.3, 0.3) / math.sqrt(A)
+    return Mirror(A, 0.0, 1.0), np.array([radius * math.cos(azimuth), radius * math.sin(azimuth), height])
+
+
 KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": convex_hyperboloid,
          "flat_hyperboloid": flat_hyperboloid,
          "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid,
          "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop,
          "cop_on_a_clip_plane": cop_on_a_clip_plane, "cop_on_the_cut_away_quadric": cop_on_the_cut_away_quadric,
-         "needle_sheet_clipped_far": needle_sheet_clipped_far}
+         "needle_sheet_clipped_far": needle_sheet_clipped_far, "cop_near_an_equator_fold": cop_near_an_equator_fold}
 SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
          "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17, "cop_on_a_clip_plane": 18,
-         "cop_on_the_cut_away_quadric": 19, "needle_sheet_clipped_far": 20}
+         "cop_on_the_cut_away_quadric": 19, "needle_sheet_clipped_far": 20, "cop_near_an_equator_fold": 21}
 EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3))],  # F36: points next to the mirror
-                "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))]}  # F35: M far out
+                "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))],  # F35: M far out
+                "cop_near_an_equator_fold": [dict(distance=(1e2, 1e5))]}  # F39: P far away
 
 
 def _tolerance(frame, truth, points, cop):
@@ -305,14 +321,15 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
     return pairs, misses
 
 
-# open findings (strict xfail reproducers in test_fuzz_findings.py): the fraction of pairs they may miss. (F33 and
-# F34, 3 and 1 in 1e5 flat hyperboloids / COPs just inside a concave one, are fixed: none allowed since)
-MISSES_ALLOWED = {  # F13's kind (CAMERA_RAY_BLOCKED far out) and a few NOT_A_REFLECTION left of F35: measured 26 in
-                  # 1e5 (5 of them F37; in 3e4: 19, 102 before F35's fix), none wrong valid
-                  "paraboloid_far_cop": 1e-3,
-                  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-6 (cos) from grazing along it: an
+# open findings: the fraction of pairs a kind may miss (the issue's bar is 99.99% recovered). F33 and F34 (3 and 1
+# in 1e5 flat hyperboloids / COPs just inside a concave one) and the far paraboloids (26 in 1e5: F13, F37) are
+# fixed (sixth session): none allowed since
+MISSES_ALLOWED = {  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-6 (cos) from grazing along it: an
                   # answer 5.9e-9 sizes from the traced M (allowed 3.8e-9), 1 pair in 1e5 (2026-12-16)
-                  "cop_on_the_cut_away_quadric": 1e-5}
+                  "cop_on_the_cut_away_quadric": 1e-5,
+                  # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
+                  # seeds_from_every_root), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
+                  "cop_near_an_equator_fold": 1e-4}
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))

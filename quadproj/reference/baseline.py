@@ -32,6 +32,7 @@ _POLISH_ITERATIONS = POLISH_ITERATIONS
 _REFINE_FROM, _REFINE_UP_TO = 64.0 * FLOAT64.eps, 100.0 * FLOAT64.reflection
 _REFINE_NOISE, _REFINE_ERROR = 4.0 * FLOAT64.eps, 0.01 * FLOAT64.eps ** 0.5
 AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
+_FARTHEST_ROOT = 1e6  # |M| below this (mirror sizes) is a candidate (kernels/forward.py: check_and_insert)
 
 
 # geometry ------------------------------------------------------------------------------------------------------
@@ -365,6 +366,26 @@ def _real_roots(poly):
     return np.where(real, roots.real, np.nan)
 
 
+def _every_root_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
+    """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) on or within
+    the cluster window above the real axis, on the mirror's circle and the clip range, the better point of the
+    plane of reflection (``plane``: its coefficient polynomials c1, c2, c3) or, where the plane misses the circle,
+    the circle's point nearest it."""
+    z, imag = roots.real, roots.imag
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rho2 = C - A * z * z - B * z
+        near_axis = (lost[:, None] & (imag >= 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z)))
+                     & (rho2 >= -_RIM_SLACK) & (z >= z_min - _CLIP_MARGIN) & (z <= z_max + _CLIP_MARGIN))
+        e = [_evaluate(pc, np.where(near_axis, z, 0.0))[0] for pc in plane]
+        best, _, ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
+        norm = np.hypot(e[0], e[1])
+        scale = -np.sign(e[2]) * np.sqrt(np.maximum(rho2, 0.0)) / norm
+        scale = np.where(e[2] == 0, np.sqrt(np.maximum(rho2, 0.0)) / norm, scale)
+        nearest = np.stack([e[0] * scale, e[1] * scale, z], axis=-1)
+        missed = ~ok & (norm > _TINY * (np.abs(e[2]) + 1.0))
+    return np.where((near_axis & ok)[..., None], best, np.where((near_axis & missed)[..., None], nearest, np.nan))
+
+
 def _seeds_next_to_surface(cop, point, A, B, C):
     """Seeds (n, 2, 3) (NaN: none): the foot points, to first order, of the point and of the COP where either lies
     within the near distance of the mirror (kernels/forward.py: seeds_next_to_surface). cop, point (n, 3)."""
@@ -522,7 +543,10 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
         for _ in range(4):
             poly = deflate_linear(poly, np.ones(n), np.full(n, -apex))
     poly = _normalise(poly)
-    roots = polynomial_roots(poly)
+    # terms are compared over |z| <= the scene's extent (F37: the z^7 term of a COP 1.5e3 sizes away, 4e-13 x the
+    # largest coefficient, still held two roots 27 sizes out apart; kernels/forward.py: relevant_reach)
+    reach = np.minimum(1.0 + np.maximum(np.linalg.norm(cop_r, axis=1), np.linalg.norm(p_r, axis=1)), _FARTHEST_ROOT)
+    roots = polynomial_roots(poly, reach)
 
     # real roots -> polished z -> one seed each
     z = roots.real
@@ -596,6 +620,19 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
     # polish every seed, then the validity rules
     rows, m, code, fail = _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max)
     fail = np.maximum(fail, np.where(off_rim.any(axis=1), int(Status.OFF_MIRROR), -1))
+
+    # no root led to a reflection: seeds at the real roots and the real parts of the complex roots near the real
+    # axis, no precheck (kernels/forward.py: seeds_from_every_root; F39, near a fold the
+    # coefficients' rounding moves the roots or splits two real ones into a complex pair)
+    found = np.zeros(n, bool)
+    found[rows[code == Status.VALID]] = True
+    lost = finite & ~both_on_axis & ~found
+    if lost.any():
+        rows_c, m_c, code_c, fail_c = _check_seeds(
+            _every_root_seeds(roots, lost, (pc1, pc2, pc3), cop_r, p_r, A, B, C, z_min, z_max),
+            np.zeros((n, MAX_SOLUTIONS), bool), cop_r, p_r, A, B, C, z_min, z_max)
+        fail = np.maximum(fail, fail_c)
+        rows, m, code = np.concatenate([rows, rows_c]), np.concatenate([m, m_c]), np.concatenate([code, code_c])
 
     # COP and P in one meridian plane with no reflection yet: they may lie on one normal line (normal incidence)
     found = np.zeros(n, bool)
