@@ -73,6 +73,43 @@ def make_forward(precision):
     seeds_on_circle, segment_blocked = reflection.seeds_on_circle, reflection.segment_blocked
 
     @func
+    def insert_by_path(m: vec3, cop: vec3, point: vec3, sols: mat83, lens: vec8, count: int):
+        """Insert a valid M into the list of ``count`` solutions sorted by path length |M - COP| + |P - M| (lens),
+        unless one lies within DUPLICATE_TOL of it or the list is full of shorter paths."""
+        for j in range(count):
+            if wp.length(m - vec3(sols[j, 0], sols[j, 1], sols[j, 2])) <= T(DUPLICATE_TOL):
+                return sols, lens, count
+        path = wp.length(m - cop) + wp.length(point - m)
+        if count == MAX_SOLUTIONS and path >= lens[MAX_SOLUTIONS - 1]:
+            return sols, lens, count
+        # insertion: shift longer paths one slot down
+        slot = wp.min(count, MAX_SOLUTIONS - 1)
+        while slot > 0 and lens[slot - 1] > path:
+            lens[slot] = lens[slot - 1]
+            for c in range(3):
+                sols[slot, c] = sols[slot - 1, c]
+            slot -= 1
+        lens[slot] = path
+        for c2 in range(3):
+            sols[slot, c2] = m[c2]
+        return sols, lens, wp.min(count + 1, MAX_SOLUTIONS)
+
+    @func
+    def seed_angles_trusted(m0: vec3, g0: vec3, cop: vec3, point: vec3, A: T):
+        """1 where the angles at a seed m0 (gradient g0) can reject it before the polish, else 0. A seed errs by
+        its root's rounding times a condition number; its directions to the COP and P then err by that error
+        over their distances, and its normal by that error times the mirror's curvature, at most
+        2 max(1, |A|) / |grad F| (the Hessian diag(2, 2, 2A) over the gradient). So both the distances and the
+        radius of curvature must exceed NEAR_DISTANCE (issue 12, F32: at the tip of a needle-like hyperboloid,
+        radius 3e-4 sizes, a root 5e-6 off gave a seed residual of 0.0125 or 0.0067 by the scene's rotation
+        about the axis: rejected by SEED_TOL or polished into a valid reflection)."""
+        far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > T(NEAR_DISTANCE)
+        flat = wp.length(g0) > T(2.0 * NEAR_DISTANCE) * wp.max(T(1.0), wp.abs(A))
+        if far and flat:
+            return int(1)
+        return int(0)
+
+    @func
     def check_and_insert(m0: vec3, cop: vec3, point: vec3, A: T, B: T,
                          C: T, z_min: T, z_max: T,
                          sols: mat83, lens: vec8, count: int, fail: int, precheck: int):
@@ -85,8 +122,7 @@ def make_forward(precision):
         # (residual O(1)) are no reflections; no polish repairs them
         g0 = mirror_gradient(m0, A, B)
         side0 = wp.dot(g0, wp.normalize(cop - m0)) * wp.dot(g0, wp.normalize(point - m0)) / wp.dot(g0, g0)
-        # (angles at a seed err by seed error / distance: trust them only away from the COP and the point)
-        far = wp.min(wp.length(cop - m0), wp.length(point - m0)) > T(NEAR_DISTANCE)
+        far = seed_angles_trusted(m0, g0, cop, point, A) != 0
         if precheck != 0 and far and (side0 < -T(SIDE_TOL) or reflection_residual(m0, cop, point, A, B) > T(SEED_TOL)):
             return sols, lens, count, wp.max(fail, STATUS_NOT_A_REFLECTION)
         m = polish_reflection(m0, cop, point, A, B, C, POLISH_ITERATIONS)
@@ -108,23 +144,8 @@ def make_forward(precision):
             return sols, lens, count, wp.max(fail, STATUS_CAMERA_RAY_BLOCKED)
         if segment_blocked(m, point, A, B, z_min, z_max) != 0:
             return sols, lens, count, wp.max(fail, STATUS_POINT_RAY_BLOCKED)
-        for j in range(count):
-            if wp.length(m - vec3(sols[j, 0], sols[j, 1], sols[j, 2])) <= T(DUPLICATE_TOL):
-                return sols, lens, count, fail
-        path = wp.length(m - cop) + wp.length(point - m)
-        if count == MAX_SOLUTIONS and path >= lens[MAX_SOLUTIONS - 1]:
-            return sols, lens, count, fail
-        # insertion: shift longer paths one slot down
-        slot = wp.min(count, MAX_SOLUTIONS - 1)
-        while slot > 0 and lens[slot - 1] > path:
-            lens[slot] = lens[slot - 1]
-            for c in range(3):
-                sols[slot, c] = sols[slot - 1, c]
-            slot -= 1
-        lens[slot] = path
-        for c2 in range(3):
-            sols[slot, c2] = m[c2]
-        return sols, lens, wp.min(count + 1, MAX_SOLUTIONS), fail
+        sols, lens, count = insert_by_path(m, cop, point, sols, lens, count)
+        return sols, lens, count, fail
 
     @func
     def seeds_from_e3(z: T, A: T, B: T, C: T, d_y: T,
@@ -468,6 +489,57 @@ def make_forward(precision):
         return sols, count, code, cos_a, sin_a, cop_r, p_r
 
     @func
+    def reflections_near_axis(p: vec3, cop: vec3, A: T, B: T, C: T,
+                              z_min: T, z_max: T, is_cone: int,
+                              apex_z: T, axial_tol: T, plane_tol: T,
+                              solver: int):
+        """reflections_in_frame, and for a COP off the axis by at most axial_tol (but not on it) both equations:
+        the general one (the COP's offset d_y in the polynomial) and the axial one (d_y taken as 0), their valid
+        images merged, shortest path first, in the general solve's frame. Each misses what the other finds: a
+        COP d_y off the axis has pairs of images ~sqrt(d_y) apart that are one root of the axial equation, whose
+        seeds polish into one of them (issue 12, F21: 2.7e-9 sizes off the axis inside a paraboloid, images
+        4.2e-5 sizes apart); and where d_y is rounding (a COP 1e-17 from a sphere's centre, normal incidence
+        everywhere) only the axial branch has the seeds. Where neither finds an image the status is the axial
+        one's, as before the band was solved both ways. One reflections_in_frame call site (stack space)."""
+        d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
+        passes = int(1)
+        if d_y > T(0.0) and d_y <= axial_tol:
+            passes = 2
+        sols = mat83()
+        lens = vec8()
+        count = int(0)
+        code = int(STATUS_VALID)
+        cos_a = T(1.0)
+        sin_a = T(0.0)
+        cop_r = cop
+        p_r = p
+        for k in range(passes):
+            tol = axial_tol
+            if passes == 2 and k == 0:
+                tol = T(-1.0)  # the general equation (d_y > tol)
+            sols_k, count_k, code_k, cos_k, sin_k, cop_k, p_k = reflections_in_frame(
+                p, cop, A, B, C, z_min, z_max, is_cone, apex_z, tol, plane_tol, solver)
+            code = code_k
+            if k == 0:
+                sols = sols_k
+                count = count_k
+                cos_a = cos_k
+                sin_a = sin_k
+                cop_r = cop_k
+                p_r = p_k
+                for j in range(count):
+                    m0 = vec3(sols[j, 0], sols[j, 1], sols[j, 2])
+                    lens[j] = wp.length(m0 - cop_r) + wp.length(p_r - m0)
+            else:
+                for j1 in range(count_k):  # from the axial frame (the point's azimuth) to the general one
+                    m1 = rotate_z(unrotate_z(vec3(sols_k[j1, 0], sols_k[j1, 1], sols_k[j1, 2]), cos_k, sin_k),
+                                  cos_a, sin_a)
+                    sols, lens, count = insert_by_path(m1, cop_r, p_r, sols, lens, count)
+        if count > 0:
+            code = int(STATUS_VALID)
+        return sols, count, code, cos_a, sin_a, cop_r, p_r
+
+    @func
     def cylinder_height(cop: vec3, p: vec3, C: T):
         """Where along the axis (normalised) the reflection of ``p`` on the cylinder x^2 + y^2 = C lies, about:
         a camera ray keeps its slope to the axis on a cylinder, so M's height divides COP -> P in the ratio of
@@ -500,13 +572,16 @@ def make_forward(precision):
         if A == T(0.0) and B == T(0.0) and not wp.isfinite(z_min) and not wp.isfinite(z_max):
             height = cylinder_height(cop, p, C)
         up = vec3(T(0.0), T(0.0), height)
-        sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_in_frame(
+        sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_near_axis(
             p - up, cop - up, A, B, C, z_min, z_max, is_cone, apex_z, axial_tol, plane_tol, solver)
         for k in range(count):
             sols[k, 2] = sols[k, 2] + height
         return sols, count, code, cos_a, sin_a, cop_r + up, p_r + up
 
     return SimpleNamespace(check_and_insert=check_and_insert,
+                           insert_by_path=insert_by_path,
+                           seed_angles_trusted=seed_angles_trusted,
+                           reflections_near_axis=reflections_near_axis,
                            seeds_from_e3=seeds_from_e3,
                            seeds_next_to_surface=seeds_next_to_surface,
                            seeds_at_normal_incidence=seeds_at_normal_incidence,

@@ -508,7 +508,6 @@ def centring_shift(frame, m_caller, cop):
 # 2026-12-16: no longer excluded)
 CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off (its reproducer,
                             # 7e-7 sizes, is fixed; a COP exactly on the cut-away part still misses reflections)
-AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 CYLINDER_OFFSET = 10.0    # F8: a clipped cylinder with the COP this many sizes along the axis from its centre
@@ -523,8 +522,6 @@ FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
-NEEDLE_HYPERBOLOID_A = -1e-2  # F32: two-sheet hyperboloids narrower than this (b/a < 0.1) ...
-NEEDLE_AXIAL_COP = 1e-4       # ... with the COP this close (sizes) to the axis: images lost by azimuth
 
 
 def surface_distance(frame, x_caller):
@@ -546,27 +543,15 @@ def known_rows(scene, frame, points, mirror_points, valid):
 
     (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder and F25 a near
     ring of images were fixed on 2026-12-16: no longer excluded.)
-    F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed.
     F13 a reflection point more than FAR_REFLECTION sizes out on an unclipped mirror (far COP and P): missed by
        the full solve where the fast path or the baseline finds it, or the other way round.
-    F32 every row of a two-sheet hyperboloid narrower than NEEDLE_HYPERBOLOID_A with the COP within
-       NEEDLE_AXIAL_COP sizes of the axis: reflections found or NOT_A_REFLECTION by the azimuth of the scene.
+    (F21, a near-axial COP inside a concave mirror, and F32, a needle-like hyperboloid with a near-axial COP, were
+    fixed on 2026-12-16, sixth session: no longer excluded.)
     """
     known = np.zeros(len(points), bool)
-    mirror = frame.mirror
-    c = frame.to_frame(scene.cop()[None])[0]
-    if axial_inside(scene, frame) or (two_sheet(mirror) and mirror.A > NEEDLE_HYPERBOLOID_A
-                                      and math.hypot(c[0], c[1]) < NEEDLE_AXIAL_COP):
-        known[:] = True
     if valid.any():
         known[valid] |= np.linalg.norm(frame.to_frame(mirror_points[valid]), axis=1) > FAR_REFLECTION
     return known
-
-
-def axial_inside(scene, frame):
-    """F21: a COP within AXIAL_INSIDE sizes of the axis, inside the quadric (F < 0: concave)."""
-    c = frame.to_frame(scene.cop()[None])
-    return math.hypot(c[0, 0], c[0, 1]) < AXIAL_INSIDE and frame.value_gradient(c)[0][0] < 0
 
 
 def known_scene(scene, frame):

@@ -166,9 +166,6 @@ def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solv
     _basic_contract(test, scene, points, result, all_solutions)
     _wrong_valid(test, scene, frame, points, result, all_solutions)
     counted = ~known_finding(scene, frame, points, truth, np.ones(len(points), bool), "ground_truth")
-    if fz.axial_inside(scene, frame):  # F21: the axial equation misses images of concave views
-        fz.count(test, known_F21=1)
-        counted[:] = False
     if mirror.is_cone:  # within 1e-3 sizes of the apex the reflection is ill-conditioned (test_forward_groundtruth)
         counted &= np.linalg.norm(frame.to_frame(truth) - [0, 0, frame.working.apex_z], axis=1) > 1e-3
     tol = agreement_tolerance(frame, truth) + fz.centring_shift(frame, truth, scene.cop())

@@ -11,7 +11,7 @@ F4 P near a cylinder (fixed)                    F17 unclipped cone in any unit (
 F5 COP near a cylinder (fixed)                  F18 float32 on hyperboloids (fixed)
 F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing (fixed)
 F7 prolate ellipsoids (h/a >= 20) (fixed)       F20 COP within 1e-6 sizes of the surface
-F8 cylinders: COP far along the axis            F21 axial COP inside a concave mirror
+F8 cylinders: COP far along the axis            F21 axial COP inside a concave mirror (fixed)
    (unclipped, one-sided clip: fixed)           F22 COP near a moved sphere (fixed)
 F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
 F10 sizes below ~1e-154 (fixed)                 F24 oblate ellipsoids: full solve (fixed)
@@ -21,7 +21,7 @@ F13 reflection points far out (unclipped)       F27 COP next to a prolate ellips
                                                 F28 COP next to a cone: grazing (fixed)
                                                 F30 COP next to a cylinder: grazing (fixed)
                                                 F31 cone, far COP: the checker's size (fixed)
-                                                F32 needle hyperboloid, near-axial COP
+                                                F32 needle hyperboloid, near-axial COP (fixed)
                                                 F33 very flat hyperboloid near grazing
                                                 F34 COP just inside a concave hyperboloid
                                                 F35 paraboloid, far COP: full solve (fixed)
@@ -375,18 +375,34 @@ def test_f20_cop_very_near_the_surface():
 
 
 # F21 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F21: a COP on the axis 1e-3 above a concave paraboloid's vertex (axial "
-                                       "equation, up to 1e-7 off the axis): the image at M is missed (found 3 images "
-                                       "from 1e-6 off the axis; the two images of a COP eps off the axis are "
-                                       "sqrt(eps) apart, the axial equation merges them)")
-def test_f21_axial_cop_inside_a_paraboloid_misses_an_image():
+# fixed 2026-12-16 (sixth session): a COP d_y off the axis inside a concave mirror has pairs of images ~sqrt(d_y)
+# apart (here 2.7e-9 sizes off the axis, images 4.2e-5 sizes apart, P near the caustic) that are one root of the
+# axial equation (taken within 1e-7 sizes of the axis); its seeds polished into one of them. Within that band a COP
+# that is not on the axis is now solved by both equations, their valid images merged (kernels/forward.py:
+# reflections_near_axis; the numpy baseline alike), so the axial branch keeps the seeds that a COP within rounding
+# of a sphere's centre needs (tests/test_reliability.py)
+def test_f21_axial_cop_inside_a_paraboloid_finds_both_images():
     mirror, cop = Mirror.paraboloid(0.40817894514043473), [4.452455842877518e-09, 0.0, 0.001]
     point = np.array([-1.0444035693496374, 1.2790254847128746e-16, 0.8681452250219439])
     m = np.array([-0.7825857798984622, 9.583911704108869e-17, 0.3751053981291051])
+    other = np.array([-0.7826275002278368, 9.584422667876791e-17, 0.37514539358597915])  # traced by least squares
     assert_true_reflection(mirror, cop, point, m)
-    result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True)
-    errors = np.linalg.norm(result.mirror_points[0] - m, axis=1)
-    assert np.nanmin(errors) <= 2e-9 * Frame(mirror).size
+    assert_true_reflection(mirror, cop, point, other)
+    frame = Frame(mirror)
+    for solver in ("aberth", "qr"):
+        result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True, solver=solver)
+        found = result.mirror_points[0][result.valid[0]]
+        assert check_rows(frame, found, [point] * len(found), cop).ok.all()
+        for image in (m, other):
+            assert np.min(np.linalg.norm(found - image, axis=1)) <= 2 * ACCURACY * frame.size
+        baseline = forward_project_numpy([point], cop, mirror, all_solutions=True)
+        found = baseline.mirror_points[0][baseline.valid[0]]
+        for image in (m, other):
+            assert np.min(np.linalg.norm(found - image, axis=1)) <= 2 * ACCURACY * frame.size
+    # the default is the shortest of them
+    default = quadproj.forward_project([point], cop, mirror, device="cpu")
+    paths = [check_rows(frame, [x], [point], cop).path[0] for x in (default.mirror_points[0], m, other)]
+    assert paths[0] <= min(paths[1:]) + 2 * ACCURACY * frame.size
 
 
 # F22 -----------------------------------------------------------------------------------------------------------
@@ -547,20 +563,29 @@ def test_f31_unclipped_cone_far_cop_aberth_and_qr_agree_within_the_call_size():
 
 
 # F32 -----------------------------------------------------------------------------------------------------------
-@pytest.mark.xfail(strict=True, reason="F32: a needle-like hyperboloid (b/a = 0.03) and a COP 1e-5 off its axis "
-                   "below the vertex: reflections the same scene rotated by 1 rad about the axis finds (and the "
-                   "check passes, margin 1.7e-4) are NOT_A_REFLECTION")
-def test_f32_needle_hyperboloid_near_axial_cop_loses_images_by_azimuth():
+# fixed 2026-12-16 (sixth session): the reflection lies 1.5e-4 sizes from the tip of a needle-like hyperboloid
+# (b/a = 0.03), whose radius of curvature there is ~3e-4 sizes; its root (one of a close pair) is known to ~5e-6 only,
+# which turns the seed's normal by ~1e-2 rad, so the seed's residual (0.0125 unrotated, 0.0067 rotated by 1 rad: the
+# rounding of the rotation) fell on either side of the pre-polish check's SEED_TOL (1e-2): NOT_A_REFLECTION or valid.
+# The pre-check now trusts a seed's angles only where the mirror's radius of curvature, like the distances to the COP
+# and P, exceeds NEAR_DISTANCE (kernels/forward.py: seed_angles_trusted; the numpy baseline alike)
+@pytest.mark.parametrize("angle", [0.0, 0.5, 1.0, 2.0, 3.0])
+def test_f32_needle_hyperboloid_near_axial_cop_images_do_not_depend_on_azimuth(angle):
     mirror = Mirror(-0.0009999999999999998, 0.0, -0.0001, z_min=0.3162278852261275, z_max=2.316227766016838)
     cop = np.array([1e-05, 0.0, 0.0])
     points = np.array([[1.4425060163286902, 0.5566259534420839, 0.4513778288034489],
                        [1.170823056014377, -0.8185272193998608, 0.36956143405812725]])
-    turn = np.array([[np.cos(1.0), -np.sin(1.0), 0.0], [np.sin(1.0), np.cos(1.0), 0.0], [0.0, 0.0, 1.0]])
-    rotated = quadproj.forward_project(points @ turn.T, turn @ cop, mirror, device="cpu")
-    assert rotated.valid.all()
-    assert check_rows(Frame(mirror), rotated.mirror_points, points @ turn.T, turn @ cop).ok.all()
-    for point in points:
-        assert_reflects(mirror, cop, point)
+    turn = np.array([[np.cos(angle), -np.sin(angle), 0.0], [np.sin(angle), np.cos(angle), 0.0], [0.0, 0.0, 1.0]])
+    for solver in ("aberth", "qr"):
+        rotated = quadproj.forward_project(points @ turn.T, turn @ cop, mirror, device="cpu", solver=solver)
+        assert rotated.valid.all()
+        assert check_rows(Frame(mirror), rotated.mirror_points, points @ turn.T, turn @ cop).ok.all()
+        unrotated = quadproj.forward_project(points, cop, mirror, device="cpu", solver=solver)
+        np.testing.assert_allclose(rotated.mirror_points @ turn, unrotated.mirror_points, rtol=0,
+                                   atol=2 * ACCURACY * Frame(mirror).size)
+    baseline = forward_project_numpy(points @ turn.T, turn @ cop, mirror)
+    assert baseline.valid.all()
+    assert check_rows(Frame(mirror), baseline.mirror_points, points @ turn.T, turn @ cop).ok.all()
 
 
 # F33, F34 (tests/test_fuzz_scans.py, 2026-12-16) -------------------------------------------------------------

@@ -127,14 +127,56 @@ def paraboloid_far_cop(rng):
             return mirror, cop
 
 
+def axial_cop_inside_a_concave_mirror(rng):
+    """Paraboloids, spheres, ellipsoids (h/a = 0.3..3) and upper hyperboloid sheets (b/a = 0.3..3), clipped or not,
+    with the COP inside the quadric (a concave view, F < 0) and 1e-18..1e-5 sizes off the axis (F21: within the
+    axial switch, 1e-7 sizes, pairs of images ~sqrt(offset) apart were one root of the axial equation)."""
+    family = rng.integers(4)
+    if family == 0:
+        mirror = Mirror.paraboloid(_log_uniform(rng, 0.1, 2.0), z_max=rng.uniform(1.0, 4.0))
+        z = rng.uniform(0.01, 1.2) * mirror.z_max
+    elif family == 1:
+        mirror = Mirror.sphere(1.0, z_max=rng.uniform(-0.5, 1.0) if rng.random() < 0.5 else math.inf)
+        z = rng.uniform(-0.95, 0.95)
+    elif family == 2:
+        h = _log_uniform(rng, 0.3, 3.0)
+        mirror = Mirror.ellipsoid(1.0, h, z_max=rng.uniform(-0.5, 1.0) * h if rng.random() < 0.5 else math.inf)
+        z = rng.uniform(-0.95, 0.95) * h
+    else:
+        mirror = Mirror.hyperboloid(1.0, _log_uniform(rng, 0.3, 3.0), z_rim=rng.uniform(1.5, 5.0))
+        z = rng.uniform(1.01, 1.2 * mirror.z_max)
+    # off the axis along +x: EXTRA_TRACES also traces in the plane of COP and axis (azimuths 0 and pi)
+    return mirror, np.array([10 ** rng.uniform(-18, -5) * mirror.centred()[1].size, 0.0, z])
+
+
+def cop_just_outside_a_paraboloid(rng):
+    """Paraboloids (focal length 0.1..2, opening up or down), unclipped or rimmed, with the COP outside the solid
+    1e-7..1e-4 sizes from the surface: half next to the vertex (F6: a COP 1e-6 below the vertex missed 3.6% of
+    traced pairs, NOT_A_REFLECTION for reflections next to the COP), half anywhere on the kept part."""
+    f = _log_uniform(rng, 0.1, 2.0) * rng.choice([-1.0, 1.0])
+    rim = math.inf if rng.random() < 0.5 else rng.uniform(1.0, 4.0) * abs(f)
+    mirror = Mirror.paraboloid(f, z_min=-rim if f < 0 else -math.inf, z_max=rim if f > 0 else math.inf)
+    size = mirror.centred()[1].size
+    rho = 0.0 if rng.random() < 0.5 else rng.uniform(0.0, 2.0) * abs(f)
+    phi = rng.uniform(0, 2 * np.pi)
+    on = np.array([rho * math.cos(phi), rho * math.sin(phi), rho * rho / (4 * f)])
+    normal = np.array([2 * on[0], 2 * on[1], -4 * f])
+    step = 10 ** rng.uniform(-7, -4) * size * normal / np.linalg.norm(normal)
+    return mirror, on + step if not mirror.solid_contains(on + step) else on - step
+
+
 KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": convex_hyperboloid,
          "flat_hyperboloid": flat_hyperboloid,
          "cop_just_inside_a_concave_hyperboloid": cop_just_inside_a_concave_hyperboloid,
-         "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop}
+         "cylinder_far_cop": cylinder_far_cop, "paraboloid_far_cop": paraboloid_far_cop,
+         "axial_cop_inside_a_concave_mirror": axial_cop_inside_a_concave_mirror,
+         "cop_just_outside_a_paraboloid": cop_just_outside_a_paraboloid}
 SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
-         "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17}
+         "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17,
+         "axial_cop_inside_a_concave_mirror": 18, "cop_just_outside_a_paraboloid": 19}
 EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3))],  # F36: points next to the mirror
-                "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))]}  # F35: M far out
+                "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))],  # F35: M far out
+                "axial_cop_inside_a_concave_mirror": [dict(distance=(0.02, 5.0), azimuths=[0.0, math.pi])] * 3}
 
 
 def _tolerance(frame, truth, points, cop):

@@ -372,3 +372,73 @@ def test_no_reflection_is_valid_at_a_cone_apex():
             assert check_rows(Frame(mirror, cop), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
         apex = np.linalg.norm(result.mirror_points - [0.0, 0.0, mirror.apex_z], axis=1)
         assert not np.any(result.valid & (apex < 1e-6))
+
+
+# issue 12, sixth session (F21): a COP within the axial switch (1e-7 sizes) but off the axis is solved by both the
+# general and the axial equation (kernels/forward.py: reflections_near_axis). The axial one alone merged two images
+# sqrt(offset) apart (F21, tests/test_fuzz_findings.py); the general one alone finds nothing for a COP within rounding
+# of a sphere's centre, where every reflection is at normal incidence and only the axial branch has the seeds.
+@pytest.mark.parametrize("offset", [0.0, 1e-20, 1e-17, 1e-12, 1e-8, 1e-7, 2e-7])
+def test_a_cop_next_to_a_spheres_centre_sees_every_point_at_normal_incidence(offset):
+    from quadproj.reference.baseline import forward_project_numpy
+
+    mirror = Mirror.sphere(1.0)
+    cop = np.array([offset * 0.6, offset * 0.8, 0.0])
+    points = np.random.default_rng(7).uniform(-0.8, 0.8, (60, 3))
+    points = points[np.linalg.norm(points, axis=1) < 0.95]  # inside: each one's M is its direction from the centre
+    for result in (quadproj.forward_project(points, cop, mirror, device="cpu"),
+                   quadproj.forward_project(points, cop, mirror, device="cpu", solver="qr"),
+                   forward_project_numpy(points, cop, mirror)):
+        assert result.valid.all()
+        assert check_rows(Frame(mirror), result.mirror_points, points, cop).ok.all()
+        expected = points / np.linalg.norm(points, axis=1, keepdims=True)
+        np.testing.assert_allclose(result.mirror_points, expected, rtol=0, atol=1e-6)
+
+
+def _meridian_images(focal_length, cop_x, cop_z, point_xz, x_lo, x_hi, samples=4001):
+    """Reflection points (x, 0, x^2 / 4f) on the paraboloid x^2 + y^2 = 4 f z in the plane y = 0 of a COP
+    (cop_x, 0, cop_z) and a point P (x, 0, z), in x_lo..x_hi: the sign changes of the 2D law of reflection (the
+    reflected camera ray crossed with the direction to P), bisected. Independent of the library's solver."""
+    def miss(x):
+        m = np.stack([x, x * x / (4 * focal_length)], -1)
+        n = np.stack([-x / (2 * focal_length), np.ones_like(x)], -1)
+        n /= np.linalg.norm(n, axis=-1, keepdims=True)
+        to_cop, to_p = np.array([cop_x, cop_z]) - m, np.asarray(point_xz) - m
+        to_cop /= np.linalg.norm(to_cop, axis=-1, keepdims=True)
+        to_p /= np.linalg.norm(to_p, axis=-1, keepdims=True)
+        r = 2 * np.sum(to_cop * n, -1, keepdims=True) * n - to_cop
+        return r[..., 0] * to_p[..., 1] - r[..., 1] * to_p[..., 0]
+
+    xs = np.linspace(x_lo, x_hi, samples)
+    values = miss(xs)
+    images = []
+    for i in np.flatnonzero(np.sign(values[:-1]) != np.sign(values[1:])):
+        a, b = xs[i], xs[i + 1]
+        for _ in range(60):
+            c = 0.5 * (a + b)
+            a, b = (c, b) if np.sign(miss(np.array(c))) == np.sign(miss(np.array(a))) else (a, c)
+        x = 0.5 * (a + b)
+        images.append(np.array([x, 0.0, x * x / (4 * focal_length)]))
+    return images
+
+
+@pytest.mark.parametrize("cop_x", [4.452455842877518e-09, 1e-8, 3e-8, 1e-7])
+def test_a_cop_in_the_axial_band_keeps_the_images_of_both_equations(cop_x):
+    """F21's scene with the COP 2.7e-9..6e-8 sizes off the axis: P lies next to the fold where two images are
+    born, ~sqrt(offset) apart; both are found (kernel and numpy baseline), and no valid row fails the check."""
+    from quadproj.reference.baseline import forward_project_numpy
+
+    f = 0.40817894514043473
+    mirror, cop = Mirror.paraboloid(f), np.array([cop_x, 0.0, 0.001])
+    point = np.array([-1.0444035693496374, 0.0, 0.8681452250219439])
+    images = _meridian_images(f, cop_x, 0.001, point[[0, 2]], -0.7840, -0.7810)
+    assert len(images) == 2 and 2e-5 < np.linalg.norm(images[0] - images[1]) < 1e-3
+    frame = Frame(mirror, cop)
+    assert check_rows(frame, images, [point] * 2, cop).ok.all()
+    for result in (quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True),
+                   quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True, solver="qr"),
+                   forward_project_numpy([point], cop, mirror, all_solutions=True)):
+        found = result.mirror_points[0][result.valid[0]]
+        assert check_rows(frame, found, [point] * len(found), cop).ok.all()
+        for image in images:
+            assert np.min(np.linalg.norm(found - image, axis=1)) <= 2e-9 * frame.size

@@ -256,6 +256,10 @@ def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max):
         # opposite sides (refraction-like) or a reflected ray pointing away from P: no polish repairs these
         far = np.minimum(np.linalg.norm(cop_r[:, None] - seeds, axis=2),
                          np.linalg.norm(p_r[:, None] - seeds, axis=2)) > _NEAR_DISTANCE
+        # ... and where the mirror's radius of curvature, at least |grad F| / (2 max(1, |A|)), exceeds the near
+        # distance: the normal errs by the seed's error times the curvature (kernels/forward.py:
+        # seed_angles_trusted; F32, the tip of a needle-like hyperboloid)
+        far &= np.linalg.norm(g0, axis=2) > 2 * _NEAR_DISTANCE * max(1.0, abs(A))
     refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
     has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
@@ -384,7 +388,7 @@ def _ring_reflects(cop, point, A, B, C, z_min, z_max):
 def forward_project_numpy(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, all_solutions: bool = False,
                           jacobians: bool = False) -> ForwardProjection:
     """Same contract as ``quadproj.forward_project`` (CPU, numpy only); returns a ForwardProjection."""
-    result = _forward_project_numpy(points, cop, mirror, all_solutions=all_solutions)
+    result = _forward_project_near_axis(points, cop, mirror, all_solutions=all_solutions)
     if jacobians:
         if all_solutions:
             raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
@@ -399,7 +403,35 @@ def forward_project_numpy(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, 
     return result
 
 
-def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
+def _forward_project_near_axis(points, cop, mirror, *, all_solutions=False):
+    """_forward_project_numpy, and for a COP off the axis by at most AXIAL_TOLERANCE (but not on it) both the
+    general and the axial equation, their valid images merged, shortest path first (kernels/forward.py:
+    reflections_near_axis; issue 12, F21); where neither finds one, the axial solve's status."""
+    if not isinstance(mirror, Mirror):
+        raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
+    cop = as_finite_vector3(cop, "cop")
+    z_shift, _, size = mirror.working_frame(cop)
+    if not (size > 0.0 and 0.0 < math.hypot(cop[0], cop[1]) / size <= AXIAL_TOLERANCE):
+        return _forward_project_numpy(points, cop, mirror, all_solutions=all_solutions)
+    points = as_points(points)
+    general = _forward_project_numpy(points, cop, mirror, all_solutions=True, axial_tolerance=-1.0)
+    axial = _forward_project_numpy(points, cop, mirror, all_solutions=True)
+    both = np.concatenate([general.mirror_points, axial.mirror_points], axis=1)  # (n, 2K, 3), NaN padded
+    rows, slots = np.nonzero(np.all(np.isfinite(both), axis=2))
+    normalised = lambda x: (np.asarray(x, float) - [0.0, 0.0, z_shift]) / size  # the duplicate tolerance's frame
+    p_n = normalised(np.where(np.isfinite(points), points, 0.0))
+    accepted = _shortest_distinct(rows, normalised(both[rows, slots]), np.broadcast_to(normalised(cop), p_n.shape),
+                                  p_n) * size + [0.0, 0.0, z_shift]
+    valid = np.all(np.isfinite(accepted), axis=2)
+    status = np.where(valid[:, 0], int(Status.VALID), axial.status).astype(np.int32)
+    if all_solutions:
+        return ForwardProjection(accepted, valid, status)
+    return ForwardProjection(accepted[:, 0], valid[:, 0], status)
+
+
+def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_tolerance=AXIAL_TOLERANCE):
+    """The whole solve with one equation: the axial one where the COP is within ``axial_tolerance`` (sizes) of the
+    axis (-1: never), else the general one."""
     if not isinstance(mirror, Mirror):
         raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
     points = as_points(points)
@@ -423,7 +455,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False):
 
     # rotate about z: COP to x = 0 (or, for a camera on the axis, each point to x = 0)
     d_y = np.hypot(c[0], c[1])
-    axial = d_y <= AXIAL_TOLERANCE
+    axial = d_y <= axial_tolerance
     degenerate = np.zeros(n, bool)
     if axial:
         r_point = np.hypot(p[:, 0], p[:, 1])
