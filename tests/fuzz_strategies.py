@@ -509,7 +509,6 @@ def centring_shift(frame, m_caller, cop):
 CLIPPED_QUADRIC_COP = 1e-6  # F12: COP this close to the quadric where the clip range has cut it off (its reproducer,
                             # 7e-7 sizes, is fixed; a COP exactly on the cut-away part still misses reflections)
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
-PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 CYLINDER_OFFSET = 10.0    # F8: a clipped cylinder with the COP this many sizes along the axis from its centre
 FAR_REFLECTION = 1e2      # F13: reflection points this far (sizes) from the centre (unclipped; far COP and P)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
@@ -559,7 +558,7 @@ def known_scene(scene, frame):
 
     (F5 a COP near a cylinder, F7 prolate ellipsoids, F24 oblate ones, F27 a COP next to a prolate one, F8 for an
     unclipped cylinder or one clipped on one side, and F11, a COP next to a cone's apex, were fixed on
-    2026-12-16.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a paraboloid (below its vertex); F8 a clipped
+    2026-12-16; F6, a COP just outside a paraboloid, on 2026-12-16 in the sixth session.) F8 a clipped
     cylinder with the COP more than CYLINDER_OFFSET sizes along the axis from its centre; F12 a COP within
     CLIPPED_QUADRIC_COP sizes of the quadric where the clip range has cut it away (a long run found 20% of traced
     pairs missed with the COP exactly on it, a paraboloid's cut-away vertex); F17 an unclipped cone (no length of
@@ -572,8 +571,6 @@ def known_scene(scene, frame):
     """
     mirror, cop = frame.mirror, scene.cop()
     d = surface_distance(frame, cop[None])[0]
-    if mirror.A == 0.0 and mirror.B != 0.0 and d < PARABOLOID_NEAR_COP and not mirror.solid_contains(cop):
-        return "F6"
     if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
         return "F30"
     if (is_cylinder(mirror) and mirror.effective_bounds() != (-math.inf, math.inf)

@@ -9,7 +9,7 @@ F2 COP and P on the axis (fixed)                F15 float32 near grazing (fixed)
 F3 P within ~2e-9 sizes of the mirror (fixed)   F16 baseline: COP next to the surface (fixed)
 F4 P near a cylinder (fixed)                    F17 unclipped cone in any unit (fixed)
 F5 COP near a cylinder (fixed)                  F18 float32 on hyperboloids (fixed)
-F6 COP just below a paraboloid's vertex         F19 flat hyperboloids: grazing (fixed)
+F6 COP just below a paraboloid's vertex (fixed) F19 flat hyperboloids: grazing (fixed)
 F7 prolate ellipsoids (h/a >= 20) (fixed)       F20 COP within 1e-6 sizes of the surface
 F8 cylinders: COP far along the axis            F21 axial COP inside a concave mirror (fixed)
    (unclipped, one-sided clip: fixed)           F22 COP near a moved sphere (fixed)
@@ -158,6 +158,8 @@ TRACED_PAIRS = [
             Mirror(0.0, 0.0, 1.0), [1.0000439963802876, 0.0, -0.4358386763657762],
             [1947.5505934625303, -8998.645076933246, -1.802450849290199],
             [0.9999999793781299, -0.0002030855479905478, -0.43583870721081897], fixed=True),
+    # F6 passed since the fourth session (foot-point seeds, capped polish steps); its fuzz exclusion went on
+    # 2026-12-16 (sixth session): tests/test_fuzz_scans.py's cop_just_outside_a_paraboloid misses none of 1e5 pairs
     _traced("f6_cop_just_below_a_paraboloid_vertex",
             "F6: a COP 1e-6 below a paraboloid's vertex: NOT_A_REFLECTION for a reflection next to the COP (3% of"
             " traced points)",
