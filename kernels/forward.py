@@ -500,10 +500,14 @@ def make_forward(precision):
         seeds polish into one of them (issue 12, F21: 2.7e-9 sizes off the axis inside a paraboloid, images
         4.2e-5 sizes apart); and where d_y is rounding (a COP 1e-17 from a sphere's centre, normal incidence
         everywhere) only the axial branch has the seeds. Where neither finds an image the status is the axial
-        one's, as before the band was solved both ways. One reflections_in_frame call site (stack space)."""
+        one's, as before the band was solved both ways. A point within axial_tol of the axis too keeps the axial
+        solve alone: its ring rule (DEGENERATE, or the vertices) decides, where the general equation would split
+        the ring into images placed by the rounding of the COP's offset (Aberth found them, QR not). One
+        reflections_in_frame call site (stack space)."""
         d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
+        r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
         passes = int(1)
-        if d_y > T(0.0) and d_y <= axial_tol:
+        if d_y > T(0.0) and d_y <= axial_tol and r_point > axial_tol:
             passes = 2
         sols = mat83()
         lens = vec8()
@@ -594,6 +598,9 @@ def make_forward(precision):
 
 _float64 = make_forward(FLOAT64)
 check_and_insert = _float64.check_and_insert
+insert_by_path = _float64.insert_by_path
+seed_angles_trusted = _float64.seed_angles_trusted
+reflections_near_axis = _float64.reflections_near_axis
 seeds_from_e3 = _float64.seeds_from_e3
 seeds_next_to_surface = _float64.seeds_next_to_surface
 seeds_at_normal_incidence = _float64.seeds_at_normal_incidence

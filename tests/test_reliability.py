@@ -442,3 +442,21 @@ def test_a_cop_in_the_axial_band_keeps_the_images_of_both_equations(cop_x):
         assert check_rows(frame, found, [point] * len(found), cop).ok.all()
         for image in images:
             assert np.min(np.linalg.norm(found - image, axis=1)) <= 2e-9 * frame.size
+
+
+def test_a_point_on_the_axis_with_a_cop_in_the_axial_band_keeps_the_ring_rule():
+    """The long fuzz run on this branch (2026-12-16): a paraboloid-like quadric (A = 1e-9) 100 sizes down the axis,
+    the COP 1.8e-9 sizes off it, points on the axis. Solved both ways, the general equation split the ring that
+    reflects them into images that Aberth found and QR did not (0.65..1.1 sizes apart); with the point within the
+    switch of the axis too, the axial solve alone decides (its ring rule): the same answers from every solver."""
+    mirror = Mirror(1e-09, 2.0000002, -197.28184598707594, z_min=-100.56437411769018)
+    cop = [3.6644200365061047e-09, 0.0, -102.00001]
+    points = np.array([[0.0, 0.0, -99.59799363365049], [0.0, 0.0, -100.28608652226626], [0.0, 0.0, -100.5124713534425]])
+    results = [quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False, solver=solver)
+               for solver in ("aberth", "qr")]
+    np.testing.assert_array_equal(results[0].status, results[1].status)
+    np.testing.assert_array_equal(results[0].valid, results[1].valid)
+    assert (results[0].status[:2] == Status.DEGENERATE).all()  # a whole ring reflects them
+    valid = results[0].valid
+    assert check_rows(Frame(mirror), results[0].mirror_points[valid], points[valid], cop).ok.all()
+    np.testing.assert_allclose(results[0].mirror_points[valid], results[1].mirror_points[valid], rtol=0, atol=1e-9)

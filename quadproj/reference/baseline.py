@@ -406,7 +406,8 @@ def forward_project_numpy(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, 
 def _forward_project_near_axis(points, cop, mirror, *, all_solutions=False):
     """_forward_project_numpy, and for a COP off the axis by at most AXIAL_TOLERANCE (but not on it) both the
     general and the axial equation, their valid images merged, shortest path first (kernels/forward.py:
-    reflections_near_axis; issue 12, F21); where neither finds one, the axial solve's status."""
+    reflections_near_axis; issue 12, F21); where neither finds one, and for points within AXIAL_TOLERANCE of the axis
+    too, the axial solve's answer."""
     if not isinstance(mirror, Mirror):
         raise ValueError(f"mirror must be a quadproj.Mirror; got {type(mirror).__name__}")
     cop = as_finite_vector3(cop, "cop")
@@ -416,10 +417,13 @@ def _forward_project_near_axis(points, cop, mirror, *, all_solutions=False):
     points = as_points(points)
     general = _forward_project_numpy(points, cop, mirror, all_solutions=True, axial_tolerance=-1.0)
     axial = _forward_project_numpy(points, cop, mirror, all_solutions=True)
-    both = np.concatenate([general.mirror_points, axial.mirror_points], axis=1)  # (n, 2K, 3), NaN padded
-    rows, slots = np.nonzero(np.all(np.isfinite(both), axis=2))
     normalised = lambda x: (np.asarray(x, float) - [0.0, 0.0, z_shift]) / size  # the duplicate tolerance's frame
     p_n = normalised(np.where(np.isfinite(points), points, 0.0))
+    # a point within the switch of the axis too: the axial solve alone (its ring rule decides)
+    on_axis = np.hypot(p_n[:, 0], p_n[:, 1]) <= AXIAL_TOLERANCE
+    general.mirror_points[on_axis] = np.nan
+    both = np.concatenate([general.mirror_points, axial.mirror_points], axis=1)  # (n, 2K, 3), NaN padded
+    rows, slots = np.nonzero(np.all(np.isfinite(both), axis=2))
     accepted = _shortest_distinct(rows, normalised(both[rows, slots]), np.broadcast_to(normalised(cop), p_n.shape),
                                   p_n) * size + [0.0, 0.0, z_shift]
     valid = np.all(np.isfinite(accepted), axis=2)
