@@ -15,6 +15,9 @@ hyperboloid misses 1 (F34, 3.8e-9 sizes off). Those two kinds may miss the issue
 Cylinders seen from 1e1..1e7 radii (F36; with pairs 1e-8..1e-3 radii from the mirror): 152 wrong valid rows in
 1e5 before each point was solved at its reflection's height, none since, and none missed (~10 s). Paraboloids
 seen from 1e2..1e6 sizes (F35): 26 missed in 1e5 (F13's CAMERA_RAY_BLOCKED and F37), none wrong valid (~10 s).
+Sixth session (2026-12-16): near-axial COPs inside concave mirrors (1e-18..1e-5 sizes off the axis, where the
+axial and the general equation are both solved since F21's fix) and COPs 1e-7..1e-4 sizes outside a paraboloid
+(F6's region, no longer excluded from the fuzz): none of 1e5 pairs missed each, on main as on the branch (~16 s).
 """
 import math
 import os
