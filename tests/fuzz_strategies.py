@@ -506,9 +506,7 @@ def centring_shift(frame, m_caller, cop):
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
 # (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder and F25 a near ring of images were fixed on
 # 2026-12-16: no longer excluded)
-AXIAL_INSIDE = 1e-6       # F21: a COP this close to the axis inside the quadric (F < 0): images missed
 CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
-PARABOLOID_NEAR_COP = 1e-4  # F6: COP this close outside a paraboloid (measured: 3.6% missed at 1e-6, 0.1% at 1e-5)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
 # F19, F23, F28 (grazing accuracy) are fixed (kernels/reflection.py: refine_reflection), but their exclusions stay:
@@ -519,8 +517,6 @@ FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a
 VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
-NEEDLE_HYPERBOLOID_A = -1e-2  # F32: two-sheet hyperboloids narrower than this (b/a < 0.1) ...
-NEEDLE_AXIAL_COP = 1e-4       # ... with the COP this close (sizes) to the axis: images lost by azimuth
 
 
 def surface_distance(frame, x_caller):
@@ -541,25 +537,12 @@ def known_rows(scene, frame, points, mirror_points, valid):
     (the traced truth, or the answer of whichever run found one).
 
     (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder and F25 a near
-    ring of images were fixed on 2026-12-16, F13 reflection points far out on the sixth session: no longer
-    excluded.)
-    F21 every row of a COP within AXIAL_INSIDE of the axis inside the quadric (a concave view): images missed.
-    F32 every row of a two-sheet hyperboloid narrower than NEEDLE_HYPERBOLOID_A with the COP within
-       NEEDLE_AXIAL_COP sizes of the axis: reflections found or NOT_A_REFLECTION by the azimuth of the scene.
+    ring of images were fixed on 2026-12-16, F13 reflection points far out in the sixth session: no longer
+    excluded; F21, a near-axial COP inside a concave mirror, and F32, a needle-like hyperboloid with a near-axial
+    COP, were fixed on 2026-12-16, sixth session: no longer excluded.)
     """
     known = np.zeros(len(points), bool)
-    mirror = frame.mirror
-    c = frame.to_frame(scene.cop()[None])[0]
-    if axial_inside(scene, frame) or (two_sheet(mirror) and mirror.A > NEEDLE_HYPERBOLOID_A
-                                      and math.hypot(c[0], c[1]) < NEEDLE_AXIAL_COP):
-        known[:] = True
     return known
-
-
-def axial_inside(scene, frame):
-    """F21: a COP within AXIAL_INSIDE sizes of the axis, inside the quadric (F < 0: concave)."""
-    c = frame.to_frame(scene.cop()[None])
-    return math.hypot(c[0, 0], c[0, 1]) < AXIAL_INSIDE and frame.value_gradient(c)[0][0] < 0
 
 
 def known_scene(scene, frame):
@@ -569,8 +552,8 @@ def known_scene(scene, frame):
     with the COP far along the axis (its last exclusion, clipped ones > 10 sizes along, went on 2026-12-16, sixth
     session: a targeted fuzz of that region found nothing), and F11, a COP next to a cone's apex, were fixed on
     2026-12-16; F12, a COP on the quadric where the clip range has cut it away, was fixed in the sixth session:
-    tests/test_fuzz_scans.py scans COPs exactly on it.) F6 a COP within PARABOLOID_NEAR_COP sizes outside a
-    paraboloid (below its vertex); F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away
+    tests/test_fuzz_scans.py scans COPs exactly on it; F6, a COP just outside a paraboloid, in the sixth session.)
+    F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away
     from 1 (0.25..4 kept); F19 a two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within
     VERY_NEAR_COP sizes of the quadric at a height the mirror keeps (the near-surface COPs of the strategy start
     there); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface;
@@ -580,8 +563,6 @@ def known_scene(scene, frame):
     """
     mirror, cop = frame.mirror, scene.cop()
     d = surface_distance(frame, cop[None])[0]
-    if mirror.A == 0.0 and mirror.B != 0.0 and d < PARABOLOID_NEAR_COP and not mirror.solid_contains(cop):
-        return "F6"
     if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
         return "F30"
     if mirror.is_cone and d < CONE_NEAR_COP:
