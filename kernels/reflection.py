@@ -26,6 +26,7 @@ def make_reflection(precision):
     # REFINE_ERROR: where the miss hardly changes along one tangent direction a residual of a few ulps can still be
     # 1e-9 sizes off (issue 12, F34)
     REFINE_NOISE, REFINE_ERROR = 4.0 * tol.eps, 0.01 * tol.eps ** 0.5
+    RANK_TOL = 1e4 * tol.eps  # refine_reflection: a tangent slope below this x the other one is rounding only
     NEAR_DISTANCE = tol.near_distance  # and not within this of the COP or the point (F3: the polish finishes those)
     geometry = make_geometry(precision)
     mirror_value, mirror_gradient = geometry.mirror_value, geometry.mirror_gradient
@@ -134,13 +135,42 @@ def make_reflection(precision):
         return wp.sqrt(det / largest)
 
     @func
+    def tangent_step(e1: vec3, e2: vec3, j1: vec3, j2: vec3, a11: T, a12: T, a22: T, det: T, miss: vec3):
+        """Tangent steps for the miss (miss_jacobian's terms): the least-squares step -[j1 j2]^+ miss, the step
+        along the stronger direction alone (the normal matrix's leading eigenvector), and 1 (0 where the slopes
+        vanish). Where the weaker slope is below RANK_TOL x the stronger one, rounding alone, the first is the
+        second. With the COP and P (nearly) on the axis the miss hardly changes along a ring of reflections about
+        it, and a least-squares step along that ring, 1 / slope long, overshoots: refine_reflection then falls
+        back on the stronger direction (issue 12: the ring rule, tests/test_reliability.py)."""
+        b1 = -wp.dot(j1, miss)
+        b2 = -wp.dot(j2, miss)
+        half_trace = T(0.5) * (a11 + a22)
+        largest = half_trace + wp.sqrt(wp.max(half_trace * half_trace - det, T(0.0)))
+        if not (largest > T(0.0)):
+            return vec3(), vec3(), int(0)
+        v1 = a12  # the normal matrix's eigenvector of eigenvalue ``largest``
+        v2 = largest - a11
+        if v1 * v1 + v2 * v2 < (largest - a22) * (largest - a22) + a12 * a12:
+            v1 = largest - a22
+            v2 = a12
+        length = wp.sqrt(v1 * v1 + v2 * v2)
+        strong = vec3()
+        if length > T(0.0):
+            along = (v1 * b1 + v2 * b2) / (largest * length * length)
+            strong = (along * v1) * e1 + (along * v2) * e2
+        if det > T(RANK_TOL * RANK_TOL) * largest * largest:
+            return ((a22 * b1 - a12 * b2) / det) * e1 + ((a11 * b2 - a12 * b1) / det) * e2, strong, int(1)
+        return strong, strong, int(1)
+
+    @func
     def refine_reflection(m: vec3, cop: vec3, point: vec3, A: T, B: T, C: T):
         """Gauss-Newton on the miss vector of the reflected camera ray (reflection_miss), M kept on the mirror
         and moved in its tangent plane, with the miss's analytic Jacobian (reflection_miss_slope): unlike
         Fermat's equations it does not subtract nearly opposite unit vectors, so it reaches the point to ~1e-12
         sizes near grazing incidence where the polish stalls at 1e-9..5e-6 (numbers of
         tests/test_fuzz_findings.py F19, F23, F28). At most 24 steps; a step that does not shrink the miss is
-        tried at a quarter of its length, then the refinement stops. (Finite differences of the miss, as before
+        tried at a quarter of its length, then along the stronger tangent direction alone (tangent_step), then
+        the refinement stops. (Finite differences of the miss, as before
         2026-12-16, were biased over long steps and rounding noise over short ones: on a very flat hyperboloid at
         cos 2.6e-6 from grazing the miss's weakest slope is 5e-5 rad per size, which the noise of differences
         over 1e4 ulps equalled, and M stayed 2.7e-7 sizes off: issue 12, F33.)"""
@@ -149,15 +179,16 @@ def make_reflection(precision):
         for it in range(24):
             # least squares for the tangent step (s, t): the 2x2 normal equations
             e1, e2, j1, j2, a11, a12, a22, det = miss_jacobian(m, cop, point, A, B)
-            if not (det > T(0.0)):
+            step, strong, ok = tangent_step(e1, e2, j1, j2, a11, a12, a22, det, miss)
+            if ok == 0:
                 break
-            b1 = -wp.dot(j1, miss)
-            b2 = -wp.dot(j2, miss)
-            step = ((a22 * b1 - a12 * b2) / det) * e1 + ((a11 * b2 - a12 * b1) / det) * e2
             trial = onto_mirror(m + step, A, B, C)
             trial_miss = reflection_miss(trial, cop, point, A, B)
             if not (wp.length(trial_miss) < wp.length(miss)):  # overshot where the miss bends: a quarter step
                 trial = onto_mirror(m + T(0.25) * step, A, B, C)
+                trial_miss = reflection_miss(trial, cop, point, A, B)
+            if not (wp.length(trial_miss) < wp.length(miss)):  # the weak direction misleads: the strong one alone
+                trial = onto_mirror(m + strong, A, B, C)
                 trial_miss = reflection_miss(trial, cop, point, A, B)
             if wp.length(mirror_gradient(trial, A, B)) < T(1e-6) * (T(1.0) + wp.length(trial)):
                 break  # a cone's apex, where the normal (and so the miss) means nothing: no step there

@@ -150,11 +150,36 @@ def weakest_miss_slope(m, cop, point, A, B):
         return np.where(largest > 0, np.sqrt(det / largest), 0.0)
 
 
+_RANK_TOL = 1e4 * FLOAT64.eps  # a tangent slope below this x the other one is rounding only (kernels/reflection.py)
+
+
+def _tangent_step(e1, e2, j1, j2, a11, a12, a22, det, miss):
+    """Tangent steps (K, 3) for the misses: least squares -[j1 j2]^+ miss, the stronger direction's alone, and
+    where they exist (K,) (as kernels/reflection.py: tangent_step; the first is the second where the weaker slope
+    is below _RANK_TOL x the stronger one: a ring of reflections about the axis, along which the miss hardly
+    changes)."""
+    b1, b2 = -_dot(j1, miss), -_dot(j2, miss)
+    half_trace = 0.5 * (a11 + a22)
+    largest = half_trace + np.sqrt(np.maximum(half_trace ** 2 - det, 0.0))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        full = ((a22 * b1 - a12 * b2) / det)[:, None] * e1 + ((a11 * b2 - a12 * b1) / det)[:, None] * e2
+        v1, v2 = a12, largest - a11
+        swap = v1 * v1 + v2 * v2 < (largest - a22) ** 2 + a12 * a12
+        v1, v2 = np.where(swap, largest - a22, v1), np.where(swap, a12, v2)
+        along = (v1 * b1 + v2 * b2) / (largest * (v1 * v1 + v2 * v2))
+        strong = np.where((v1 * v1 + v2 * v2 > 0)[:, None], along[:, None] * (v1[:, None] * e1 + v2[:, None] * e2),
+                          0.0)
+    ok = largest > 0
+    step = np.where((det > _RANK_TOL ** 2 * largest ** 2)[:, None], full, strong)
+    return np.where(ok[:, None], step, 0.0), np.where(ok[:, None], strong, 0.0), ok
+
+
 def refine_reflection(m, cop, point, A, B, C):
     """Gauss-Newton on the miss vector of the reflected camera ray in the tangent plane, M kept on the mirror,
     with the miss's analytic Jacobian; at most 24 steps, a step that does not shrink the miss tried at a quarter
-    of its length, then the refinement of that row stops, and no step onto a point where the gradient vanishes (a
-    cone's apex) (as kernels/reflection.py: refine_reflection); (K, 3) arrays."""
+    of its length, then along the stronger tangent direction alone, then the refinement of that row stops, and
+    no step onto a point where the gradient vanishes (a cone's apex) (as kernels/reflection.py:
+    refine_reflection); (K, 3) arrays."""
     m = _onto_mirror(m, A, B, C)
     miss = _reflection_miss(m, cop, point, A, B)
     active = np.ones(len(m), bool)
@@ -163,17 +188,15 @@ def refine_reflection(m, cop, point, A, B, C):
         if not len(rows):
             break
         mm, cc, pp, rr = m[rows], cop[rows], point[rows], miss[rows]
-        e1, e2, j1, j2, a11, a12, a22, det = _miss_jacobian(mm, cc, pp, A, B)
-        b1, b2 = -_dot(j1, rr), -_dot(j2, rr)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            step = ((a22 * b1 - a12 * b2) / det)[:, None] * e1 + ((a11 * b2 - a12 * b1) / det)[:, None] * e2
+        step, strong, ok = _tangent_step(*_miss_jacobian(mm, cc, pp, A, B), rr)
         trial = _onto_mirror(mm + step, A, B, C)
         trial_miss = _reflection_miss(trial, cc, pp, A, B)
-        worse = ~(np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(rr, axis=1))  # a quarter step there
-        trial[worse] = _onto_mirror(mm[worse] + 0.25 * step[worse], A, B, C)
-        trial_miss[worse] = _reflection_miss(trial[worse], cc[worse], pp[worse], A, B)
+        for fallback in (0.25 * step, strong):  # a quarter step, then the stronger direction alone
+            worse = ~(np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(rr, axis=1))
+            trial[worse] = _onto_mirror(mm[worse] + fallback[worse], A, B, C)
+            trial_miss[worse] = _reflection_miss(trial[worse], cc[worse], pp[worse], A, B)
         apex = np.linalg.norm(_gradient(trial, A, B), axis=1) < 1e-6 * (1 + np.linalg.norm(trial, axis=1))
-        better = (det > 0) & ~apex & (np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(rr, axis=1))
+        better = ok & ~apex & (np.linalg.norm(trial_miss, axis=1) < np.linalg.norm(rr, axis=1))
         m[rows[better]], miss[rows[better]] = trial[better], trial_miss[better]
         active[rows[~better]] = False
     return m
