@@ -366,6 +366,18 @@ def make_forward(precision):
         return int(0)
 
     @func
+    def axis_distance(p: vec3):
+        """sqrt(x^2 + y^2) of ``p`` without underflow of the squares (as numpy's hypot): for a COP 2.5e-161 sizes
+        off the axis the square is subnormal, its root several percent off, and the rotation about z built by
+        dividing by it was no rotation (issue 12: wrong valid rows in the long fuzz of the sixth session)."""
+        big = wp.max(wp.abs(p[0]), wp.abs(p[1]))
+        if not (big > T(0.0)):
+            return T(0.0)
+        x = p[0] / big
+        y = p[1] / big
+        return big * wp.sqrt(x * x + y * y)
+
+    @func
     def rotate_z(p: vec3, cos_a: T, sin_a: T):
         """Rotation about z taking (sin_a, cos_a, .) * r to (0, r, .)."""
         return vec3(p[0] * cos_a - p[1] * sin_a, p[0] * sin_a + p[1] * cos_a, p[2])
@@ -382,7 +394,7 @@ def make_forward(precision):
                              solver: int):
         """reflections_of_point for a finite point ``p`` and the COP, both in the normalised frame."""
         # rotate about z so that the COP (or, for a camera on the axis, the point) has x = 0
-        d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
+        d_y = axis_distance(cop)
         axial = d_y <= axial_tol
         cos_a = T(1.0)
         sin_a = T(0.0)
@@ -390,7 +402,7 @@ def make_forward(precision):
             cos_a = cop[1] / d_y
             sin_a = cop[0] / d_y
         else:
-            r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
+            r_point = axis_distance(p)
             if r_point <= axial_tol:
                 # camera and point on the axis: the vertices reflect along the axis, unless a whole ring of the
                 # mirror reflects the point (concave mirrors): then there is no single answer
@@ -552,8 +564,8 @@ def make_forward(precision):
         solve alone: its ring rule (DEGENERATE, or the vertices) decides, where the general equation would split
         the ring into images placed by the rounding of the COP's offset (Aberth found them, QR not). One
         reflections_in_frame call site (stack space)."""
-        d_y = wp.sqrt(cop[0] * cop[0] + cop[1] * cop[1])
-        r_point = wp.sqrt(p[0] * p[0] + p[1] * p[1])
+        d_y = axis_distance(cop)
+        r_point = axis_distance(p)
         passes = int(1)
         if d_y > T(0.0) and d_y <= axial_tol and r_point > axial_tol:
             passes = 2

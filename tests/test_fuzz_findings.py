@@ -29,6 +29,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F37 paraboloid, far COP, normal inc. (fixed)
                                                 F38 COP on a hyperboloid's clip plane (fixed)
                                                 F39 far P, COP next to an equator (fixed)
+                                                F40 COP 1e-161 off the axis: subnormal (fixed)
 """
 
 import importlib
@@ -746,3 +747,22 @@ def test_f39_far_point_cop_next_to_equator(options):
     assert_reflects(mirror, cop, point, m, **options)
     baseline = forward_project_numpy([point], cop, mirror)
     assert baseline.valid[0] and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * Frame(mirror).size
+
+
+# F40 (the long fuzz on the merged main, 2026-12-16, sixth session; fixed the same day): a COP 2.5e-161 sizes off
+# the axis. Since a COP within the axial switch is solved by both equations (F21's fix), the general one rotated the
+# scene about z by cop / |cop|, with |cop| = sqrt(x^2 + y^2) of a subnormal square several percent off: no rotation,
+# and every valid row (13,616 of 13,616 here) off the mirror and breaking the law of reflection. Now the distance
+# from the axis is taken without squaring underflow (kernels/forward.py: axis_distance, as numpy's hypot)
+@pytest.mark.parametrize("cop", [[2.4582496092307536e-161, 0.0, 0.0], [0.0, 2.4582496092307536e-161, 2.7e-161],
+                                 [3e-170, -4e-170, 0.1], [1e-300, 1e-300, 0.0]])
+@pytest.mark.parametrize("fast_path", [None, False])
+def test_f40_cop_a_subnormal_square_off_the_axis(cop, fast_path):
+    mirror = Mirror(-2.0432987764435357, -1.1744990004243792, -1.1744990004243792, z_min=-3.0)
+    points = np.random.default_rng(1).uniform(-2, 2, (2000, 3))
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=fast_path)
+    on_axis = quadproj.forward_project(points, [0.0, 0.0, cop[2]], mirror, device="cpu", fast_path=fast_path)
+    assert result.valid.sum() > 1000
+    np.testing.assert_array_equal(result.valid, on_axis.valid)  # the offset is far below every tolerance
+    assert fz.check_rows(fz.Frame(mirror), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
+
