@@ -30,6 +30,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F38 COP on a hyperboloid's clip plane (fixed)
                                                 F39 far P, COP next to an equator (fixed)
                                                 F40 COP 1e-161 off the axis: subnormal (fixed)
+                                                F41 QR, a COP 5e3 sizes away: lost
 """
 
 import importlib
@@ -765,4 +766,22 @@ def test_f40_cop_a_subnormal_square_off_the_axis(cop, fast_path):
     assert result.valid.sum() > 1000
     np.testing.assert_array_equal(result.valid, on_axis.valid)  # the offset is far below every tolerance
     assert fz.check_rows(fz.Frame(mirror), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
+
+
+# F41 (the long fuzz on the merged main, 2026-12-16, sixth session; open): solver="qr" with the COP 5.2e3 sizes
+# from a clipped sphere (330 sizes up the axis): NOT_A_REFLECTION for points whose reflections Aberth-Ehrlich, the
+# real-roots solver and the numpy baseline all find (4 of 236 traced pairs of one configuration; the long run's 5
+# Aberth-vs-QR mask differences are of the same kind, COPs 4e4..9e5 sizes away). Not yet traced: presumably the
+# balanced companion matrix's roots near M are too inaccurate where the degree is kept up to |z| ~ reach (F37's fix)
+@pytest.mark.xfail(strict=True, reason="F41: QR with a far COP misses reflections the other solvers find")
+def test_f41_qr_far_cop_loses_reflections():
+    mirror = Mirror(1.0, 660.502595807206, -109064.91976701435, z_max=-330.3031585446047)
+    cop = [-3004.5455886662285, 4251.319970302914, -330.25079618506004]
+    points = np.array([[0.2136193552099788, 1.3374923542570736, -330.41333267015744],
+                       [0.6928370763207297, 0.7244798244633542, -330.32196260394824]])
+    aberth = quadproj.forward_project(points, cop, mirror, device="cpu")
+    assert aberth.valid.all() and fz.check_rows(fz.Frame(mirror, cop), aberth.mirror_points, points, cop).ok.all()
+    qr = quadproj.forward_project(points, cop, mirror, device="cpu", solver="qr")
+    assert qr.valid.all()
+    np.testing.assert_allclose(qr.mirror_points, aberth.mirror_points, rtol=0, atol=1e-9 * fz.Frame(mirror, cop).size)
 
