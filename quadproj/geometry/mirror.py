@@ -47,8 +47,9 @@ class Mirror:
         if self.A == 0.0 and self.B == 0.0 and self.C == 0.0:
             raise ValueError("A, B and C must not all be zero (x^2 + y^2 = 0 is a line, not a mirror)")
         if not self.max_radius_squared() > 0.0:
-            raise ValueError(f"the surface x^2 + y^2 + {self.A} z^2 + {self.B} z - {self.C} = 0 has no real point "
-                             f"with {self.z_min} <= z <= {self.z_max} (or only the axis)")
+            raise ValueError(f"the surface x^2 + y^2 + A z^2 + B z = C with A = {self.A}, B = {self.B}, C = {self.C} "
+                             f"has no real point with {self.z_min} <= z <= {self.z_max} (or only the axis); expected "
+                             f"a sphere, ellipsoid, paraboloid, hyperboloid, cone or cylinder")
 
     # named constructors -------------------------------------------------------------------------------------
     @classmethod
