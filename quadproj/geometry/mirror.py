@@ -261,8 +261,8 @@ class Mirror:
         hyperboloid's one kept vertex where it is sharper than its distance from that choice (_sharp_kept_vertex,
         F38). There the coefficients and the tolerances measure the surface itself: at a vertex of an ellipsoid
         |B| = 2 a^2 / h is no length of it (issue 12, F14, F22, F24, F26), and a cylinder clipped far along the
-        axis is no larger (F8). The kernels work there, so that a mirror far from the origin keeps its precision. The moved
-        mirror has the effective_bounds (a bound that cuts nothing becomes +-inf)."""
+        axis is no larger (F8). The kernels work there, so that a mirror far from the origin keeps its precision.
+        The moved mirror has the effective_bounds (a bound that cuts nothing becomes +-inf)."""
         z_min, z_max = self.effective_bounds()
         candidates = []  # (z, "centre" | "vertex" | "middle")
         if self.is_cone:
