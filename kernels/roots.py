@@ -30,6 +30,8 @@ def make_roots(precision):
     T = precision.scalar
     vec2, vec8, vec11, mat88 = precision.vec2, precision.vec8, precision.vec11, precision.mat88
     EPS, RADIX, TWO_PI = precision.tolerances.eps, 2.0, 6.283185307179586
+    # LAPACK dlahqr's smallest subdiagonal kept, safmin x n / ulp for n = 8 (float64 8e-292, float32 8e-31)
+    SAFE_MIN = (2.2250738585072014e-308 if T == wp.float64 else 1.1754944e-38) * 8.0 / EPS
     func = func_decorator(precision)
     real = make_real_roots(precision)
 
@@ -88,16 +90,39 @@ def make_roots(precision):
         return -wp.abs(a)
 
     @func
+    def subdiagonal_negligible(a: mat88, k: int, last: int):
+        """Whether a[k, k-1] of the active block (rows ..last) may be set to zero: LAPACK dlahqr's test. Against
+        the neighbouring diagonal entries, or where both are zero against the neighbouring subdiagonal ones
+        (EISPACK hqr took the whole matrix's norm there: a companion matrix, zero on its diagonal, with a root of
+        5e15 beside roots of 0.1 split off a subdiagonal 1 as negligible and returned a root 0.0 and the rest
+        0.01-0.05 off: issue 12, F41), then Ahues and Tisseur's check that the split changes no eigenvalue by
+        more than rounding."""
+        sub = wp.abs(a[k, k - 1])
+        if sub == T(0.0):
+            return True
+        s = wp.abs(a[k - 1, k - 1]) + wp.abs(a[k, k])
+        if s == T(0.0):
+            if k >= 2:
+                s += wp.abs(a[k - 1, k - 2])
+            if k + 1 <= last:
+                s += wp.abs(a[k + 1, k])
+        if sub > T(EPS) * s:
+            return False
+        ab = wp.max(sub, wp.abs(a[k - 1, k]))
+        ba = wp.min(sub, wp.abs(a[k - 1, k]))
+        diff = wp.abs(a[k - 1, k - 1] - a[k, k])
+        aa = wp.max(wp.abs(a[k, k]), diff)
+        bb = wp.min(wp.abs(a[k, k]), diff)
+        scale = aa + ab
+        return ba * (ab / scale) <= wp.max(T(SAFE_MIN), T(EPS) * (bb * (aa / scale)))
+
+    @func
     def hessenberg_qr_eigenvalues(a: mat88, n: int):
-        """Eigenvalues of an upper-Hessenberg matrix by Francis double-shift QR (EISPACK hqr, eigenvalues only)."""
+        """Eigenvalues of an upper-Hessenberg matrix by Francis double-shift QR (EISPACK hqr, eigenvalues only, with
+        LAPACK dlahqr's deflation test: subdiagonal_negligible)."""
         wr = vec8()
         wi = vec8()
         ok = int(1)
-        anorm = T(0.0)
-        for i0 in range(n):
-            for j0 in range(n):
-                if j0 >= i0 - 1:
-                    anorm += wp.abs(a[i0, j0])
         nn = n - 1
         t = T(0.0)
         x = T(0.0)
@@ -114,10 +139,7 @@ def make_roots(precision):
             l = int(0)
             ll = nn
             while ll >= 1:
-                s = wp.abs(a[ll - 1, ll - 1]) + wp.abs(a[ll, ll])
-                if s == T(0.0):
-                    s = anorm
-                if wp.abs(a[ll, ll - 1]) <= T(EPS) * s:
+                if subdiagonal_negligible(a, ll, nn):
                     a[ll, ll - 1] = T(0.0)
                     l = ll
                     break
@@ -305,6 +327,7 @@ def make_roots(precision):
     return SimpleNamespace(companion_matrix=companion_matrix,
                            balance=balance,
                            sign_of=sign_of,
+                           subdiagonal_negligible=subdiagonal_negligible,
                            hessenberg_qr_eigenvalues=hessenberg_qr_eigenvalues,
                            companion_qr_roots=companion_qr_roots,
                            complex_mul=complex_mul,

@@ -30,7 +30,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F38 COP on a hyperboloid's clip plane (fixed)
                                                 F39 far P, COP next to an equator (fixed)
                                                 F40 COP 1e-161 off the axis: subnormal (fixed)
-                                                F41 QR, a COP 5e3 sizes away: lost
+                                                F41 QR, a COP 5e3 sizes away (fixed)
 """
 
 import importlib
@@ -768,12 +768,12 @@ def test_f40_cop_a_subnormal_square_off_the_axis(cop, fast_path):
     assert fz.check_rows(fz.Frame(mirror), result.mirror_points[result.valid], points[result.valid], cop).ok.all()
 
 
-# F41 (the long fuzz on the merged main, 2026-12-16, sixth session; open): solver="qr" with the COP 5.2e3 sizes
-# from a clipped sphere (330 sizes up the axis): NOT_A_REFLECTION for points whose reflections Aberth-Ehrlich, the
-# real-roots solver and the numpy baseline all find (4 of 236 traced pairs of one configuration; the long run's 5
-# Aberth-vs-QR mask differences are of the same kind, COPs 4e4..9e5 sizes away). Not yet traced: presumably the
-# balanced companion matrix's roots near M are too inaccurate where the degree is kept up to |z| ~ reach (F37's fix)
-@pytest.mark.xfail(strict=True, reason="F41: QR with a far COP misses reflections the other solvers find")
+# F41 (the long fuzz on the merged main, 2026-12-16, sixth session; fixed in the seventh): solver="qr" with the
+# COP 5.2e3 sizes from a clipped sphere (330 sizes up the axis): NOT_A_REFLECTION for points whose reflections
+# Aberth-Ehrlich, the real-roots solver and the numpy baseline all find. The polynomial kept its full degree (F37's
+# reach) and so a root of 5e15 beside four of 0.1; its balanced companion matrix has zeros on the diagonal, where
+# EISPACK hqr's deflation test compares a subdiagonal 1 with the whole matrix's norm (5e15) and split it off: a
+# root 0.0 and the others 0.01-0.05 off. Fix: LAPACK dlahqr's test (kernels/roots.py: subdiagonal_negligible).
 def test_f41_qr_far_cop_loses_reflections():
     mirror = Mirror(1.0, 660.502595807206, -109064.91976701435, z_max=-330.3031585446047)
     cop = [-3004.5455886662285, 4251.319970302914, -330.25079618506004]

@@ -79,6 +79,20 @@ def test_size_is_positive_and_scales():
     assert Mirror.sphere(0.01).size == pytest.approx(0.01)
 
 
+def test_the_cached_centred_frame_stays_out_of_pickles_and_equality():
+    import copy
+    import pickle
+
+    mirror = Mirror.hyperboloid(1.0, 0.8, z_rim=2.0)
+    fresh = Mirror(mirror.A, mirror.B, mirror.C, mirror.z_min, mirror.z_max)
+    z0, centred = mirror.centred()
+    assert mirror.centred() is mirror.centred() and mirror.size == fresh.size
+    assert mirror == fresh and hash(mirror) == hash(fresh)
+    assert len(pickle.dumps(mirror)) == len(pickle.dumps(fresh))  # the memo does not travel to Dask workers
+    for other in (pickle.loads(pickle.dumps(mirror)), copy.deepcopy(mirror)):
+        assert other == mirror and other.centred()[0] == z0 and other.centred()[1] == centred
+
+
 def test_general_coefficients_kinds():
     assert Mirror(0.0, 0.0, 1.0).kind == "cylinder"
     assert Mirror(-1.0, 0.0, 0.0).kind == "cone"

@@ -88,6 +88,38 @@ def test_roots_on_clustered_and_wide_roots(solver):
         assert err.max() <= 1e-4
 
 
+@pytest.mark.parametrize("solver", ["qr", "aberth"])
+def test_roots_beside_one_huge_root(solver):
+    """A root 1e8..1e16 times the others (a far COP's polynomial kept to its full degree, issue 12, F41): every
+    small root found, Aberth to 1e-9, QR to 1e-3 (LAPACK's eigenvalues of the same companion matrix, numpy.roots,
+    are up to 2.7e-4 off here; the forward kernel polishes roots on the polynomial). QR's balanced companion matrix
+    has a zero diagonal under a first row of 1e15: EISPACK's deflation test against the whole matrix's norm split
+    it where it must not (a spurious root 0, the others up to 0.12 off)."""
+    rng = np.random.default_rng(41)
+    cases, truths = [], []
+    for degree in range(3, 9):
+        for _ in range(40):
+            small = rng.uniform(-0.2, 0.2, degree - 1)
+            huge = rng.choice([-1, 1]) * 10.0 ** rng.uniform(8, 16)
+            truths.append(np.sort(small))
+            row = np.zeros(9)
+            row[:degree + 1] = np.polynomial.polynomial.polyfromroots(np.append(small, huge)) / huge
+            cases.append(row)
+    roots = polynomial_roots(np.array(cases), solver=solver)
+    for true, found in zip(truths, roots):
+        found = found[np.isfinite(found) & (np.abs(found) < 1.0)]
+        assert len(found) == len(true), found
+        err = np.abs(true[:, None] - found[None, :]).min(axis=1)
+        assert err.max() <= (1e-9 if solver == "aberth" else 1e-3), (true, found)
+    # the reproducer's own deflated polynomial (COP 5.2e3 sizes from a unit sphere), numpy's roots as reference
+    row = np.array([1.004617068991801e-04, -1.2397732602136028e-03, -2.4652117982320487e-02, 8.707921600173206e-02,
+                    1.0, 2.0860506691780088e-16])
+    found = polynomial_roots(row[None], solver=solver)[0, :5]
+    reference = np.roots(row[::-1])
+    assert np.abs(found[:, None] - reference[None, :]).min(axis=1).max() <= 1e-9 * np.abs(found).clip(1, None).max()
+    assert np.abs(found - 0).min() > 1e-3  # no spurious root 0
+
+
 def test_roots_reject_bad_shapes_and_constant_rows():
     with pytest.raises(ValueError, match="coeffs must have shape"):
         polynomial_roots(np.zeros((3, 12)))

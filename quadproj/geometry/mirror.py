@@ -51,6 +51,18 @@ class Mirror:
                              f"has no real point with {self.z_min} <= z <= {self.z_max} (or only the axis); expected "
                              f"a sphere, ellipsoid, paraboloid, hyperboloid, cone or cylinder")
 
+    def _memo(self, name, compute):
+        """compute() once per mirror (a frozen dataclass: its fields never change); kept out of pickles and of
+        equality. forward_project asks for the centred frame and the size several times a call (0.4 ms a call
+        of 400 points before)."""
+        memo = self.__dict__.setdefault("_cache", {})
+        if name not in memo:
+            memo[name] = compute()
+        return memo[name]
+
+    def __getstate__(self):
+        return {k: v for k, v in self.__dict__.items() if k != "_cache"}
+
     # named constructors -------------------------------------------------------------------------------------
     @classmethod
     def sphere(cls, radius: float, center_z: float = 0.0, z_min: float = -math.inf, z_max: float = math.inf) -> Self:
@@ -218,6 +230,9 @@ class Mirror:
         return self.centred()[1]._own_length() == 0.0
 
     def _own_length(self) -> float:
+        return self._memo("own_length", self._compute_own_length)
+
+    def _compute_own_length(self) -> float:
         """The largest of sqrt|C|, |B|, the finite effective clip heights and the rim radii there, and for an
         ellipsoid the heights of its kept poles (a prolate one reaches farther along the axis than sqrt C: issue
         12, F7, F27), for a two-sheet hyperboloid the height of its nearer kept vertex; 0 if none."""
@@ -263,6 +278,9 @@ class Mirror:
         |B| = 2 a^2 / h is no length of it (issue 12, F14, F22, F24, F26), and a cylinder clipped far along the
         axis is no larger (F8). The kernels work there, so that a mirror far from the origin keeps its precision.
         The moved mirror has the effective_bounds (a bound that cuts nothing becomes +-inf)."""
+        return self._memo("centred", self._compute_centred)
+
+    def _compute_centred(self):
         z_min, z_max = self.effective_bounds()
         candidates = []  # (z, "centre" | "vertex" | "middle")
         if self.is_cone:
