@@ -44,6 +44,7 @@ SOLVER_ABERTH = wp.constant(int(Solver.ABERTH))
 SOLVER_REAL_ROOTS = wp.constant(int(Solver.REAL_ROOTS))
 
 POLISH_ITERATIONS = wp.constant(tables.POLISH_ITERATIONS)
+FOLD_WINDOW = tables.FOLD_WINDOW  # seeds_from_every_root: only roots near a fold (core/tables.py)
 CLUSTER_SEEDS = wp.constant(tables.CLUSTER_SEEDS)
 
 
@@ -189,8 +190,8 @@ def make_forward(precision):
     def seeds_from_every_root(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
                                  u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
                                  sols: mat83, lens: vec8, count: int, fail: int):
-        """Seeds at the real roots and the real parts of the complex roots within CLUSTER_WINDOW of the real axis,
-        polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the
+        """Seeds at the real roots with a neighbour within FOLD_WINDOW and the real parts of the complex roots within
+        CLUSTER_WINDOW of the real axis, polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the
         reflection map (two reflections about to merge) the rounding of FP's coefficients (1e-14..1e-13 of them)
         moves the roots by up to 20% of their spacing or splits two real roots into a complex pair; where the
         meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far beyond the precheck's SEED_TOL, and
@@ -205,7 +206,15 @@ def make_forward(precision):
             z = roots_re[k]
             rho2 = C - A * z * z - B * z
             near_axis = roots_im[k] >= T(0.0) and roots_im[k] <= T(CLUSTER_WINDOW) * (T(1.0) + wp.abs(z))
-            if near_axis and rho2 >= T(-RIM_SLACK) and z >= z_min - T(CLIP_MARGIN) and z <= z_max + T(CLIP_MARGIN):
+            # only where a fold may be: a complex pair (not seeded as real) or a root with a neighbour within
+            # FOLD_WINDOW; an isolated real root is accurate, and the main loop has judged its seeds
+            near_fold = wp.abs(roots_im[k]) > T(IMAG_TOL) * (T(1.0) + wp.abs(z))
+            for j in range(root_count):
+                gap = wp.abs(roots_re[j] - z) + wp.abs(roots_im[j] - roots_im[k])
+                if j != k and gap <= T(FOLD_WINDOW) * (T(1.0) + wp.abs(z)):
+                    near_fold = True
+            if (near_axis and near_fold and rho2 >= T(-RIM_SLACK) and z >= z_min - T(CLIP_MARGIN)
+                    and z <= z_max + T(CLIP_MARGIN)):
                 e1, _s1 = poly_eval(pc1, 1, z)
                 e2, _s2 = poly_eval(pc2, 1, z)
                 e3, _s3 = poly_eval(pc3, 1, z)

@@ -737,7 +737,8 @@ def test_f38_cop_on_clip_plane_full_solve():
 # -0.0115 +- 0.0048i (and the pair 0.0087, 0.0109 likewise): no real root, no seed. The geometric polish from the
 # pair's real part converges to M; fix: where no real root led to a candidate, the real parts of the complex roots
 # within the cluster window of the real axis are seeds, polished without the precheck (kernels/forward.py:
-# seeds_from_every_root; the numpy baseline's _every_root_seeds)
+# seeds_from_every_root; the numpy baseline's _every_root_seeds). Seventh session: only roots near a fold (a complex
+# pair, or a neighbour within core/tables.py: FOLD_WINDOW), which took back most of the fallback's cost
 @pytest.mark.parametrize("options", [dict(), dict(fast_path=False), dict(fast_path=False, solver="qr")])
 def test_f39_far_point_cop_next_to_equator(options):
     mirror = Mirror(51.63292736393318, 7.163866483206722e-51, 1.0)

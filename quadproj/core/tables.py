@@ -68,6 +68,14 @@ POLISH_ITERATIONS = 30
 """Newton steps of the full solve's geometric polish of each seed."""
 CLUSTER_SEEDS = 12
 """Seeds around the circle of a root cluster (multi-start)."""
+FOLD_WINDOW = 0.3
+"""The F39 fallback (kernels/forward.py: seeds_from_every_root) seeds only roots with another root this close (x
+(1 + |z|)) or a complex pair: two reflections about to merge at a fold of the reflection map are two close roots,
+whose rounding splits them apart or into a complex pair; an isolated real root is accurate and the main loop has
+judged its seeds. Measured on the F39 scan (tests/test_fuzz_scans.py, 1e5 pairs): 0.03 recovers every pair, 0.01
+does not. On the benchmark's concave paraboloid (2e5 box points, 76% without a reflection, one thread, 2026-12-16
+seventh session, best of 7 alternated twice) the full solve took 10.1-13.0 us a point with the fallback on every
+root, 8.8-9.0 with this one, 7.9-8.7 with none."""
 FAST_POLISH_ITERATIONS = 16
 """Newton steps of the certified fast path."""
 

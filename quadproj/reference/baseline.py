@@ -12,7 +12,7 @@ import numpy as np
 from ..core.array_types import ArrayLike
 from ..core.errors import as_finite_vector3, as_points
 from ..core.results import ForwardProjection
-from ..core.tables import CLUSTER_SEEDS, FLOAT64, MAX_SOLUTIONS, POLISH_ITERATIONS, Status
+from ..core.tables import CLUSTER_SEEDS, FLOAT64, FOLD_WINDOW, MAX_SOLUTIONS, POLISH_ITERATIONS, Status
 from ..geometry.mirror import Mirror
 from .baseline_polynomial import (_evaluate, _normalise, deflate_linear, e3_coefficients, foot_point_quartic,
                                   forward_polynomial, plane_coefficients, polynomial_roots, ring_quartic)
@@ -394,14 +394,19 @@ def _real_roots(poly):
 
 
 def _every_root_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
-    """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) on or within
-    the cluster window above the real axis, on the mirror's circle and the clip range, the better point of the
-    plane of reflection (``plane``: its coefficient polynomials c1, c2, c3) or, where the plane misses the circle,
-    the circle's point nearest it."""
+    """Seeds (n, 8, 3) (NaN: none) for the rows ``lost`` (n,): at the real part z of each root (n, 8) near a fold
+    (a complex pair, or another root within FOLD_WINDOW) on or within the cluster window above the real axis, on
+    the mirror's circle and the clip range, the better point of the plane of reflection (``plane``: its
+    coefficient polynomials c1, c2, c3) or, where the plane misses the circle, the circle's point nearest it."""
     z, imag = roots.real, roots.imag
     with np.errstate(invalid="ignore", divide="ignore"):
         rho2 = C - A * z * z - B * z
-        near_axis = (lost[:, None] & (imag >= 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z)))
+        # only near a fold: a complex pair, or another root within FOLD_WINDOW (core/tables.py)
+        gaps = np.abs(z[:, :, None] - z[:, None, :]) + np.abs(imag[:, :, None] - imag[:, None, :])
+        gaps[:, np.arange(z.shape[1]), np.arange(z.shape[1])] = np.inf
+        near_fold = ((np.abs(imag) > _IMAG_TOL * (1 + np.abs(z)))
+                     | (np.where(np.isnan(gaps), np.inf, gaps).min(axis=2) <= FOLD_WINDOW * (1 + np.abs(z))))
+        near_axis = (lost[:, None] & near_fold & (imag >= 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z)))
                      & (rho2 >= -_RIM_SLACK) & (z >= z_min - _CLIP_MARGIN) & (z <= z_max + _CLIP_MARGIN))
         e = [_evaluate(pc, np.where(near_axis, z, 0.0))[0] for pc in plane]
         best, _, ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
