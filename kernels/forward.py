@@ -45,6 +45,7 @@ SOLVER_REAL_ROOTS = wp.constant(int(Solver.REAL_ROOTS))
 
 POLISH_ITERATIONS = wp.constant(tables.POLISH_ITERATIONS)
 FOLD_WINDOW = tables.FOLD_WINDOW  # seeds_from_every_root: only roots near a fold (core/tables.py)
+NORMAL_INCIDENCE_SINE = 1e-6  # found_at_normal_incidence: COP, M and P on one line to this sine
 CLUSTER_SEEDS = wp.constant(tables.CLUSTER_SEEDS)
 
 
@@ -265,6 +266,21 @@ def make_forward(precision):
                 sols, lens, count, fail = check_and_insert(x - (value / g2) * g, cop, point, A, B, C, z_min, z_max,
                                                            sols, lens, count, fail, 0)
         return sols, lens, count, fail
+
+    @func
+    def found_at_normal_incidence(sols: mat83, count: int, cop: vec3, point: vec3):
+        """1 where one of the ``count`` images in ``sols`` has COP, M and P on one line (normal incidence, to
+        NORMAL_INCIDENCE_SINE), else 0: the other crossing of that line may be an image too, which FP does not
+        hold (it vanishes there) and the polish from other seeds does not reach (issue 12 long fuzz, seventh session,
+        F43: a COP at a sphere's centre, P near the surface: the image beyond P found, its antipode missed)."""
+        for j in range(count):
+            m = vec3(sols[j, 0], sols[j, 1], sols[j, 2])
+            to_cop = cop - m
+            to_point = point - m
+            across = wp.length(wp.cross(to_cop, to_point))
+            if across <= T(NORMAL_INCIDENCE_SINE) * wp.length(to_cop) * wp.length(to_point):
+                return int(1)
+        return int(0)
 
     @func
     def seeds_at_normal_incidence(cop: vec3, point: vec3, A: T, B: T, C: T,
@@ -546,8 +562,9 @@ def make_forward(precision):
                                                     z_min, z_max, sols, lens, count, fail)
 
         sols, lens, count, fail = seeds_next_to_surface(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count, fail)
-        if count == 0 and (in_plane or axial):
-            # COP and P in one meridian plane: they may lie on one normal line (normal incidence), where FP vanishes
+        if (count == 0 or found_at_normal_incidence(sols, count, cop_r, p_r) != 0) and (in_plane or axial):
+            # COP and P in one meridian plane: they may lie on one normal line (normal incidence), where FP vanishes;
+            # where one image is there, so may be the other crossing of that line (F43: a COP at a sphere's centre)
             sols, lens, count, fail = seeds_at_normal_incidence(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count,
                                                                 fail)
         code = int(STATUS_VALID)

@@ -313,8 +313,12 @@ class Frame:
         self.allow_C = float(abs(_frac(centred.C) - c_exact) / (S * S))
         self.centring_bound = 8 * EPS * (float((abs(A) * Z * Z + abs(B * Z) + abs(C)) / (S * S))
                                          + abs(self.B) + 1.0)  # normalised: an ulp of unit-size terms at least
-        self.z_min = (mirror.z_min - self.z0) / self.size
-        self.z_max = (mirror.z_max - self.z0) / self.size
+        # the bounds that cut something (Mirror.effective_bounds, docs/conventions.md): one within the rounding of
+        # a pole cuts nothing (F29), and M may lie that rounding beyond it (long fuzz, seventh session: 7e-6
+        # sizes below a z_min 1.3e-6 units above an ellipsoid's pole 9e5 sizes out, flagged 'clip')
+        z_low, z_high = mirror.effective_bounds()
+        self.z_min = (z_low - self.z0) / self.size
+        self.z_max = (z_high - self.z0) / self.size
         # (first_hit reads A, B, C, z_min, z_max; a speck of a mirror may not pass Mirror's checks once moved)
         self.normalised = SimpleNamespace(A=self.A, B=self.B, C=self.C, z_min=self.z_min, z_max=self.z_max)
         try:
@@ -556,7 +560,7 @@ def known_scene(scene, frame):
     F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away
     from 1 (0.25..4 kept); F19 a two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within
     VERY_NEAR_COP sizes of the quadric at a height the mirror keeps (the near-surface COPs of the strategy start
-    there); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface;
+    there); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface or apex;
     F30 a COP within CYLINDER_NEAR_COP sizes of a cylinder (rays grazing along a generator: valid answers up to
     6e-4 sizes from the traced ones, the path length is that flat there).
     F10 (tiny sizes) is filtered in ``scenes``.
@@ -565,7 +569,7 @@ def known_scene(scene, frame):
     d = surface_distance(frame, cop[None])[0]
     if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
         return "F30"
-    if mirror.is_cone and d < CONE_NEAR_COP:
+    if mirror.is_cone and min(d, _apex_distance(frame, cop)) < CONE_NEAR_COP:
         return "F28"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
@@ -576,6 +580,15 @@ def known_scene(scene, frame):
     if mirror.is_cone and mirror.A < WIDE_CONE_A:
         return "F23"
     return None
+
+
+def _apex_distance(frame, cop):
+    """A cone's COP distance from the apex, in sizes. Next to the apex the first-order distance |F| / |grad F|
+    says nothing: the caller's float coefficients describe, exactly, a hyperboloid with a neck of ~sqrt(ulp(C))
+    that the library takes as the cone (long fuzz, seventh session: a COP 1e-8 sizes from the apex measured
+    0.07 sizes from the surface, and its grazing camera rays were judged blocked by the exact neck)."""
+    apex = frame.mirror.apex_z
+    return float(np.linalg.norm(np.asarray(cop, float) - [0.0, 0.0, apex])) / frame.size
 
 
 def two_sheet(mirror):

@@ -126,7 +126,7 @@ def _wrong_valid(test, scene, frame, points, result, all_solutions, label="", co
        solver=st.sampled_from(["aberth", "qr"]), all_solutions=st.booleans())
 def test_valid_rows_are_reflections(scene, spec, fast_path, solver, all_solutions):
     test = "a_valid_rows"
-    mirror, frame = scene.mirror(), Frame(scene.mirror())
+    mirror, frame = scene.mirror(), Frame(scene.mirror(), scene.cop())  # a scale-free cone's size: the COP's distance
     if frame.allow_B > frame.centring_bound + 1e-300 or frame.allow_C > frame.centring_bound + 1e-300:
         fail(test, "centring", scene, f"Mirror.centred rounds beyond float64: {frame.allow_B}, {frame.allow_C} > "
              f"{frame.centring_bound}")
@@ -153,7 +153,7 @@ TRACE_KINDS = {
        solver=st.sampled_from(["aberth", "qr"]), all_solutions=st.booleans())
 def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solver, all_solutions):
     test = "b_ground_truth"
-    mirror, frame = scene.mirror(), Frame(scene.mirror())
+    mirror, frame = scene.mirror(), Frame(scene.mirror(), scene.cop())  # a scale-free cone's size: the COP's distance
     options = dict(TRACE_KINDS[trace])
     if in_plane:
         c = scene.cop_canonical

@@ -31,6 +31,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F39 far P, COP next to an equator (fixed)
                                                 F40 COP 1e-161 off the axis: subnormal (fixed)
                                                 F41 QR, a COP 5e3 sizes away (fixed)
+                                                F43 COP at a sphere's centre (fixed)
 """
 
 import importlib
@@ -786,3 +787,28 @@ def test_f41_qr_far_cop_loses_reflections():
     assert qr.valid.all()
     np.testing.assert_allclose(qr.mirror_points, aberth.mirror_points, rtol=0, atol=1e-9 * fz.Frame(mirror, cop).size)
 
+
+
+# F43 (the long fuzz, 2026-12-17, seventh session; fixed the same hour): a COP at the centre of a sphere (every
+# normal passes through it), P 2.7e-4 sizes inside the surface: of the two reflections, the crossings of the line
+# COP-P with the sphere (both at normal incidence), all_solutions found only the one beyond P, by the seeds next to
+# the surface; FP vanishes at normal incidence, and the normal-incidence seeds ran only where nothing had been
+# found. Fix: they run also where an image found is at normal incidence (kernels/forward.py:
+# found_at_normal_incidence; the numpy baseline likewise)
+@pytest.mark.parametrize("options", [dict(), dict(fast_path=False), dict(fast_path=False, solver="qr")])
+def test_f43_cop_at_a_sphere_centre_both_normal_images(options):
+    mirror = Mirror(1.0, -200.0, -9999.0)  # radius 1, centre z = 100
+    cop = [0.0, 0.0, 100.0]
+    point = np.array([-0.3897488988949783, 0.0, 99.07939797695016])
+    direction = (point - cop) / np.linalg.norm(point - cop)
+    beyond, antipode = cop + direction, cop - direction
+    result = quadproj.forward_project([point], cop, mirror, device="cpu", all_solutions=True, **options)
+    found = result.mirror_points[0][result.valid[0]]
+    assert len(found) == 2
+    for truth in (beyond, antipode):
+        assert np.linalg.norm(found - truth, axis=1).min() <= 1e-9
+    assert fz.check_rows(fz.Frame(mirror, cop), found, np.repeat([point], 2, axis=0), cop).ok.all()
+    shortest = quadproj.forward_project([point], cop, mirror, device="cpu", **options)
+    assert np.linalg.norm(shortest.mirror_points[0] - beyond) <= 1e-9  # the shorter path
+    baseline = forward_project_numpy([point], cop, mirror, all_solutions=True)
+    assert np.linalg.norm(baseline.mirror_points[0][baseline.valid[0]] - antipode, axis=1).min() <= 1e-9

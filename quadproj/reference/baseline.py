@@ -32,6 +32,7 @@ _POLISH_ITERATIONS = POLISH_ITERATIONS
 _REFINE_FROM, _REFINE_UP_TO = 64.0 * FLOAT64.eps, 100.0 * FLOAT64.reflection
 _REFINE_NOISE, _REFINE_ERROR = 4.0 * FLOAT64.eps, 0.01 * FLOAT64.eps ** 0.5
 AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
+_NORMAL_INCIDENCE_SINE = 1e-6  # kernels/forward.py: found_at_normal_incidence
 _FARTHEST_ROOT = 1e6  # |M| below this (mirror sizes) is a candidate (kernels/forward.py: check_and_insert)
 
 
@@ -698,10 +699,17 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
         fail = np.maximum(fail, fail_c)
         rows, m, code = np.concatenate([rows, rows_c]), np.concatenate([m, m_c]), np.concatenate([code, code_c])
 
-    # COP and P in one meridian plane with no reflection yet: they may lie on one normal line (normal incidence)
+    # COP and P in one meridian plane with no reflection yet, or with one at normal incidence (its line's other
+    # crossing may be one too, F43): they may lie on one normal line (kernels/forward.py: found_at_normal_incidence)
     found = np.zeros(n, bool)
-    found[rows[code == Status.VALID]] = True
-    need = np.nonzero(finite & ~degenerate & ~found & (in_plane | axial))[0]
+    valid_rows, valid_m = rows[code == Status.VALID], m[code == Status.VALID]
+    found[valid_rows] = True
+    to_cop, to_point = cop_r[valid_rows] - valid_m, p_r[valid_rows] - valid_m
+    across = np.linalg.norm(np.cross(to_cop, to_point), axis=1)
+    normal_found = np.zeros(n, bool)
+    normal_found[valid_rows[across <= _NORMAL_INCIDENCE_SINE * np.linalg.norm(to_cop, axis=1)
+                            * np.linalg.norm(to_point, axis=1)]] = True
+    need = np.nonzero(finite & ~degenerate & (~found | normal_found) & (in_plane | axial))[0]
     if len(need):
         normal = _normal_incidence_seeds(cop_r[need], p_r[need], A, B, C)
         rows_n, m_n, code_n, fail_n = _check_seeds(normal, np.zeros(normal.shape[:2], bool), cop_r[need], p_r[need],
