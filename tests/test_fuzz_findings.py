@@ -32,6 +32,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F40 COP 1e-161 off the axis: subnormal (fixed)
                                                 F41 QR, a COP 5e3 sizes away (fixed)
                                                 F43 COP at a sphere's centre (fixed)
+                                                F46 COP at a clipped vertex (fixed)
 """
 
 import importlib
@@ -812,3 +813,18 @@ def test_f43_cop_at_a_sphere_centre_both_normal_images(options):
     assert np.linalg.norm(shortest.mirror_points[0] - beyond) <= 1e-9  # the shorter path
     baseline = forward_project_numpy([point], cop, mirror, all_solutions=True)
     assert np.linalg.norm(baseline.mirror_points[0][baseline.valid[0]] - antipode, axis=1).min() <= 1e-9
+
+
+# F46 (the long fuzz, 2026-12-17, seventh session; fixed the same hour): a paraboloid clipped at its vertex
+# (z_min = 0), the COP 1e-10 sizes off the vertex and 2.7e-127 below it, on the surface to first order but below the
+# clip bound: check_cop took it (it refused only COPs within the clip heights), and the fast path and the full
+# solve disagreed on every row. Fix: a COP within COP_ON_SURFACE of the surface and of the clip range is refused
+# (quadproj/engine/parameters.py: check_cop)
+def test_f46_cop_at_a_clipped_vertex_is_refused():
+    mirror = Mirror(0.0, -4.0, 0.0, z_min=0.0, z_max=0.8292490450738932)
+    with pytest.raises(ValueError, match="must not lie on the mirror surface"):
+        quadproj.forward_project([[1.0, 2.0, 3.0]], [1e-10, 0.0, -2.7022169664406943e-127], mirror, device="cpu")
+    # 1e-6 or 1e-3 sizes below the vertex (off the surface by far more than COP_ON_SURFACE): taken
+    for cop in ([1e-10, 0.0, -1e-6], [0.0, 0.0, -1e-3]):
+        result = quadproj.forward_project([[1.0, 2.0, 3.0]], cop, mirror, device="cpu")
+        assert result.status[0] != Status.INVALID_POINT

@@ -44,7 +44,11 @@ def check_cop(cop, mirror):
         raise ValueError(f"cop must lie farther from the cone's apex (z = {z0:g}) than 1e9 times the rounding of "
                          f"the apex's height ({np.finfo(np.float64).eps * abs(z0):.2g}); got {scale:.3g} away: "
                          f"move the COP or put the apex nearer z = 0")
-    if distance_to_surface(cop, mirror) <= COP_ON_SURFACE and mirror.contains_height(cop[2]):
+    # within COP_ON_SURFACE of the kept surface also just beyond a clip bound: a paraboloid clipped at its vertex,
+    # a COP 1e-10 sizes off the vertex and 3e-127 below it (long fuzz, seventh session: fast path and full solve
+    # disagreed on every row)
+    slack = COP_ON_SURFACE * scale
+    if distance_to_surface(cop, mirror) <= COP_ON_SURFACE and mirror.z_min - slack <= cop[2] <= mirror.z_max + slack:
         raise ValueError(f"cop must not lie on the mirror surface; got {cop.tolist()}")
     return cop
 
