@@ -22,10 +22,10 @@ def make_reflection(precision):
     # polish_reflection refines a candidate whose reflection residual lies between these (radians): above a few
     # ulps (a polish that stalled), below 100x the validity tolerance (a candidate, not a stray seed)
     REFINE_FROM, REFINE_UP_TO = 64.0 * tol.eps, 100.0 * tol.reflection
-    # ... or, above REFINE_NOISE, whose residual over the miss's weakest slope (its position error, sizes) exceeds
-    # REFINE_ERROR: where the miss hardly changes along one tangent direction a residual of a few ulps can still be
-    # 1e-9 sizes off (issue 12, F34)
-    REFINE_NOISE, REFINE_ERROR = 4.0 * tol.eps, 0.01 * tol.eps ** 0.5
+    # ... or whose miss over the miss's weakest slope (its position error, sizes) exceeds REFINE_ERROR: where the
+    # miss hardly changes along one tangent direction a residual of a few ulps can still be 1e-9 sizes off (issue
+    # 12, F34), and far below an ulp 1e-7 sizes off (F42: reflection_miss has no floor of its own)
+    REFINE_ERROR = 0.01 * tol.eps ** 0.5
     RANK_TOL = 1e4 * tol.eps  # refine_reflection: a tangent slope below this x the other one is rounding only
     NEAR_DISTANCE = tol.near_distance  # and not within this of the COP or the point (F3: the polish finishes those)
     geometry = make_geometry(precision)
@@ -76,10 +76,17 @@ def make_reflection(precision):
 
     @func
     def reflection_miss(m: vec3, cop: vec3, point: vec3, A: T, B: T):
-        """unit(P - M) - reflect(unit(COP - M)) about the normal at M (its length: reflection_residual)."""
+        """unit(P - M) - reflect(unit(COP - M)) about the normal at M (its length: reflection_residual), less its
+        component along unit(P - M). Two unit vectors differ along either only to second order, so that component
+        is rounding alone, an ulp of 1; the rest errs by eps times the directions' components across the ray,
+        which for a ray along a coordinate axis lie far below an ulp of 1 (issue 12, F42: camera and reflected
+        rays nearly along a cylinder's axis, the COP and P 1e4..1e5 sizes away: the miss changes by 1e-9 rad per
+        size along the generator, and the whole miss's ulp hid reflections 1e-7 sizes off)."""
         to_cop = wp.normalize(cop - m)
+        to_point = wp.normalize(point - m)
         n = wp.normalize(mirror_gradient(m, A, B))
-        return wp.normalize(point - m) - (T(2.0) * wp.dot(to_cop, n) * n - to_cop)
+        miss = to_point - (T(2.0) * wp.dot(to_cop, n) * n - to_cop)
+        return miss - wp.dot(miss, to_point) * to_point
 
     @func
     def tangent_basis(m: vec3, A: T, B: T):
@@ -211,8 +218,9 @@ def make_reflection(precision):
         step overshoots by |M - P|^-2 and the polish diverges (issue 12, F3). Near grazing incidence the KKT
         matrix is nearly singular and the rounding of unit(M - COP) + unit(M - P), two nearly opposite vectors,
         makes Newton walk at random around M (up to 5e-6 sizes away, reflection residual 1e-13..1e-11: issue 12,
-        F19, F23, F28); a candidate whose residual is above a few ulps, or whose residual over the miss's weakest
-        slope (the position error it leaves) is above REFINE_ERROR sizes, is then finished by refine_reflection.
+        F19, F23, F28); a candidate whose miss (reflection_miss) is above 64 ulps, or whose miss over the miss's
+        weakest slope (the position error it leaves) is above REFINE_ERROR sizes, is then finished by
+        refine_reflection.
         Returns M.
         """
         for it in range(iterations):
@@ -226,9 +234,11 @@ def make_reflection(precision):
             m = m + dm
             if wp.length(dm) <= T(POLISH_STEP) * (T(1.0) + wp.length(m)):
                 break
-        miss = reflection_residual(m, cop, point, A, B)
+        # the residual says whether this is a candidate at all (the miss is blind to a ray reflected away from P)
+        candidate = reflection_residual(m, cop, point, A, B) < T(REFINE_UP_TO)
+        miss = wp.length(reflection_miss(m, cop, point, A, B))
         near = wp.min(wp.length(cop - m), wp.length(point - m)) <= T(NEAR_DISTANCE)
-        if miss > T(REFINE_NOISE) and miss < T(REFINE_UP_TO) and wp.length(m) < T(1e6) and not near:
+        if miss > T(0.0) and candidate and wp.length(m) < T(1e6) and not near:
             if miss > T(REFINE_FROM) or miss > T(REFINE_ERROR) * weakest_miss_slope(m, cop, point, A, B):
                 m = refine_reflection(m, cop, point, A, B, C)
         return m

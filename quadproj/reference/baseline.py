@@ -30,7 +30,7 @@ _POLISH_STEP = FLOAT64.polish_step
 _POLISH_ITERATIONS = POLISH_ITERATIONS
 # when the polish's answer is refined (as kernels/reflection.py: polish_reflection)
 _REFINE_FROM, _REFINE_UP_TO = 64.0 * FLOAT64.eps, 100.0 * FLOAT64.reflection
-_REFINE_NOISE, _REFINE_ERROR = 4.0 * FLOAT64.eps, 0.01 * FLOAT64.eps ** 0.5
+_REFINE_ERROR = 0.01 * FLOAT64.eps ** 0.5
 AXIAL_TOLERANCE, PLANE_TOLERANCE = FLOAT64.axial, FLOAT64.plane
 _FARTHEST_ROOT = 1e6  # |M| below this (mirror sizes) is a candidate (kernels/forward.py: check_and_insert)
 
@@ -81,9 +81,10 @@ def polish_reflection(m, cop, point, A, B, C, iterations=_POLISH_ITERATIONS):
         m = _polish_steps(m, cop, point, A, B, C, iterations, eye, hess_f, active)
         # a stalled polish near grazing incidence, or one whose residual over the miss's weakest slope (the
         # position error it leaves) is large, is refined (kernels/reflection.py: polish_reflection)
-        miss = reflection_residual(m, cop, point, A, B)
+        miss = np.linalg.norm(_reflection_miss(m, cop, point, A, B), axis=1)
         near = np.minimum(np.linalg.norm(cop - m, axis=1), np.linalg.norm(point - m, axis=1)) <= _NEAR_DISTANCE
-        refine = (miss > _REFINE_NOISE) & (miss < _REFINE_UP_TO) & (np.linalg.norm(m, axis=1) < 1e6) & ~near
+        candidate = reflection_residual(m, cop, point, A, B) < _REFINE_UP_TO  # (the miss is blind to a ray
+        refine = (miss > 0.0) & candidate & (np.linalg.norm(m, axis=1) < 1e6) & ~near  # reflected away from P)
         unstalled = np.nonzero(refine & ~(miss > _REFINE_FROM))[0]
         refine[unstalled] = miss[unstalled] > _REFINE_ERROR * weakest_miss_slope(
             m[unstalled], cop[unstalled], point[unstalled], A, B)
@@ -101,8 +102,11 @@ def _onto_mirror(m, A, B, C):
 
 
 def _reflection_miss(m, cop, point, A, B):
-    to_cop, n = _unit(cop - m), _unit(_gradient(m, A, B))
-    return _unit(point - m) - (2 * _dot(to_cop, n)[:, None] * n - to_cop)
+    """unit(P - M) - reflect(unit(COP - M)) less its component along unit(P - M), rounding alone (as
+    kernels/reflection.py: reflection_miss; F42)."""
+    to_cop, to_point, n = _unit(cop - m), _unit(point - m), _unit(_gradient(m, A, B))
+    miss = to_point - (2 * _dot(to_cop, n)[:, None] * n - to_cop)
+    return miss - _dot(miss, to_point)[:, None] * to_point
 
 
 def _tangent_basis(m, A, B):
