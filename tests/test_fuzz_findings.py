@@ -31,6 +31,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F39 far P, COP next to an equator (fixed)
                                                 F40 COP 1e-161 off the axis: subnormal (fixed)
                                                 F41 QR, a COP 5e3 sizes away (fixed)
+                                                F42 cylinder, COP and P far along the axis (fixed)
 """
 
 import importlib
@@ -786,3 +787,45 @@ def test_f41_qr_far_cop_loses_reflections():
     assert qr.valid.all()
     np.testing.assert_allclose(qr.mirror_points, aberth.mirror_points, rtol=0, atol=1e-9 * fz.Frame(mirror, cop).size)
 
+
+
+# F42 (found 2026-12-17, seventh session; the long fuzz on main 963fdf1): an unclipped cylinder of radius 4.96e5 seen
+# from inside, the COP 4.3e4 sizes up the axis, points traced "far" (1e3..1e5 sizes along the reflected ray): 46-60
+# of ~340 traced pairs a configuration came back valid but 2e-9..3e-6 sizes from the traced M, all along the
+# generator (a miss of the ground truth, no wrong answer: the law of reflection holds to the checker's 1e-8 rad).
+# Cause: camera and reflected rays lie 1e-5 rad from the axis, so the miss vector of the reflected ray changes by
+# only ~1e-9 rad per size along the generator, and the Fermat polish's answer had a miss of 1e-18..1e-16 there; the
+# refinement was skipped below 4 eps (REFINE_NOISE), the whole miss's component along the rays being an ulp of 1 of
+# rounding. Kernels and numpy baseline alike. Fix: kernels/reflection.py: reflection_miss drops its component along
+# unit(P - M) (both terms are unit vectors: that component is second order, rounding alone), and the refinement
+# runs wherever that miss over its weakest slope exceeds REFINE_ERROR, with no floor; the rest of the miss errs by
+# eps times the rays' components across the axis (1e-21 here): within 1e-10 sizes of the traced M since.
+F42_MIRROR = Mirror(0.0, 0.0, 245783081601.50458)
+F42_COP = [91874.0773788881, -62730.02643651412, 21432400414.451817]
+F42_PAIRS = [  # (P, the traced M), caller's units; the first two in the plane of COP and axis
+    ([-197927.16685994505, 135141.23639495493, -40991602405.402916],
+     [409430.83496968064, -279552.2723526581, -22118.986180600838]),
+    ([-213007.69042130464, 145437.95630408954, -42007215489.386856],
+     [409430.83496968064, -279552.27235265815, 719751.8385165288]),
+    ([-93061.8201822516, 38523.892657631084, -16004824957.241158],
+     [-469379.4080656271, -159580.86628874435, -824922.7783983595]),
+    ([-54083.368097770945, 110255.63593162759, -15991006924.88246],
+     [110177.84054423081, 483367.27760008187, -234368.45222792713]),
+]
+
+
+def test_f42_cylinder_far_along_the_axis_accuracy():
+    points, truth = (np.array(rows) for rows in zip(*F42_PAIRS))
+    frame = Frame(F42_MIRROR, F42_COP)
+    assert check_rows(frame, truth, points, F42_COP).ok.all()
+    # independently of the law-of-reflection residual: on a cylinder a ray keeps its slope to the axis, so M's
+    # height divides COP -> P in the ratio of the horizontal lengths COP -> M and M -> P (well conditioned here)
+    cop = np.array(F42_COP)
+    to_cop = np.hypot(*(truth[:, :2] - cop[:2]).T)
+    to_point = np.hypot(*(truth[:, :2] - points[:, :2]).T)
+    height = cop[2] + (points[:, 2] - cop[2]) * to_cop / (to_cop + to_point)
+    np.testing.assert_allclose(truth[:, 2], height, rtol=0, atol=1e-10 * frame.size)
+    for result in (quadproj.forward_project(points, F42_COP, F42_MIRROR, device="cpu", all_solutions=True),
+                   forward_project_numpy(points, F42_COP, F42_MIRROR, all_solutions=True)):
+        error = np.nanmin(np.linalg.norm(result.mirror_points - truth[:, None], axis=2), axis=1) / frame.size
+        assert np.all(error <= 2 * ACCURACY), error  # before the fix: 1.6e-7, 1.5e-7, 3.0e-6, 3.4e-7
