@@ -655,6 +655,37 @@ def make_points(scene, spec, per_kind):
     return scene.to_caller(points)
 
 
+def rounding_shift(frame, m_caller, p_caller, cop):
+    """How far (sizes, (N,)) the exact reflection of P seen from the COP moves when P and the COP are rounded as
+    they are on their way to the library (eps per coordinate, in the caller's frame and in the normalised one),
+    to first order: M stays on the quadric and keeps the reflected ray through P, miss(M, P, COP) = unit(P - M) -
+    R(n) unit(COP - M) = 0 with R = 2 n n^T - I, so dM = -T (J_M T)^+ (J_P dP + J_COP dCOP) on the tangent plane
+    T, each coordinate's rounding taken with its worst sign. Written as matrices (not the library's
+    reflection_miss_slope). Where the miss hardly changes along the mirror, this exceeds what any solver can do."""
+    m, p = frame.to_frame(m_caller), frame.to_frame(p_caller)
+    c = np.broadcast_to(frame.to_frame(np.asarray(cop, float)[None]), m.shape)
+    eye = np.eye(3)
+    _, g = frame.value_gradient(m)
+    len_g = np.linalg.norm(g, axis=1)[:, None, None]
+    n = g / len_g[:, :, 0]
+    len_p = np.linalg.norm(p - m, axis=1)[:, None, None]
+    len_c = np.linalg.norm(c - m, axis=1)[:, None, None]
+    u_p, u_c = _unit(p - m), _unit(c - m)
+    outer = lambda a, b: a[:, :, None] * b[:, None, :]
+    across_p, across_c = (eye - outer(u_p, u_p)) / len_p, (eye - outer(u_c, u_c)) / len_c
+    reflect = 2 * outer(n, n) - eye
+    hessian = np.diag([2.0, 2.0, 2.0 * frame.A])
+    d_n = (eye - outer(n, n)) @ hessian / len_g
+    turn = 2 * (np.einsum("ij,ij->i", n, u_c)[:, None, None] * eye + outer(n, u_c))
+    j_m = -across_p - turn @ d_n + reflect @ across_c
+    tangent = np.linalg.svd(n[:, None, :])[2][:, 1:].transpose(0, 2, 1)  # (N, 3, 2): the null space of n^T
+    solve = tangent @ np.linalg.pinv(j_m @ tangent)  # dM per unit of miss
+    rounding = lambda x_caller, x: EPS * (np.abs(np.asarray(x_caller, float)) / frame.size + np.abs(x))
+    shift_p = np.abs(solve @ across_p) @ rounding(p_caller, p)[:, :, None]
+    shift_c = np.abs(solve @ reflect @ across_c) @ rounding(np.broadcast_to(cop, m.shape), c)[:, :, None]
+    return np.linalg.norm(shift_p[:, :, 0], axis=1) + np.linalg.norm(shift_c[:, :, 0], axis=1)
+
+
 def traced_pairs(scene, count, seed, **trace):
     """Backward-traced (P, M) in the caller's frame, traced on the library's working surface (the centred,
     normalised mirror: so the pairs test the solver, not the representation of the caller's coefficients).
@@ -663,7 +694,10 @@ def traced_pairs(scene, count, seed, **trace):
     the surface to ~1e-9 sizes (measured 1.2e-9): too coarse for a 1e-9 target. So M is moved onto the surface
     along its camera ray (two Newton steps on F(COP + t d) from M's side, well conditioned away from grazing) and
     P re-derived at the same distance along the reflected ray; pairs that move more than 1e-6 sizes, or whose
-    new segment M -> P is blocked, are dropped."""
+    new segment M -> P is blocked, are dropped. So are pairs that the caller's float64 P and COP do not hold to
+    the accuracy target: where their rounding alone moves the exact M by more than ACCURACY (rounding_shift;
+    issue 12, F42: 1e-9..1e-8 sizes for a cylinder seen from 2e5 sizes up its axis, or one P 6e4 sizes away
+    whose reflection is that flat across the generator too), no solver can find the traced M to that accuracy."""
     frame = Frame(scene.mirror())
     work = frame.working
     cop = frame.to_frame(scene.cop()[None])[0]
@@ -686,7 +720,10 @@ def traced_pairs(scene, count, seed, **trace):
     p = m + distance[:, None] * r
     blocked = first_hit(m + 1e-9 * r, r, work) < distance
     keep = (moved < 1e-6) & ~blocked & (m[:, 2] >= work.z_min) & (m[:, 2] <= work.z_max)
-    return frame.to_caller(p[keep]), frame.to_caller(m[keep])
+    p, m = frame.to_caller(p[keep]), frame.to_caller(m[keep])
+    with np.errstate(all="ignore"):
+        held = rounding_shift(frame, m, p, scene.cop()) <= ACCURACY  # NaN (no tangent plane, M at P): dropped
+    return p[held], m[held]
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -34,8 +34,10 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F42 cylinder, COP and P far along the axis (fixed)
 """
 
+import decimal
 import importlib
 import sys
+from decimal import Decimal
 
 import numpy as np
 import pytest
@@ -792,14 +794,16 @@ def test_f41_qr_far_cop_loses_reflections():
 # F42 (found 2026-12-17, seventh session; the long fuzz on main 963fdf1): an unclipped cylinder of radius 4.96e5 seen
 # from inside, the COP 4.3e4 sizes up the axis, points traced "far" (1e3..1e5 sizes along the reflected ray): 46-60
 # of ~340 traced pairs a configuration came back valid but 2e-9..3e-6 sizes from the traced M, all along the
-# generator (a miss of the ground truth, no wrong answer: the law of reflection holds to the checker's 1e-8 rad).
-# Cause: camera and reflected rays lie 1e-5 rad from the axis, so the miss vector of the reflected ray changes by
-# only ~1e-9 rad per size along the generator, and the Fermat polish's answer had a miss of 1e-18..1e-16 there; the
-# refinement was skipped below 4 eps (REFINE_NOISE), the whole miss's component along the rays being an ulp of 1 of
-# rounding. Kernels and numpy baseline alike. Fix: kernels/reflection.py: reflection_miss drops its component along
-# unit(P - M) (both terms are unit vectors: that component is second order, rounding alone), and the refinement
-# runs wherever that miss over its weakest slope exceeds REFINE_ERROR, with no floor; the rest of the miss errs by
-# eps times the rays' components across the axis (1e-21 here): within 1e-10 sizes of the traced M since.
+# generator: a loss of accuracy, no wrong answer (the law of reflection holds to the checker's 1e-8 rad), in or out
+# of the plane of COP and axis. Cause: camera and reflected rays lie ~1e-5 rad from the axis, so the reflected
+# ray's miss changes by only ~1e-9 rad per size along the generator; the Fermat polish stopped with a miss of
+# 1e-18..1e-16 there, and the refinement was skipped below 4 eps (REFINE_NOISE), because the whole miss has an ulp
+# of 1 of rounding along the rays. Kernels and numpy baseline alike. Fix: kernels/reflection.py: reflection_miss
+# drops its component along unit(P - M) (two unit vectors differ along them only to second order: rounding alone),
+# and the refinement runs wherever that miss over its weakest slope exceeds REFINE_ERROR, with no floor; across
+# the rays the miss errs by eps times their components across the axis (1e-21 here): 5e-13..8e-11 sizes from the
+# exact reflection since. (The rest of the fuzz's misses in such scenes were the tracer's: pairs whose float64 P and
+# COP do not determine M to 1e-9 sizes; fuzz_strategies.traced_pairs drops them, rounding_shift.)
 F42_MIRROR = Mirror(0.0, 0.0, 245783081601.50458)
 F42_COP = [91874.0773788881, -62730.02643651412, 21432400414.451817]
 F42_PAIRS = [  # (P, the traced M), caller's units; the first two in the plane of COP and axis
@@ -814,18 +818,72 @@ F42_PAIRS = [  # (P, the traced M), caller's units; the first two in the plane o
 ]
 
 
+def exact_cylinder_reflection(radius_squared, cop, point, guess, digits=60):
+    """The reflection of ``point`` on the cylinder x^2 + y^2 = radius_squared nearest ``guess``, in decimal
+    arithmetic of ``digits`` digits (no solver of the library): the normal is horizontal, so the horizontal
+    projections obey the law of reflection on the circle (unit(COP - M) + unit(P - M) along M: bisection on
+    t = tan(azimuth / 2) near the guess's), and a ray keeps its slope to the axis, so M's height divides COP -> P
+    in the ratio of the horizontal lengths COP -> M and M -> P."""
+    with decimal.localcontext() as context:
+        context.prec = digits
+        radius = Decimal(float(radius_squared)).sqrt()
+        cx, cy, cz = (Decimal(float(v)) for v in cop)
+        px, py, pz = (Decimal(float(v)) for v in point)
+
+        def on_circle(t):
+            return radius * (1 - t * t) / (1 + t * t), radius * 2 * t / (1 + t * t)
+
+        def bisector_across_normal(t):
+            x, y = on_circle(t)
+            to_cop, to_point = (cx - x) ** 2 + (cy - y) ** 2, (px - x) ** 2 + (py - y) ** 2
+            sx = (cx - x) / to_cop.sqrt() + (px - x) / to_point.sqrt()
+            sy = (cy - y) / to_cop.sqrt() + (py - y) / to_point.sqrt()
+            return sx * y - sy * x
+
+        t0 = Decimal(float(np.tan(np.arctan2(guess[1], guess[0]) / 2)))
+        lo, hi = t0 - Decimal("1e-6") * (1 + abs(t0)), t0 + Decimal("1e-6") * (1 + abs(t0))
+        f_lo = bisector_across_normal(lo)
+        assert f_lo * bisector_across_normal(hi) < 0, "no reflection within 1e-6 rad of the guess"
+        for _ in range(200):
+            mid = (lo + hi) / 2
+            f_mid = bisector_across_normal(mid)
+            if (f_mid < 0) == (f_lo < 0):
+                lo, f_lo = mid, f_mid
+            else:
+                hi = mid
+        x, y = on_circle((lo + hi) / 2)
+        to_cop, to_point = ((cx - x) ** 2 + (cy - y) ** 2).sqrt(), ((px - x) ** 2 + (py - y) ** 2).sqrt()
+        return np.array([float(x), float(y), float(cz + (pz - cz) * to_cop / (to_cop + to_point))])
+
+
 def test_f42_cylinder_far_along_the_axis_accuracy():
-    points, truth = (np.array(rows) for rows in zip(*F42_PAIRS))
+    points, traced = (np.array(rows) for rows in zip(*F42_PAIRS))
     frame = Frame(F42_MIRROR, F42_COP)
-    assert check_rows(frame, truth, points, F42_COP).ok.all()
-    # independently of the law-of-reflection residual: on a cylinder a ray keeps its slope to the axis, so M's
-    # height divides COP -> P in the ratio of the horizontal lengths COP -> M and M -> P (well conditioned here)
-    cop = np.array(F42_COP)
-    to_cop = np.hypot(*(truth[:, :2] - cop[:2]).T)
-    to_point = np.hypot(*(truth[:, :2] - points[:, :2]).T)
-    height = cop[2] + (points[:, 2] - cop[2]) * to_cop / (to_cop + to_point)
-    np.testing.assert_allclose(truth[:, 2], height, rtol=0, atol=1e-10 * frame.size)
+    exact = np.array([exact_cylinder_reflection(F42_MIRROR.C, F42_COP, p, m) for p, m in zip(points, traced)])
+    np.testing.assert_allclose(traced, exact, rtol=0, atol=1e-10 * frame.size)
+    assert check_rows(frame, exact, points, F42_COP).ok.all()
     for result in (quadproj.forward_project(points, F42_COP, F42_MIRROR, device="cpu", all_solutions=True),
                    forward_project_numpy(points, F42_COP, F42_MIRROR, all_solutions=True)):
-        error = np.nanmin(np.linalg.norm(result.mirror_points - truth[:, None], axis=2), axis=1) / frame.size
-        assert np.all(error <= 2 * ACCURACY), error  # before the fix: 1.6e-7, 1.5e-7, 3.0e-6, 3.4e-7
+        error = np.nanmin(np.linalg.norm(result.mirror_points - exact[:, None], axis=2), axis=1) / frame.size
+        assert np.all(error <= ACCURACY), error  # before the fix: 1.6e-7, 1.5e-7, 3.0e-6, 3.4e-7
+
+
+def test_f42_rounding_shift_bounds_how_far_rounding_the_inputs_moves_the_reflection():
+    """fuzz_strategies.rounding_shift, by which traced_pairs drops pairs that float64 does not hold to ACCURACY: at
+    least as far as the exact reflection moves when P and the COP move by an ulp per coordinate, and not 10x more
+    (the F42 pairs, and a cylinder of the fuzz seen from 2.2e5 sizes up its axis, where it reaches ~1e-9: measured
+    1.7..3.4x the largest move of six such perturbations)."""
+    rng = np.random.default_rng(42)
+    cases = [(F42_MIRROR, np.array(F42_COP), np.array(p), np.array(m)) for p, m in F42_PAIRS[:2]]
+    far = fz.Scene("cylinder", (1.0,), (-np.inf, np.inf), 2.1666955223361976e5, 46945694865.11728, "off_axis",
+                   (0.9287888610967387, -0.6341609240902875, 0.9287888610967387))  # a survey line of the run
+    points, traced = fz.traced_pairs(far, 4, 3, distance=(0.5, 5.0))
+    cases += [(far.mirror(), far.cop(), p, m) for p, m in zip(points, traced)]
+    for mirror, cop, point, m in cases:
+        frame = Frame(mirror, cop)
+        exact = exact_cylinder_reflection(mirror.C, cop, point, m)
+        moved = max(np.linalg.norm(exact_cylinder_reflection(
+            mirror.C, cop + rng.choice([-1.0, 1.0], 3) * np.spacing(cop),
+            point + rng.choice([-1.0, 1.0], 3) * np.spacing(point), m) - exact) for _ in range(6)) / frame.size
+        bound = fz.rounding_shift(frame, exact[None], point[None], cop)[0]
+        assert moved <= bound <= 10 * moved + 1e-12, (moved, bound)

@@ -26,6 +26,9 @@ fallback seeds (sixth session).
 Sixth session (2026-12-16): near-axial COPs inside concave mirrors (1e-18..1e-5 sizes off the axis, where the
 axial and the general equation are both solved since F21's fix) and COPs 1e-7..1e-4 sizes outside a paraboloid
 (F6's region, no longer excluded from the fuzz): none of 1e5 pairs missed each, on main as on the branch (~16 s).
+Seventh session (2026-12-17): the cylinders are also traced out to 1e5 radii along the reflected ray (F42): 5 valid
+rows failed the check before the refinement's miss dropped its rounding along the rays (M 5e-14 radii outside, a
+ray grazing at 7e-6 rad), none since.
 """
 import math
 import os
@@ -302,7 +305,8 @@ SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, 
          "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17, "cop_on_a_clip_plane": 18,
          "cop_on_the_cut_away_quadric": 19, "needle_sheet_clipped_far": 20, "cop_near_an_equator_fold": 21,
          "axial_cop_inside_a_concave_mirror": 22, "cop_just_outside_a_paraboloid": 23}
-EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3))],  # F36: points next to the mirror
+EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3)),  # F36: points next to the mirror
+                                     dict(distance=(1e3, 1e5))],  # F42: far along the ray, rays nearly axial
                 "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))],  # F35: M far out
                 "cop_near_an_equator_fold": [dict(distance=(1e2, 1e5))],  # F39: P far away
                 "axial_cop_inside_a_concave_mirror": [dict(distance=(0.02, 5.0), azimuths=[0.0, math.pi])] * 3}
