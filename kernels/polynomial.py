@@ -22,6 +22,8 @@ def make_polynomial(precision):
     T = precision.scalar
     vec11 = precision.vec11
     func = func_decorator(precision)
+    # c1's root is taken for a root of p where |p(r)| is within this of p's terms there (kernels: deflate_linear)
+    factor_tol = precision.tolerances.eps ** 0.5
 
     @func
     def poly_mul(a: vec11, degree_a: int, b: vec11, degree_b: int):
@@ -100,16 +102,53 @@ def make_polynomial(precision):
         return fp, c1
 
     @func
+    def largest_term_at(p: vec11, degree: int, r: T):
+        """The index k of the largest term |p_k| |r|^k of p at |z| = |r|, and the sum of those terms (may be inf)."""
+        largest = T(-1.0)
+        split = int(0)
+        terms = T(0.0)
+        power = T(1.0)
+        for k in range(degree + 1):
+            term = wp.abs(p[k]) * power
+            terms = terms + term
+            if term > largest:
+                largest = term
+                split = k
+            power = power * wp.abs(r)
+        return split, terms
+
+    @func
     def deflate_linear(p: vec11, degree: int, alpha: T, beta: T):
         """Divide p (degree ``degree``) by the exact factor alpha z + beta, dropping the remainder.
 
         Returns the quotient up to a constant factor (roots are all that matter), of degree ``degree - 1``
-        when alpha != 0. The direction is chosen for stability: from the top when the factor's root
-        r = -beta/alpha has |r| <= 1, else from the bottom (dividing by 1 - z/r).
+        when alpha != 0. Where the factor's root r = -beta/alpha is a root of p (to sqrt(eps) of its terms), the
+        quotient's coefficients above the largest term of p at |z| = |r| come from the top and those below it
+        from the bottom (composite deflation, Peters and Wilkinson 1971: the remainder's rounding lands on that
+        largest term). From the top alone, as before, it landed on the constant coefficient: near a needle's
+        vertex that is 1e-20 of the largest, and its root 1e-12 was lost (issue 12, F44). Where r is no root
+        of p (c1's slope is rounding, a sphere's c1 is constant) the direction is chosen for stability: from the
+        top when |r| <= 1, else from the bottom (dividing by 1 - z/r).
         """
         q = vec11()
         if alpha == T(0.0) and beta == T(0.0):
             return p
+        if alpha != T(0.0):
+            r = -beta / alpha
+            split, terms = largest_term_at(p, degree, r)
+            carry = T(0.0)
+            k = degree
+            while k >= 1:
+                carry = p[k] + r * carry
+                q[k - 1] = carry
+                k -= 1
+            remainder = p[0] + r * carry  # p(r)
+            if wp.isfinite(terms) and wp.abs(remainder) <= T(factor_tol) * terms:
+                carry = T(0.0)
+                for k1 in range(split):  # split > 0 only where r != 0: the quotient by alpha z + beta, x alpha
+                    carry = (p[k1] - alpha * carry) / beta
+                    q[k1] = alpha * carry
+                return q
         if wp.abs(beta) <= wp.abs(alpha):
             r = -beta / alpha
             carry = T(0.0)
@@ -190,6 +229,7 @@ def make_polynomial(precision):
                            plane_coefficients=plane_coefficients,
                            e3_coefficients=e3_coefficients,
                            forward_polynomial=forward_polynomial,
+                           largest_term_at=largest_term_at,
                            deflate_linear=deflate_linear,
                            normalise=normalise,
                            effective_degree=effective_degree,
@@ -204,6 +244,7 @@ poly2 = _float64.poly2
 plane_coefficients = _float64.plane_coefficients
 e3_coefficients = _float64.e3_coefficients
 forward_polynomial = _float64.forward_polynomial
+largest_term_at = _float64.largest_term_at
 deflate_linear = _float64.deflate_linear
 normalise = _float64.normalise
 effective_degree = _float64.effective_degree

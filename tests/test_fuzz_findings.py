@@ -812,3 +812,44 @@ def test_f43_cop_at_a_sphere_centre_both_normal_images(options):
     assert np.linalg.norm(shortest.mirror_points[0] - beyond) <= 1e-9  # the shorter path
     baseline = forward_project_numpy([point], cop, mirror, all_solutions=True)
     assert np.linalg.norm(baseline.mirror_points[0][baseline.valid[0]] - antipode, axis=1).min() <= 1e-9
+
+
+# F44 (found 2026-12-17, seventh session; long fuzz on main 9c82e17, c_options mask_fast_vs_full): a two-sheet
+# hyperboloid (A = -1e-9) whose bound z_min lies between its sheets, so it keeps only the upper sheet, a needle
+# (b/a = 3e-5) whose vertex lies 9.26e5 up the axis, seen from the COP at the origin: the fast path found M at the
+# vertex (1e-11 sizes off the axis, where the radius of curvature is 9e-10 sizes), the full solve said OFF_MIRROR
+# (every solver), all_solutions found nothing, the numpy baseline kept 2 of 8. Cause: not the frame (Mirror.centred
+# takes that vertex as the origin, F38), nor the reach, the roots or the clip tests, but the deflation of FP by
+# c1^2: it ran from the top for a factor root |r| <= 1 (here -0.99998), and near that sharp vertex FP's constant
+# coefficient is 1e-20 of the largest (the root 1.0e-12 is -p0 / p1), while the top-down carry leaves it the
+# rounding of the terms above, 1e-16: the two roots near the vertex came out 1e-7 +- 6e-8 i (or 2.5e-6), 1e-8 sizes
+# off the axis, too far for the polish. Fix: each quotient coefficient from the top or the bottom, whichever sums the
+# smaller terms (composite deflation; kernels/polynomial.py: deflate_linear, the baseline's likewise)
+@pytest.mark.parametrize("options", [dict(fast_path=False), dict(fast_path=False, solver="qr"),
+                                     dict(fast_path=False, solver="realroots"), dict()])
+def test_f44_needle_vertex_far_up_the_axis_full_solve(options):
+    mirror = Mirror(-1e-09, 0.00016, -709.3944342760215, z_min=-47.290370445357894)
+    cop = np.array([0.0, 22.555762986658536, 0.0])
+    z0, centred = mirror.centred()
+    assert centred.C == 0.0 and z0 > 9e5  # the kernels' frame is the vertex (F38's rule): not the cause
+    # a traced pair: M on the library's surface 4e-5 off the axis (3 radii of curvature), its camera ray reflected
+    rho = 4e-5
+    z = 2 * rho * rho / (-centred.B + np.sqrt(centred.B ** 2 - 4 * centred.A * rho * rho))  # A z^2 + B z + rho^2 = 0
+    m = np.array([0.6 * rho, -0.8 * rho, z0 + z])
+    normal = np.array([2 * m[0], 2 * m[1], 2 * centred.A * z + centred.B])
+    normal /= np.linalg.norm(normal)
+    down = (m - cop) / np.linalg.norm(m - cop)
+    point = m + 1e5 * (down - 2 * (down @ normal) * normal)
+    assert_true_reflection(mirror, cop, point, m)
+    survey = np.array([[8902.818257728246, 23807.805575666294, -4652.751381555823],  # 2 of the survey's 8 rows
+                       [60402.34431220809, -72586.46800499786, -79315.88487845293]])
+    points = np.vstack([point, survey])
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
+    frame = Frame(mirror, cop)
+    assert result.valid.all(), result.status
+    assert check_rows(frame, result.mirror_points, points, cop).ok.all()
+    assert np.linalg.norm(result.mirror_points[0] - m) <= 2 * ACCURACY * frame.size
+    every = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True, **options)
+    assert every.valid.any(axis=1).all()
+    baseline = forward_project_numpy(points, cop, mirror)
+    assert baseline.valid.all() and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * frame.size

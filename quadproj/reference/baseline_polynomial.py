@@ -7,6 +7,7 @@ import numpy as np
 from ..core.tables import FLOAT64, MAX_SOLUTIONS
 
 _DEGREE_TOL = FLOAT64.degree
+_FACTOR_TOL = FLOAT64.eps ** 0.5  # c1's root is a root of FP to this of its terms (kernels/polynomial.py)
 
 
 def _mul(a, b):
@@ -81,7 +82,34 @@ def forward_polynomial(A, B, C, d_y, d_z, u, v, w):
 
 
 def deflate_linear(poly, alpha, beta):
-    """Divide each row of poly (N, d+1) by alpha z + beta (stable direction per row); returns (N, d)."""
+    """Divide each row of poly (N, d+1) by alpha z + beta; returns (N, d), up to a constant factor per row.
+
+    Where r = -beta/alpha is a root of the row (to sqrt(eps) of its terms), the quotient's coefficients below the
+    largest term of the row at |z| = |r| come from the bottom, the others from the top (composite deflation; as
+    kernels/polynomial.py: deflate_linear, F44); elsewhere one direction for all (_deflate_one_way)."""
+    n, width = poly.shape
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        r = np.where(alpha != 0, -beta / alpha, 0.0)
+        terms = np.abs(poly) * np.abs(r)[:, None] ** np.arange(width)
+        split = np.argmax(terms, axis=1)  # the first of equal terms, as the kernel
+        q = np.zeros((n, width - 1))
+        carry = np.zeros(n)
+        for k in range(width - 1, 0, -1):
+            carry = poly[:, k] + r * carry
+            q[:, k - 1] = carry
+        remainder = poly[:, 0] + r * carry  # p(r)
+        total = terms.sum(axis=1)
+        carry = np.zeros(n)
+        for k in range(width - 1):  # the quotient by alpha z + beta, x alpha
+            carry = (poly[:, k] - alpha * carry) / np.where(beta != 0, beta, 1.0)
+            q[:, k] = np.where(k < split, alpha * carry, q[:, k])
+        composite = (alpha != 0) & np.isfinite(total) & (np.abs(remainder) <= _FACTOR_TOL * total)
+    return np.where(composite[:, None], q, _deflate_one_way(poly, alpha, beta))
+
+
+def _deflate_one_way(poly, alpha, beta):
+    """deflate_linear in one direction for all coefficients, for stability: from the top when |r| <= 1, else from
+    the bottom (dividing by 1 - z/r)."""
     n, width = poly.shape
     top = np.abs(beta) <= np.abs(alpha)
     with np.errstate(divide="ignore", invalid="ignore"):
