@@ -653,17 +653,21 @@ def make_forward(precision):
         that frame (for the Jacobians). A cylinder clipped nowhere has no place along its axis: each point is
         solved at the height of its reflection (cylinder_height), where M, P and the COP are known to an ulp
         of their distances (issue 12, F36: solved at the COP's height, 1e5 sizes from P, the law of reflection
-        for P next to the mirror missed by 1e-4 rad).
+        for P next to the mirror missed by 1e-4 rad). A clipped cylinder too, its bounds moved with it (F45: at
+        its rim's height, a COP 1e5 sizes away, FP's four roots, one for each of Alhazen's reflections, lay within
+        5e-4 of one height and came out a complex cluster; at the reflection's height they are near 0 and keep
+        their relative accuracy).
         """
         if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
             return mat83(), int(0), STATUS_INVALID_POINT, T(1.0), T(0.0), vec3(), vec3()
         p = (p_in - vec3(T(0.0), T(0.0), z_shift)) * inv_scale
         height = T(0.0)
-        if A == T(0.0) and B == T(0.0) and not wp.isfinite(z_min) and not wp.isfinite(z_max):
+        if A == T(0.0) and B == T(0.0):
             height = cylinder_height(cop, p, C)
         up = vec3(T(0.0), T(0.0), height)
         sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_near_axis(
-            p - up, cop - up, A, B, C, z_min, z_max, is_cone, apex_z, axial_tol, plane_tol, solver)
+            p - up, cop - up, A, B, C, z_min - height, z_max - height, is_cone, apex_z, axial_tol, plane_tol,
+            solver)
         for k in range(count):
             sols[k, 2] = sols[k, 2] + height
         return sols, count, code, cos_a, sin_a, cop_r + up, p_r + up

@@ -853,3 +853,39 @@ def test_f44_needle_vertex_far_up_the_axis_full_solve(options):
     assert every.valid.any(axis=1).all()
     baseline = forward_project_numpy(points, cop, mirror)
     assert baseline.valid.all() and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * frame.size
+
+
+# F45 (found 2026-12-17, seventh session; long fuzz on main 9c82e17, e_baseline mask_baseline): a cylinder of
+# radius 0.24 clipped above (z_max = 0.066), the COP 1.1e5 radii away at z = 0, P 1.2e-3 radii outside the
+# mirror: the kernel (Aberth) found M, QR and the numpy baseline said CAMERA_RAY_BLOCKED. The kernel was right
+# (the independent check passes, and the backward trace below: the camera ray enters the cylinder at M, well below
+# the clip, and its reflection passes through P). Cause: a clipped cylinder was solved at its rim's height (F8's
+# frame), 1.45 radii above M; FP's four roots, one per reflection of the circle's (Alhazen's) problem, all lie at
+# nearly M's height when the COP is that far (within 5e-4), and with coefficients known to eps at |z| = 1.45 they
+# came out as two complex pairs; Aberth's were real by luck, QR's and LAPACK's not, and the seeds polished into a
+# reflection on the far side, behind the mirror. Fix: a clipped cylinder is solved at its reflection's height too,
+# as an unclipped one (F36), its bounds moved with it (kernels/forward.py: reflections_of_point; the baseline alike)
+@pytest.mark.parametrize("options", [dict(), dict(solver="qr"), dict(solver="realroots")])
+def test_f45_clipped_cylinder_far_cop_point_next_to_it(options):
+    mirror = Mirror(0.0, 0.0, 0.05878378214940255, z_max=0.0664292212106057)
+    cop = np.array([-12040.898156903964, -24679.104045108066, 0.0])
+    survey = np.array([0.10791428709714887, -0.21743998697248879, -0.2849380101020748])
+    # a traced pair near the survey's: M on the cylinder, its camera ray reflected, P 5e-4 (2e-3 radii) along
+    radius, azimuth = np.sqrt(mirror.C), np.arctan2(-0.2173457, 0.1074459)
+    m = np.array([radius * np.cos(azimuth), radius * np.sin(azimuth), -0.28493800514])
+    normal = np.array([np.cos(azimuth), np.sin(azimuth), 0.0])
+    down = (m - cop) / np.linalg.norm(m - cop)
+    reflected = down - 2 * (down @ normal) * normal
+    point = m + 5e-4 * reflected
+    frame = Frame(mirror, cop)
+    # the camera ray's first crossing of the clipped mirror is M (first_hit from 1e5 radii: to ~1e-6 radii)
+    assert first_hit(cop[None], down[None], mirror)[0] == pytest.approx(np.linalg.norm(m - cop), abs=1e-3 * radius)
+    assert_true_reflection(mirror, cop, point, m)
+    points = np.vstack([point, survey])
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
+    assert result.valid.all(), result.status
+    assert check_rows(frame, result.mirror_points, points, cop).ok.all()
+    assert np.linalg.norm(result.mirror_points[0] - m) <= 2 * ACCURACY * frame.size
+    baseline = forward_project_numpy(points, cop, mirror)
+    assert baseline.valid.all(), baseline.status
+    np.testing.assert_allclose(baseline.mirror_points, result.mirror_points, rtol=0, atol=2 * ACCURACY * frame.size)

@@ -341,6 +341,7 @@ def _check_seeds(seeds, precheck, cop_r, p_r, A, B, C, z_min, z_max):
     refraction_like = has_seed & precheck & far & ((side0 < -_SIDE_TOL) | (residual0 > _SEED_TOL))
     has_seed &= ~refraction_like
     rows, cols = np.nonzero(has_seed)
+    z_min, z_max = np.broadcast_to(z_min, (n,))[rows], np.broadcast_to(z_max, (n,))[rows]  # per point (n,)
     m = polish_reflection(seeds[rows, cols].copy(), cop_r[rows], p_r[rows], A, B, C)
     with np.errstate(invalid="ignore", over="ignore"):  # a diverged polish (|M| >= 1e6) fails on_surface
         grad = _gradient(m, A, B)
@@ -408,7 +409,8 @@ def _every_root_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
         near_fold = ((np.abs(imag) > _IMAG_TOL * (1 + np.abs(z)))
                      | (np.where(np.isnan(gaps), np.inf, gaps).min(axis=2) <= FOLD_WINDOW * (1 + np.abs(z))))
         near_axis = (lost[:, None] & near_fold & (imag >= 0) & (imag <= _CLUSTER_WINDOW * (1 + np.abs(z)))
-                     & (rho2 >= -_RIM_SLACK) & (z >= z_min - _CLIP_MARGIN) & (z <= z_max + _CLIP_MARGIN))
+                     & (rho2 >= -_RIM_SLACK) & (z >= z_min[:, None] - _CLIP_MARGIN)
+                     & (z <= z_max[:, None] + _CLIP_MARGIN))
         e = [_evaluate(pc, np.where(near_axis, z, 0.0))[0] for pc in plane]
         best, _, ok = _seeds_on_circle(z, rho2, *e, cop_r[:, None], p_r[:, None], A, B)
         norm = np.hypot(e[0], e[1])
@@ -580,13 +582,15 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
         cos_a, sin_a = np.full(n, c[1] / d_y), np.full(n, c[0] / d_y)
     rotate = lambda q: np.stack([q[..., 0] * cos_a - q[..., 1] * sin_a, q[..., 0] * sin_a + q[..., 1] * cos_a,
                                  q[..., 2]], axis=-1)
-    # a cylinder clipped nowhere: each point solved at its reflection's height (kernels/forward.py, F36)
+    # a cylinder: each point solved at its reflection's height, its clip bounds moved with it (kernels/forward.py:
+    # reflections_of_point, F36, F45); z_min, z_max are per point from here on
     height = np.zeros(n)
-    if A == 0.0 and B == 0.0 and np.isinf(z_min) and np.isinf(z_max):
+    if A == 0.0 and B == 0.0:
         to_cop, to_p = np.abs(np.hypot(c[0], c[1]) - math.sqrt(C)), np.abs(np.hypot(p[:, 0], p[:, 1]) - math.sqrt(C))
         with np.errstate(invalid="ignore", divide="ignore"):
             height = np.where(to_cop + to_p > 0, c[2] + (p[:, 2] - c[2]) * (to_cop / (to_cop + to_p)), p[:, 2])
         height[both_on_axis] = 0.0
+    z_min, z_max = z_min - height, z_max - height
     p_r = rotate(p - height[:, None] * [0.0, 0.0, 1.0])
     cop_r = rotate(np.broadcast_to(c, p.shape) - height[:, None] * [0.0, 0.0, 1.0])
     u, v, w = p_r[:, 0], p_r[:, 1], p_r[:, 2]
@@ -630,7 +634,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
         z = np.where(better & np.isfinite(z_new) & ~in_cluster, z_new, z)
     rho2 = C - A * z * z - B * z
     real &= rho2 >= -_RIM_SLACK
-    off_rim = real & ((z < z_min - _CLIP_MARGIN) | (z > z_max + _CLIP_MARGIN))
+    off_rim = real & ((z < z_min[:, None] - _CLIP_MARGIN) | (z > z_max[:, None] + _CLIP_MARGIN))
     real &= ~off_rim
     pc1, pc2, pc3 = plane_coefficients(A, B, d_y_poly, d_z, u_poly, v, w)
     e = [_evaluate(pc, z)[0] for pc in (pc1, pc2, pc3)]
@@ -713,7 +717,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
     if len(need):
         normal = _normal_incidence_seeds(cop_r[need], p_r[need], A, B, C)
         rows_n, m_n, code_n, fail_n = _check_seeds(normal, np.zeros(normal.shape[:2], bool), cop_r[need], p_r[need],
-                                                   A, B, C, z_min, z_max)
+                                                   A, B, C, z_min[need], z_max[need])
         fail[need] = np.maximum(fail[need], fail_n)
         rows, m, code = np.concatenate([rows, need[rows_n]]), np.concatenate([m, m_n]), np.concatenate([code, code_n])
     status = np.where(status == Status.NO_REAL_ROOT, np.maximum(status, fail), status)
