@@ -656,7 +656,7 @@ def make_forward(precision):
         for P next to the mirror missed by 1e-4 rad). A clipped cylinder too, its bounds moved with it (F45: at
         its rim's height, a COP 1e5 sizes away, FP's four roots, one for each of Alhazen's reflections, lay within
         5e-4 of one height and came out a complex cluster; at the reflection's height they are near 0 and keep
-        their relative accuracy).
+        their relative accuracy), where that height lies in the clip range (else it is no estimate of M's).
         """
         if not (wp.isfinite(p_in[0]) and wp.isfinite(p_in[1]) and wp.isfinite(p_in[2])):
             return mat83(), int(0), STATUS_INVALID_POINT, T(1.0), T(0.0), vec3(), vec3()
@@ -664,6 +664,8 @@ def make_forward(precision):
         height = T(0.0)
         if A == T(0.0) and B == T(0.0):
             height = cylinder_height(cop, p, C)
+            if height < z_min or height > z_max:  # no estimate of M's (a COP on the cut-away part: its own height)
+                height = T(0.0)
         up = vec3(T(0.0), T(0.0), height)
         sols, count, code, cos_a, sin_a, cop_r, p_r = reflections_near_axis(
             p - up, cop - up, A, B, C, z_min - height, z_max - height, is_cone, apex_z, axial_tol, plane_tol,

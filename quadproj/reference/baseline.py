@@ -589,7 +589,7 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
         to_cop, to_p = np.abs(np.hypot(c[0], c[1]) - math.sqrt(C)), np.abs(np.hypot(p[:, 0], p[:, 1]) - math.sqrt(C))
         with np.errstate(invalid="ignore", divide="ignore"):
             height = np.where(to_cop + to_p > 0, c[2] + (p[:, 2] - c[2]) * (to_cop / (to_cop + to_p)), p[:, 2])
-        height[both_on_axis] = 0.0
+        height[both_on_axis | (height < z_min) | (height > z_max)] = 0.0  # outside the clip range: no estimate
     z_min, z_max = z_min - height, z_max - height
     p_r = rotate(p - height[:, None] * [0.0, 0.0, 1.0])
     cop_r = rotate(np.broadcast_to(c, p.shape) - height[:, None] * [0.0, 0.0, 1.0])
