@@ -32,6 +32,8 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F40 COP 1e-161 off the axis: subnormal (fixed)
                                                 F41 QR, a COP 5e3 sizes away (fixed)
                                                 F43 COP at a sphere's centre (fixed)
+                                                F44 needle vertex far up the axis (fixed)
+                                                F45 clipped cylinder, far COP (fixed)
 """
 
 import importlib
