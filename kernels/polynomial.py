@@ -138,7 +138,7 @@ def make_polynomial(precision):
             split, terms = largest_term_at(p, degree, r)
             carry = T(0.0)
             k = degree
-            while k >= 1:
+            while k >= 1:  # from the top
                 carry = p[k] + r * carry
                 q[k - 1] = carry
                 k -= 1
@@ -149,27 +149,21 @@ def make_polynomial(precision):
                     carry = (p[k1] - alpha * carry) / beta
                     q[k1] = alpha * carry
                 return q
-        if wp.abs(beta) <= wp.abs(alpha):
-            r = -beta / alpha
-            carry = T(0.0)
-            k = degree
-            while k >= 1:
-                carry = p[k] + r * carry
-                q[k - 1] = carry
-                k -= 1
-        else:
-            s = -alpha / beta
-            # from the bottom, the quotient's coefficients at and above p's actual degree (exact leading zeros:
-            # a paraboloid's z^10) would be the remainder's rounding, not zeros (issue 12, F37: a root of 2.7e10
-            # that kept the z^8 term); a constant factor (alpha = 0) divides nothing, so its p[degree] goes
-            top = degree
-            if alpha != T(0.0):
-                while top > 0 and p[top] == T(0.0):
-                    top -= 1
-            carry = T(0.0)
-            for k2 in range(top):
-                carry = p[k2] + s * carry
-                q[k2] = carry
+            if wp.abs(beta) <= wp.abs(alpha):
+                return q
+        s = -alpha / beta
+        # from the bottom, the quotient's coefficients at and above p's actual degree (exact leading zeros: a
+        # paraboloid's z^10) would be the remainder's rounding, not zeros (issue 12, F37: a root of 2.7e10 that
+        # kept the z^8 term): they keep the top-down zeros; a constant factor (alpha = 0) divides nothing, so its
+        # p[degree] goes
+        top = degree
+        if alpha != T(0.0):
+            while top > 0 and p[top] == T(0.0):
+                top -= 1
+        carry = T(0.0)
+        for k2 in range(top):
+            carry = p[k2] + s * carry
+            q[k2] = carry
         return q
 
     @func
