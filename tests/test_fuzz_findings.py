@@ -891,3 +891,34 @@ def test_f45_clipped_cylinder_far_cop_point_next_to_it(options):
     baseline = forward_project_numpy(points, cop, mirror)
     assert baseline.valid.all(), baseline.status
     np.testing.assert_allclose(baseline.mirror_points, result.mirror_points, rtol=0, atol=2 * ACCURACY * frame.size)
+
+
+def test_f44_traced_pairs_at_needle_vertices():
+    """F44's neighbourhood: needle-like upper sheets (A = -1e-9..-1e-2, the bound in the gap between the sheets),
+    traced pairs with M 0.01..30 radii of curvature from the vertex, the COP near the origin: the full solve finds
+    each traced M (all_solutions, 2e-9 sizes). Before the composite deflation it missed 42 of 2835 such pairs
+    (60 mirrors; this test's 20: 20 of 952)."""
+    rng = np.random.default_rng(11)
+    pairs = 0
+    for _ in range(20):
+        A, a = -10 ** rng.uniform(-9, -2), 10 ** rng.uniform(2, 6)  # a: centre to vertex
+        centre, b2 = rng.uniform(-0.9, -0.1) * a, -A * a * a
+        mirror = Mirror(A, -2 * A * centre, -(A * centre * centre + b2), z_min=centre + rng.uniform(-0.5, 0.5) * a)
+        z0, vertex_frame = mirror.centred()
+        radius = abs(vertex_frame.B) / 2  # of curvature at the vertex, b^2 / a
+        cop = np.array([0.0, rng.uniform(0.0, 30.0) * np.sqrt(b2), rng.uniform(-0.1, 0.1) * a])
+        rho, phi = radius * 10 ** rng.uniform(-2, 1.5, 50), rng.uniform(0, 2 * np.pi, 50)
+        z = 2 * rho ** 2 / (-vertex_frame.B + np.sqrt(vertex_frame.B ** 2 - 4 * A * rho ** 2))
+        m = np.stack([rho * np.cos(phi), rho * np.sin(phi), z0 + z], axis=1)
+        normal = _unit(np.stack([m[:, 0], m[:, 1], A * z + vertex_frame.B / 2], axis=1))
+        down = _unit(m - cop)
+        reflected = down - 2 * np.sum(down * normal, axis=1)[:, None] * normal
+        points = m + (10 ** rng.uniform(-1, 5, 50) * np.sqrt(b2))[:, None] * reflected
+        frame = Frame(mirror, cop)
+        true = check_rows(frame, m, points, cop).ok  # the traced pairs the independent check accepts
+        points, m = points[true], m[true]
+        every = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False, all_solutions=True)
+        error = np.where(every.valid, np.linalg.norm(every.mirror_points - m[:, None], axis=2), np.inf).min(axis=1)
+        assert np.all(error <= 2 * ACCURACY * frame.size), (mirror, cop, np.flatnonzero(error > 2 * ACCURACY * frame.size))
+        pairs += len(points)
+    assert pairs > 500
