@@ -33,6 +33,8 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F41 QR, a COP 5e3 sizes away (fixed)
                                                 F42 cylinder, COP and P far along the axis (fixed)
                                                 F43 COP at a sphere's centre (fixed)
+                                                F44 needle vertex far up the axis (fixed)
+                                                F45 clipped cylinder, far COP (fixed)
                                                 F46 COP at a clipped vertex (fixed)
 """
 
@@ -914,6 +916,114 @@ def test_f43_cop_at_a_sphere_centre_both_normal_images(options):
     assert np.linalg.norm(shortest.mirror_points[0] - beyond) <= 1e-9  # the shorter path
     baseline = forward_project_numpy([point], cop, mirror, all_solutions=True)
     assert np.linalg.norm(baseline.mirror_points[0][baseline.valid[0]] - antipode, axis=1).min() <= 1e-9
+
+
+# F44 (found 2026-12-17, seventh session; long fuzz on main 9c82e17, c_options mask_fast_vs_full): a two-sheet
+# hyperboloid (A = -1e-9) whose bound z_min lies between its sheets, so it keeps only the upper sheet, a needle
+# (b/a = 3e-5) whose vertex lies 9.26e5 up the axis, seen from the COP at the origin: the fast path found M at the
+# vertex (1e-11 sizes off the axis, where the radius of curvature is 9e-10 sizes), the full solve said OFF_MIRROR
+# (every solver), all_solutions found nothing, the numpy baseline kept 2 of 8. Cause: not the frame (Mirror.centred
+# takes that vertex as the origin, F38), nor the reach, the roots or the clip tests, but the deflation of FP by
+# c1^2: it ran from the top for a factor root |r| <= 1 (here -0.99998), and near that sharp vertex FP's constant
+# coefficient is 1e-20 of the largest (the root 1.0e-12 is -p0 / p1), while the top-down carry leaves it the
+# rounding of the terms above, 1e-16: the two roots near the vertex came out 1e-7 +- 6e-8 i (or 2.5e-6), 1e-8 sizes
+# off the axis, too far for the polish. Fix: each quotient coefficient from the top or the bottom, whichever sums the
+# smaller terms (composite deflation; kernels/polynomial.py: deflate_linear, the baseline's likewise)
+@pytest.mark.parametrize("options", [dict(fast_path=False), dict(fast_path=False, solver="qr"),
+                                     dict(fast_path=False, solver="realroots"), dict()])
+def test_f44_needle_vertex_far_up_the_axis_full_solve(options):
+    mirror = Mirror(-1e-09, 0.00016, -709.3944342760215, z_min=-47.290370445357894)
+    cop = np.array([0.0, 22.555762986658536, 0.0])
+    z0, centred = mirror.centred()
+    assert centred.C == 0.0 and z0 > 9e5  # the kernels' frame is the vertex (F38's rule): not the cause
+    # a traced pair: M on the library's surface 4e-5 off the axis (3 radii of curvature), its camera ray reflected
+    rho = 4e-5
+    z = 2 * rho * rho / (-centred.B + np.sqrt(centred.B ** 2 - 4 * centred.A * rho * rho))  # A z^2 + B z + rho^2 = 0
+    m = np.array([0.6 * rho, -0.8 * rho, z0 + z])
+    normal = np.array([2 * m[0], 2 * m[1], 2 * centred.A * z + centred.B])
+    normal /= np.linalg.norm(normal)
+    down = (m - cop) / np.linalg.norm(m - cop)
+    point = m + 1e5 * (down - 2 * (down @ normal) * normal)
+    assert_true_reflection(mirror, cop, point, m)
+    survey = np.array([[8902.818257728246, 23807.805575666294, -4652.751381555823],  # 2 of the survey's 8 rows
+                       [60402.34431220809, -72586.46800499786, -79315.88487845293]])
+    points = np.vstack([point, survey])
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
+    frame = Frame(mirror, cop)
+    assert result.valid.all(), result.status
+    assert check_rows(frame, result.mirror_points, points, cop).ok.all()
+    assert np.linalg.norm(result.mirror_points[0] - m) <= 2 * ACCURACY * frame.size
+    every = quadproj.forward_project(points, cop, mirror, device="cpu", all_solutions=True, **options)
+    assert every.valid.any(axis=1).all()
+    baseline = forward_project_numpy(points, cop, mirror)
+    assert baseline.valid.all() and np.linalg.norm(baseline.mirror_points[0] - m) <= 2 * ACCURACY * frame.size
+
+
+# F45 (found 2026-12-17, seventh session; long fuzz on main 9c82e17, e_baseline mask_baseline): a cylinder of
+# radius 0.24 clipped above (z_max = 0.066), the COP 1.1e5 radii away at z = 0, P 1.2e-3 radii outside the
+# mirror: the kernel (Aberth) found M, QR and the numpy baseline said CAMERA_RAY_BLOCKED. The kernel was right
+# (the independent check passes, and the backward trace below: the camera ray enters the cylinder at M, well below
+# the clip, and its reflection passes through P). Cause: a clipped cylinder was solved at its rim's height (F8's
+# frame), 1.45 radii above M; FP's four roots, one per reflection of the circle's (Alhazen's) problem, all lie at
+# nearly M's height when the COP is that far (within 5e-4), and with coefficients known to eps at |z| = 1.45 they
+# came out as two complex pairs; Aberth's were real by luck, QR's and LAPACK's not, and the seeds polished into a
+# reflection on the far side, behind the mirror. Fix: a clipped cylinder is solved at its reflection's height too,
+# as an unclipped one (F36), its bounds moved with it (kernels/forward.py: reflections_of_point; the baseline alike)
+@pytest.mark.parametrize("options", [dict(), dict(solver="qr"), dict(solver="realroots")])
+def test_f45_clipped_cylinder_far_cop_point_next_to_it(options):
+    mirror = Mirror(0.0, 0.0, 0.05878378214940255, z_max=0.0664292212106057)
+    cop = np.array([-12040.898156903964, -24679.104045108066, 0.0])
+    survey = np.array([0.10791428709714887, -0.21743998697248879, -0.2849380101020748])
+    # a traced pair near the survey's: M on the cylinder, its camera ray reflected, P 5e-4 (2e-3 radii) along
+    radius, azimuth = np.sqrt(mirror.C), np.arctan2(-0.2173457, 0.1074459)
+    m = np.array([radius * np.cos(azimuth), radius * np.sin(azimuth), -0.28493800514])
+    normal = np.array([np.cos(azimuth), np.sin(azimuth), 0.0])
+    down = (m - cop) / np.linalg.norm(m - cop)
+    reflected = down - 2 * (down @ normal) * normal
+    point = m + 5e-4 * reflected
+    frame = Frame(mirror, cop)
+    # the camera ray's first crossing of the clipped mirror is M (first_hit from 1e5 radii: to ~1e-6 radii)
+    assert first_hit(cop[None], down[None], mirror)[0] == pytest.approx(np.linalg.norm(m - cop), abs=1e-3 * radius)
+    assert_true_reflection(mirror, cop, point, m)
+    points = np.vstack([point, survey])
+    result = quadproj.forward_project(points, cop, mirror, device="cpu", **options)
+    assert result.valid.all(), result.status
+    assert check_rows(frame, result.mirror_points, points, cop).ok.all()
+    assert np.linalg.norm(result.mirror_points[0] - m) <= 2 * ACCURACY * frame.size
+    baseline = forward_project_numpy(points, cop, mirror)
+    assert baseline.valid.all(), baseline.status
+    np.testing.assert_allclose(baseline.mirror_points, result.mirror_points, rtol=0, atol=2 * ACCURACY * frame.size)
+
+
+def test_f44_traced_pairs_at_needle_vertices():
+    """F44's neighbourhood: needle-like upper sheets (A = -1e-9..-1e-2, the bound in the gap between the sheets),
+    traced pairs with M 0.01..30 radii of curvature from the vertex, the COP near the origin: the full solve finds
+    each traced M (all_solutions, 2e-9 sizes). Before the composite deflation it missed 42 of 2835 such pairs
+    (60 mirrors; this test's 20: 20 of 952)."""
+    rng = np.random.default_rng(11)
+    pairs = 0
+    for _ in range(20):
+        A, a = -10 ** rng.uniform(-9, -2), 10 ** rng.uniform(2, 6)  # a: centre to vertex
+        centre, b2 = rng.uniform(-0.9, -0.1) * a, -A * a * a
+        mirror = Mirror(A, -2 * A * centre, -(A * centre * centre + b2), z_min=centre + rng.uniform(-0.5, 0.5) * a)
+        z0, vertex_frame = mirror.centred()
+        radius = abs(vertex_frame.B) / 2  # of curvature at the vertex, b^2 / a
+        cop = np.array([0.0, rng.uniform(0.0, 30.0) * np.sqrt(b2), rng.uniform(-0.1, 0.1) * a])
+        rho, phi = radius * 10 ** rng.uniform(-2, 1.5, 50), rng.uniform(0, 2 * np.pi, 50)
+        z = 2 * rho ** 2 / (-vertex_frame.B + np.sqrt(vertex_frame.B ** 2 - 4 * A * rho ** 2))
+        m = np.stack([rho * np.cos(phi), rho * np.sin(phi), z0 + z], axis=1)
+        normal = _unit(np.stack([m[:, 0], m[:, 1], A * z + vertex_frame.B / 2], axis=1))
+        down = _unit(m - cop)
+        reflected = down - 2 * np.sum(down * normal, axis=1)[:, None] * normal
+        points = m + (10 ** rng.uniform(-1, 5, 50) * np.sqrt(b2))[:, None] * reflected
+        frame = Frame(mirror, cop)
+        true = check_rows(frame, m, points, cop).ok  # the traced pairs the independent check accepts
+        points, m = points[true], m[true]
+        every = quadproj.forward_project(points, cop, mirror, device="cpu", fast_path=False, all_solutions=True)
+        error = np.where(every.valid, np.linalg.norm(every.mirror_points - m[:, None], axis=2), np.inf).min(axis=1)
+        assert np.all(error <= 2 * ACCURACY * frame.size), (mirror, cop, np.flatnonzero(error > 2 * ACCURACY * frame.size))
+        pairs += len(points)
+    assert pairs > 500
 
 
 # F46 (the long fuzz, 2026-12-17, seventh session; fixed the same hour): a paraboloid clipped at its vertex
