@@ -90,29 +90,28 @@ def make_roots(precision):
         return -wp.abs(a)
 
     @func
-    def subdiagonal_negligible(a: mat88, k: int, last: int):
-        """Whether a[k, k-1] of the active block (rows ..last) may be set to zero: LAPACK dlahqr's test. Against
-        the neighbouring diagonal entries, or where both are zero against the neighbouring subdiagonal ones
-        (EISPACK hqr took the whole matrix's norm there: a companion matrix, zero on its diagonal, with a root of
-        5e15 beside roots of 0.1 split off a subdiagonal 1 as negligible and returned a root 0.0 and the rest
-        0.01-0.05 off: issue 12, F41), then Ahues and Tisseur's check that the split changes no eigenvalue by
-        more than rounding."""
-        sub = wp.abs(a[k, k - 1])
-        if sub == T(0.0):
+    def subdiagonal_negligible(sub: T, upper: T, diag_above: T, diag: T, left: T, below: T):
+        """Whether the subdiagonal entry ``sub`` = a[k, k-1] of the active block may be set to zero (``upper`` =
+        a[k-1, k], ``diag_above`` = a[k-1, k-1], ``diag`` = a[k, k], ``left`` = a[k-1, k-2] and ``below`` =
+        a[k+1, k], 0 where outside the block): LAPACK dlahqr's test. Against the neighbouring diagonal entries,
+        or where both are zero against the neighbouring subdiagonal ones (EISPACK hqr took the whole matrix's norm
+        there: a companion matrix, zero on its diagonal, with a root of 5e15 beside roots of 0.1 split off a
+        subdiagonal 1 as negligible and returned a root 0.0 and the rest 0.01-0.05 off: issue 12, F41), then
+        Ahues and Tisseur's check that the split changes no eigenvalue by more than rounding. Scalars, not the
+        matrix: this runs in QR's innermost search."""
+        size = wp.abs(sub)
+        if size == T(0.0):
             return True
-        s = wp.abs(a[k - 1, k - 1]) + wp.abs(a[k, k])
+        s = wp.abs(diag_above) + wp.abs(diag)
         if s == T(0.0):
-            if k >= 2:
-                s += wp.abs(a[k - 1, k - 2])
-            if k + 1 <= last:
-                s += wp.abs(a[k + 1, k])
-        if sub > T(EPS) * s:
+            s = wp.abs(left) + wp.abs(below)
+        if size > T(EPS) * s:
             return False
-        ab = wp.max(sub, wp.abs(a[k - 1, k]))
-        ba = wp.min(sub, wp.abs(a[k - 1, k]))
-        diff = wp.abs(a[k - 1, k - 1] - a[k, k])
-        aa = wp.max(wp.abs(a[k, k]), diff)
-        bb = wp.min(wp.abs(a[k, k]), diff)
+        ab = wp.max(size, wp.abs(upper))
+        ba = wp.min(size, wp.abs(upper))
+        diff = wp.abs(diag_above - diag)
+        aa = wp.max(wp.abs(diag), diff)
+        bb = wp.min(wp.abs(diag), diff)
         scale = aa + ab
         return ba * (ab / scale) <= wp.max(T(SAFE_MIN), T(EPS) * (bb * (aa / scale)))
 
@@ -139,7 +138,13 @@ def make_roots(precision):
             l = int(0)
             ll = nn
             while ll >= 1:
-                if subdiagonal_negligible(a, ll, nn):
+                left = T(0.0)
+                if ll >= 2:
+                    left = a[ll - 1, ll - 2]
+                below = T(0.0)
+                if ll + 1 <= nn:
+                    below = a[ll + 1, ll]
+                if subdiagonal_negligible(a[ll, ll - 1], a[ll - 1, ll], a[ll - 1, ll - 1], a[ll, ll], left, below):
                     a[ll, ll - 1] = T(0.0)
                     l = ll
                     break
