@@ -191,14 +191,15 @@ def make_forward(precision):
     def seeds_from_every_root(roots_re: vec8, roots_im: vec8, root_count: int, A: T, B: T, C: T, d_y: T, d_z: T,
                                  u: T, v: T, w: T, cop: vec3, point: vec3, z_min: T, z_max: T,
                                  sols: mat83, lens: vec8, count: int, fail: int):
-        """Seeds at the real roots with a neighbour within FOLD_WINDOW and the real parts of the complex roots within
-        CLUSTER_WINDOW of the real axis, polished without the precheck: for a point where no root led to a valid reflection. Near a fold of the
-        reflection map (two reflections about to merge) the rounding of FP's coefficients (1e-14..1e-13 of them)
-        moves the roots by up to 20% of their spacing or splits two real roots into a complex pair; where the
-        meridian is that curved, a seed 1e-3 sizes off errs by 0.2 rad, far beyond the precheck's SEED_TOL, and
-        may lie 1e-2 on the wrong side of the tangent plane, but the geometric polish from it converges to the
-        reflection (issue 12, F39: P 3e4 radii away, the COP 0.0177 radii outside an oblate ellipsoid's equator,
-        near the meridian's centre of curvature; roots -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i).
+        """Seeds at the real roots with a neighbour within FOLD_WINDOW and the real parts of the complex roots
+        within CLUSTER_WINDOW of the real axis, polished without the precheck: for a point where no root led to
+        a valid reflection. Near a fold of the reflection map (two reflections about to merge) the rounding of
+        FP's coefficients (1e-14..1e-13 of them) moves the roots by up to 20% of their spacing or splits two
+        real roots into a complex pair; where the meridian is that curved, a seed 1e-3 sizes off errs by 0.2
+        rad, far beyond the precheck's SEED_TOL, and may lie 1e-2 on the wrong side of the tangent plane, but
+        the geometric polish from it converges to the reflection (issue 12, F39: P 3e4 radii away, the COP
+        0.0177 radii outside an oblate ellipsoid's equator, near the meridian's centre of curvature; roots
+        -0.01134 and -0.00864 came out as -0.0115 +- 0.0048i).
         One seed per root or pair (imaginary part >= 0): the better of the plane's two points on the circle at
         that z or, where the plane misses the circle, the circle's point nearest it. One check_and_insert call
         site (stack space)."""

@@ -177,17 +177,6 @@ def make_polynomial(precision):
         return p
 
     @func
-    def effective_degree(p: vec11, degree: int, rel_tol: T):
-        """Highest k <= degree with |p_k| > rel_tol * max|p| (p normalised first); 0 for a zero polynomial."""
-        big = T(0.0)
-        for k in range(degree + 1):
-            big = wp.max(big, wp.abs(p[k]))
-        n = degree
-        while n > 0 and wp.abs(p[n]) <= rel_tol * big:
-            n -= 1
-        return n
-
-    @func
     def relevant_degree(p: vec11, degree: int, rel_tol: T, reach: T):
         """Highest k <= degree whose term |p_k| reach^k exceeds rel_tol x the largest term |p_j| reach^j: the
         degree of p where its roots matter, |z| <= reach (reach >= 1; effective_degree is reach = 1). A leading
@@ -204,6 +193,12 @@ def make_polynomial(precision):
             n -= 1
             power = power / reach
         return n
+
+    @func
+    def effective_degree(p: vec11, degree: int, rel_tol: T):
+        """Highest k <= degree with |p_k| > rel_tol * max|p| (p normalised first); 0 for a zero polynomial:
+        relevant_degree over |z| <= 1."""
+        return relevant_degree(p, degree, rel_tol, T(1.0))
 
     @func
     def poly_eval(p: vec11, degree: int, z: T):
