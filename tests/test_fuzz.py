@@ -259,19 +259,34 @@ def test_options_agree(scene, spec):
 
 
 # (d) -----------------------------------------------------------------------------------------------------------
-def _compare_transformed(test, kind, scene, frame, points, a, b_back, frame_b_check_a, check_b_back):
+def _compare_transformed(test, kind, scene, frame, points, a, b_back, frame_b_check_a, check_b_back,
+                         surface_rounding=0.0):
     """a: the original answers; b_back: the other problem's answers mapped back (or the baseline's). Rows valid
     in one only must be borderline (fuzz_strategies.BORDERLINE: a decision that the rounding of the transformed
     inputs may flip); rows valid in both agree within 4x agreement_tolerance (each answer is within ACCURACY of
-    its own problem's, and the inputs differ by their rounding), or are two images with equal paths."""
+    its own problem's, and the inputs differ by their rounding), or are two images with equal paths.
+    ``surface_rounding``: how far (sizes) the two problems' quadrics may lie apart where the transformed scene is
+    built anew (its coefficients rounded afresh); a point or COP within 10x that of the surface is on either side
+    of it by that rounding (long fuzz, eighth session: spheres 4e4..4e5 sizes from the origin, points 1e-7 sizes
+    off a surface whose coefficients hold it to 5e-7: NOT_A_REFLECTION in one problem, valid in the other)."""
     exempt = _known_either(scene, frame, points, a, b_back, kind)
+    if surface_rounding > 0.0:
+        sides = 10 * surface_rounding
+        near = fz.surface_distance(frame, points) < sides
+        if fz.surface_distance(frame, scene.cop()[None])[0] < sides:
+            near[:] = True
+        fz.count(test, within_surface_rounding=int(near.sum()))
+        exempt |= near
     if kind == "baseline":  # F16: the baseline misses reflections of points next to the mirror (the kernel finds them)
         exempt |= fz.surface_distance(frame, points) < fz.BASELINE_NEAR_POINT
     # the caller's coefficients hold the surface to dist_allow sizes (far offsets): a reflection moves by about
     # dist_allow / |cos| with it, and a decision within that of its boundary may flip
+    # (and the two quadrics lie up to surface_rounding apart: a raw quadric 1e5 sizes along its axis, answers
+    # 1.2e-6 sizes apart, its coefficients' rounding 1e-5)
     moved = np.zeros(len(points))
     for check, valid in ((frame_b_check_a, a.valid), (check_b_back, b_back.valid)):
-        moved[valid] += 10 * check.details["dist_allow"] / np.maximum(np.abs(check.details["cos_c"]), 1e-2)
+        moved[valid] += 10 * (check.details["dist_allow"] + surface_rounding) / np.maximum(
+            np.abs(check.details["cos_c"]), 1e-2)
     border = np.zeros(len(points), bool)
     border[a.valid] |= frame_b_check_a.margin < fz.BORDERLINE + moved[a.valid]
     border[b_back.valid] |= check_b_back.margin < fz.BORDERLINE + moved[b_back.valid]
@@ -374,7 +389,9 @@ def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
     check_a = check_rows(frame_b, forward(a.mirror_points[a.valid]), b_points[a.valid], b_cop)
     check_b = check_rows(frame_b, b.mirror_points[b.valid], b_points[b.valid], b_cop)
     _wrong_valid(test, other, frame_b, b_points, b, False, label=f" (after {transform})", cop=b_cop)
-    _compare_transformed(test, transform, scene, frame, points, a, b_back, check_a, check_b)
+    _compare_transformed(test, transform, scene, frame, points, a, b_back, check_a, check_b,
+                         surface_rounding=0.0 if other is scene else
+                         frame.coefficient_rounding + frame_b.coefficient_rounding)
 
 
 # (e) -----------------------------------------------------------------------------------------------------------

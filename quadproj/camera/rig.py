@@ -68,9 +68,16 @@ class CatadioptricRig:
         answers to ~1e-11 px). ``threads``: CPU threads (fused only)."""
         points_world = as_points(points_world, "points_world")
         if fused:
-            parts = [cat.project(points_world, device=device, threads=threads) for cat in self.mirrors]
-            return RigProjection(*(np.stack([getattr(part, name) for part in parts])
-                                   for name in ("pixels", "valid", "mirror_points", "status")))
+            result = None
+            for m, cat in enumerate(self.mirrors):  # one mirror's arrays at a time, not M of them and their stack
+                part = cat.project(points_world, device=device, threads=threads)
+                if result is None:
+                    result = RigProjection(*(np.empty((len(self.mirrors),) + getattr(part, name).shape,
+                                                      getattr(part, name).dtype)
+                                             for name in ("pixels", "valid", "mirror_points", "status")))
+                for name in ("pixels", "valid", "mirror_points", "status"):
+                    getattr(result, name)[m] = getattr(part, name)
+            return result
         points = np.stack([cat.to_mirror(points_world) for cat in self.mirrors])
         cops = [cat.to_mirror(self.camera.center[None])[0] for cat in self.mirrors]
         mirror_points, valid, status = forward_project_mirrors(points, cops, [c.mirror for c in self.mirrors],
