@@ -252,7 +252,11 @@ def test_options_agree(scene, spec):
     grazing = fz.incidence_sine(frame, fast.mirror_points[both], scene.cop()) > math.cos(math.radians(87.0))
     fz.count(test, float32_rows=int(both.sum()), float32_mask_differs=int((f32.valid != fast.valid).sum()),
              float32_over_1e4=int((err > fz.FLOAT32_ACCURACY).sum()))
-    tol = np.where(grazing, fz.FLOAT32_GRAZING, fz.FLOAT32_ACCURACY) + 4 * frame.rounding(fast.mirror_points[both])
+    # and float32's own rounding of M in the centred frame: a reflection 4.8e3 sizes up an unclipped paraboloid
+    # is held to ~6e-4 sizes (long fuzz, eighth session: 5.6e-4..9.1e-4 sizes, 1-5 float32 ulps)
+    held = 8 * np.finfo(np.float32).eps * np.linalg.norm(frame.to_frame(fast.mirror_points[both]), axis=1)
+    tol = (np.where(grazing, fz.FLOAT32_GRAZING, fz.FLOAT32_ACCURACY) + 4 * frame.rounding(fast.mirror_points[both])
+           + held)
     bad = np.flatnonzero(both)[err > tol]
     if len(bad):
         fail(test, "float32", scene, f"float32 differs by {err[err > tol][:5]} sizes", bad, points)

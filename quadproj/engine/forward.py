@@ -47,10 +47,11 @@ def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device
         (docs/fast_path.md); other points go through the full solve. Same answers, several times faster.
     precision: "float64" (default) or "float32": where the fast path applies, the fast path and the full solve
         in float32, relative to the centred mirror (within ~1e-5 mirror sizes and 1e-3 px at 2000 px of
-        float64's; docs/perf.md has the figures per mirror family), the float64 solve elsewhere (float32 roots
-        pick wrong images on concave mirrors). mirror_points are float64 either way, in the caller's frame, so
-        the error does not grow with the mirror's distance from the origin. Not with all_solutions, jacobians or
-        fast_path=False.
+        float64's, and within a few float32 roundings of M's distance from the mirror's centre: ~6e-4 sizes for
+        a reflection 5e3 sizes out on an unclipped mirror; docs/perf.md has the figures per mirror family), the
+        float64 solve elsewhere (float32 roots pick wrong images on concave mirrors). mirror_points are float64
+        either way, in the caller's frame, so the error does not grow with the mirror's distance from the origin.
+        Not with all_solutions, jacobians or fast_path=False.
     Returns a ``ForwardProjection``.
     """
     if not isinstance(mirror, Mirror):
