@@ -21,6 +21,7 @@ from .types import vec8d, vec11d
 
 MAX_QR_ITERATIONS = wp.constant(60)
 MAX_ABERTH_ITERATIONS = wp.constant(80)
+MAX_QR_POLISH = wp.constant(16)  # Aberth sweeps that polish the QR eigenvalues (a few where QR is accurate)
 MAX_DEGREE = wp.constant(8)  # the forward polynomial's degree, the size of vec8
 
 
@@ -261,41 +262,23 @@ def make_roots(precision):
                                 a[i3, k] = a[i3, k] - p
         return wr, wi, ok
 
-    @func
-    def companion_qr_roots(coeffs: vec11, degree: int):
-        """All complex roots of sum(coeffs[k] z**k), degree 1..8, via the balanced companion matrix and QR."""
-        h = balance(companion_matrix(coeffs, degree), degree)
-        return hessenberg_qr_eigenvalues(h, degree)
-
     complex_mul, complex_div, newton_ratio = real.complex_mul, real.complex_div, real.newton_ratio
 
     @func
-    def aberth_roots(coeffs: vec11, degree: int):
-        """All complex roots by the Aberth-Ehrlich iteration (Gauss-Seidel updates), real/complex decided at the end.
-
-        Starts on a circle of radius |c0/cn|^(1/n); a root is final once its correction is below 4 eps |z| or p(z) is
-        zero to rounding (|p(z)| <= 4 eps sum |c_k| |z|^k, which multiple roots reach before the first). A root
-        whose Newton inclusion disc (radius n |p/p'|) reaches the real axis is made real. ``ok`` is 0 when some root
-        did not converge in MAX_ABERTH_ITERATIONS (the caller then falls back to companion QR).
-        """
+    def aberth_iterate(coeffs: vec11, degree: int, re: vec8, im: vec8, max_iterations: int):
+        """The Aberth-Ehrlich iteration (Gauss-Seidel updates) from the roots ``re`` + i ``im``; real/complex
+        decided at the end. A root is final once its correction is below 4 eps |z| or p(z) is zero to rounding
+        (|p(z)| <= 4 eps sum |c_k| |z|^k, which multiple roots reach before the first). A root whose Newton
+        inclusion disc (radius n |p/p'|) reaches the real axis is made real. ``ok`` is 0 when some root did not
+        converge in ``max_iterations`` sweeps."""
         # Loops run to the constant MAX_DEGREE and skip entries past n: with constant bounds the compiler keeps
         # re/im in registers (measured 1.1-1.4x on the CPU against loops to the run-time n, same roots bit for bit;
         # on an H200 the same speed for degrees 7-8, 10% slower for the sphere's degree 4: docs/perf.md).
         n = degree
-        re = vec8()
-        im = vec8()
-        radius = T(1.0)
-        if coeffs[0] != T(0.0):
-            radius = wp.pow(wp.abs(coeffs[0] / coeffs[n]), T(1.0) / T(n))
-        for k in range(MAX_DEGREE):
-            if k < n:
-                angle = T(TWO_PI) * T(k) / T(n) + T(0.4)
-                re[k] = radius * wp.cos(angle)
-                im[k] = radius * wp.sin(angle)
         done = int(0)
         full = (1 << n) - 1
         it = int(0)
-        while done != full and it < MAX_ABERTH_ITERATIONS:
+        while done != full and it < max_iterations:
             it += 1
             for i in range(MAX_DEGREE):
                 if i < n and (done >> i) & 1 == 0:
@@ -329,6 +312,40 @@ def make_roots(precision):
                     im[i2] = T(0.0)
         return re, im, ok
 
+    @func
+    def companion_qr_roots(coeffs: vec11, degree: int):
+        """All complex roots of sum(coeffs[k] z**k), degree 1..8, via the balanced companion matrix and QR, then
+        polished by the Aberth iteration from those eigenvalues (at most MAX_QR_POLISH sweeps; QR's own roots
+        where it does not converge). The eigenvalues carry an error of ~eps x the matrix's norm: beside a root
+        1e12 times the others, a cluster of four roots 1.5e-3 apart came out as two complex pairs 1.4e-3 off
+        (numpy.roots on the same companion likewise), too far for the seeds (long fuzz, eighth session: F47)."""
+        h = balance(companion_matrix(coeffs, degree), degree)
+        wr, wi, ok = hessenberg_qr_eigenvalues(h, degree)
+        if ok != 0:
+            re, im, polished = aberth_iterate(coeffs, degree, wr, wi, MAX_QR_POLISH)
+            if polished != 0:
+                wr = re
+                wi = im
+        return wr, wi, ok
+
+    @func
+    def aberth_roots(coeffs: vec11, degree: int):
+        """All complex roots by the Aberth-Ehrlich iteration (aberth_iterate), from a circle of radius
+        |c0/cn|^(1/n). ``ok`` is 0 when some root did not converge in MAX_ABERTH_ITERATIONS (the caller then
+        falls back to companion QR)."""
+        n = degree
+        re = vec8()
+        im = vec8()
+        radius = T(1.0)
+        if coeffs[0] != T(0.0):
+            radius = wp.pow(wp.abs(coeffs[0] / coeffs[n]), T(1.0) / T(n))
+        for k in range(MAX_DEGREE):
+            if k < n:
+                angle = T(TWO_PI) * T(k) / T(n) + T(0.4)
+                re[k] = radius * wp.cos(angle)
+                im[k] = radius * wp.sin(angle)
+        return aberth_iterate(coeffs, degree, re, im, MAX_ABERTH_ITERATIONS)
+
     return SimpleNamespace(companion_matrix=companion_matrix,
                            balance=balance,
                            sign_of=sign_of,
@@ -338,6 +355,7 @@ def make_roots(precision):
                            complex_mul=complex_mul,
                            complex_div=complex_div,
                            newton_ratio=newton_ratio,
+                           aberth_iterate=aberth_iterate,
                            aberth_roots=aberth_roots,
                            real_roots=real.real_roots)
 

@@ -513,15 +513,13 @@ def centring_shift(frame, m_caller, cop):
 # of the properties, as narrow as the measurements allowed. Scene-level ones are filtered in ``scenes``.
 # (F3 P next to the quadric, F4 P near a cylinder, F5 a COP near a cylinder and F25 a near ring of images were fixed on
 # 2026-12-16: no longer excluded)
-CYLINDER_NEAR_COP = 1e-2  # F30: COP this close to a cylinder: rays grazing along a generator (accuracy only)
 BASELINE_NEAR_COP = 1e-3  # F16: the numpy baseline with a COP this close to the surface (its near_distance)
 BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the surface (measured: missed at 2e-8)
-# F19, F23, F28 (grazing accuracy) are fixed (kernels/reflection.py: refine_reflection), but their exclusions stay:
-# without them the derandomized examples reach an F3-like row (P 6e-8 sizes from a sphere seen from inside, shifted
-# 1e4 sizes along the axis: POINT_RAY_BLOCKED, within the coefficients' rounding), 2026-12-16
-FLAT_HYPERBOLOID_A = -10.0  # F19: two-sheet hyperboloids flatter than this (b/a > 3.2; grazing answers were off by
-                            # 2e-9..1e-3 sizes: 1e-4 of traced points at b/a = 4, 1% at 10)
-VERY_NEAR_COP = 1e-6      # F20: a COP this close to the surface (1e-9 is refused): answers change with the scale
+# F19 (flat hyperboloids), F20 (a COP within 1e-6 sizes of the surface) and F30 (a COP within 1e-2 sizes of a
+# cylinder) are no longer kept out (eighth session): their exclusions had stayed for a shift test that flagged
+# points within its coefficients' rounding of the surface (test_fuzz._compare_transformed's surface_rounding since);
+# a 2000-example long run without them flagged no row in their regions. F23 and F28 stay: without them that run
+# flagged a cone of half angle 1.5 rad (3.4e-9 sizes off at 9.5e3 sizes out), F23's region (docs/reliability.md).
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
 
@@ -561,25 +559,17 @@ def known_scene(scene, frame):
     2026-12-16; F12, a COP on the quadric where the clip range has cut it away, was fixed in the sixth session:
     tests/test_fuzz_scans.py scans COPs exactly on it; F6, a COP just outside a paraboloid, in the sixth session.)
     F17 an unclipped cone (no length of its own: size 1.0 in any unit) at a scale away
-    from 1 (0.25..4 kept); F19 a two-sheet hyperboloid flatter than FLAT_HYPERBOLOID_A; F20 a COP within
-    VERY_NEAR_COP sizes of the quadric at a height the mirror keeps (the near-surface COPs of the strategy start
-    there); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's surface or apex;
-    F30 a COP within CYLINDER_NEAR_COP sizes of a cylinder (rays grazing along a generator: valid answers up to
-    6e-4 sizes from the traced ones, the path length is that flat there).
+    from 1 (0.25..4 kept); F23 a cone wider than WIDE_CONE_A; F28 a COP within CONE_NEAR_COP sizes of a cone's
+    surface or apex. (F19 flat hyperboloids, F20 a COP within 1e-6 sizes of the quadric and F30 a COP next to a
+    cylinder are no longer kept out: eighth session.)
     F10 (tiny sizes) is filtered in ``scenes``.
     """
     mirror, cop = frame.mirror, scene.cop()
     d = surface_distance(frame, cop[None])[0]
-    if is_cylinder(mirror) and d < CYLINDER_NEAR_COP:
-        return "F30"
     if mirror.is_cone and min(d, _apex_distance(frame, cop)) < CONE_NEAR_COP:
         return "F28"
     if scale_free(mirror) and not 0.25 <= scene.scale <= 4:
         return "F17"
-    if two_sheet(mirror) and mirror.A < FLAT_HYPERBOLOID_A:
-        return "F19"
-    if d < VERY_NEAR_COP and mirror.contains_height(cop[2]):
-        return "F20"
     if mirror.is_cone and mirror.A < WIDE_CONE_A:
         return "F23"
     return None

@@ -166,6 +166,12 @@ def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solv
     _basic_contract(test, scene, points, result, all_solutions)
     _wrong_valid(test, scene, frame, points, result, all_solutions)
     counted = ~known_finding(scene, frame, points, truth, np.ones(len(points), bool), "ground_truth")
+    # a traced pair the independent checker itself rejects is not decidable in float64: a solver that returned it
+    # would fail (a) (long fuzz, eighth session: a cone's COP beside its apex, M 1e8 of its distances down a
+    # generator, the camera ray 1e-8 rad from the surface all along: "blocked" to the checker and the kernels alike)
+    confirmed = check_rows(frame, truth, points, scene.cop()).ok
+    fz.count(test, truth_unconfirmed=int((~confirmed).sum()))
+    counted &= confirmed
     if mirror.is_cone:  # within 1e-3 sizes of the apex the reflection is ill-conditioned (test_forward_groundtruth)
         counted &= np.linalg.norm(frame.to_frame(truth) - [0, 0, frame.working.apex_z], axis=1) > 1e-3
     tol = agreement_tolerance(frame, truth) + fz.centring_shift(frame, truth, scene.cop())
@@ -193,6 +199,11 @@ def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solv
 def _same_answers(test, kind, scene, frame, points, a, b, exempt=None, tol=None):
     exempt = np.zeros(len(points), bool) if exempt is None else exempt
     differ = np.flatnonzero((a.valid != b.valid) & ~exempt)
+    if len(differ):  # valid in one only: allowed where that answer is borderline (its checker margin)
+        valid_one = np.where(a.valid[differ][:, None], a.mirror_points[differ], b.mirror_points[differ])
+        margin = check_rows(frame, valid_one, points[differ], scene.cop()).margin
+        fz.count(test, borderline_flips=int((margin < fz.BORDERLINE).sum()))
+        differ = differ[margin >= fz.BORDERLINE]
     if len(differ):
         fail(test, f"mask_{kind}", scene, f"valid masks differ ({kind}) on {len(differ)} rows: "
              f"{a.valid[differ[:5]]} / {b.valid[differ[:5]]}, status {a.status[differ[:5]]} / "

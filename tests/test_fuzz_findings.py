@@ -10,7 +10,7 @@ F3 P within ~2e-9 sizes of the mirror (fixed)   F16 baseline: COP next to the su
 F4 P near a cylinder (fixed)                    F17 unclipped cone in any unit (fixed)
 F5 COP near a cylinder (fixed)                  F18 float32 on hyperboloids (fixed)
 F6 COP just below a paraboloid's vertex (fixed) F19 flat hyperboloids: grazing (fixed)
-F7 prolate ellipsoids (h/a >= 20) (fixed)       F20 COP within 1e-6 sizes of the surface
+F7 prolate ellipsoids (h/a >= 20) (fixed)       F20 COP within 1e-6 sizes of the surface (fixed)
 F8 cylinders: COP far along the axis            F21 axial COP inside a concave mirror (fixed)
    (unclipped, one-sided clip: fixed)           F22 COP near a moved sphere (fixed)
 F9 baseline: no seeds in a call (fixed)         F23 wide cones: grazing (fixed)
@@ -36,6 +36,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F44 needle vertex far up the axis (fixed)
                                                 F45 clipped cylinder, far COP (fixed)
                                                 F46 COP at a clipped vertex (fixed)
+                                                F47 QR: a root cluster beside a huge root (fixed)
 """
 
 import decimal
@@ -141,8 +142,8 @@ def test_f8_cylinder_with_a_far_clip_bound():
 
 # F3-F8, F19, F23, F27, F28: traced pairs (``fixed``: the reproducer passes; F19, F23, F28 since 2026-12-16: a
 # polish that stalls near grazing incidence is refined on the reflection's miss vector, kernels/reflection.py:
-# refine_reflection; F5's since an unclipped cylinder is solved at the COP's height, Mirror.working_frame: F5
-# stays open in the fuzz, CYLINDER_NEAR_COP) ---------------------------------------------------------------------
+# refine_reflection; F5's since an unclipped cylinder is solved at the COP's height, Mirror.working_frame; the
+# fuzz keeps out F23 and F28 still, F19 and F5/F30's CYLINDER_NEAR_COP no longer: eighth session) -------------
 def _traced(name, reason, mirror, cop, point, m, options=None, fixed=False):
     marks = () if fixed else pytest.mark.xfail(strict=True, reason=reason)
     return pytest.param(mirror, cop, np.array(point), np.array(m), options or {}, id=name, marks=marks)
@@ -1039,3 +1040,44 @@ def test_f46_cop_at_a_clipped_vertex_is_refused():
     for cop in ([1e-10, 0.0, -1e-6], [0.0, 0.0, -1e-3]):
         result = quadproj.forward_project([[1.0, 2.0, 3.0]], cop, mirror, device="cpu")
         assert result.status[0] != Status.INVALID_POINT
+
+
+# F47 (found 2026-12-17, eighth session; long fuzz, test (c) aberth_vs_qr): a sphere band seen from 7.4e4 sizes, P
+# 0.7 sizes off the sphere at the COP's height: the four real roots of FP that matter lie within 3.4e-3 of one
+# another (-0.15147 .. -0.15482), beside roots of ~2e12 and ~5e12 that the polynomial keeps out to the COP's
+# distance (F37). The companion matrix's eigenvalues carry an error of ~eps x its norm: QR gave two complex pairs
+# (-0.15188 +- 3e-4 i, -0.15437 +- 3e-4 i; numpy.roots on the same coefficients: 5e-4..1e-3 off), the cluster's
+# seeds started 1.4e-3 off, and the one valid reflection was lost (CAMERA_RAY_BLOCKED). Aberth and the real-roots
+# solver found it. Fix: kernels/roots.py: companion_qr_roots polishes the eigenvalues by the Aberth iteration
+# (aberth_iterate, at most MAX_QR_POLISH sweeps): the cluster to 1e-11.
+F47_MIRROR = Mirror(1.0, 0.17655464335357962, 4.555342982650535, z_min=-0.30893649463727724,
+                    z_max=0.7830282705192344)
+F47_COP = [1.1679685551340171e-39, 156692.36977650708, -0.1379572097305688]
+F47_POINT = [-0.47698276227372816, 3.636723949525898, -0.08911081217561367]
+
+
+def test_f47_qr_finds_a_root_cluster_beside_a_huge_root():
+    points = np.array([F47_POINT])
+    frame = fz.Frame(F47_MIRROR, F47_COP)
+    results = {solver: quadproj.forward_project(points, F47_COP, F47_MIRROR, device="cpu", fast_path=False,
+                                                solver=solver) for solver in ("aberth", "qr")}
+    for solver, result in results.items():
+        assert result.valid.all(), solver
+        assert fz.check_rows(frame, result.mirror_points, points, F47_COP).ok.all(), solver
+    np.testing.assert_allclose(results["qr"].mirror_points, results["aberth"].mirror_points, rtol=0,
+                               atol=1e-9 * frame.size)
+
+
+def test_f47_qr_roots_of_a_cluster_beside_a_huge_root():
+    """The polynomial itself: four real roots within 3.4e-3 beside a root of -2.3e12 (degree 5: the shape of F47's
+    FP kept out to the COP's distance); (z + 2.3e12) prod (z - r_k), expanded in float64."""
+    cluster = [-0.15146787575, -0.15302439047, -0.15327469780, -0.15481919207]
+    coeffs = np.polynomial.polynomial.polyfromroots(cluster + [-2.3e12])[None]
+    from quadproj.engine.polynomial import polynomial_roots
+
+    for solver in ("qr", "aberth"):
+        roots = polynomial_roots(coeffs, solver=solver)[0]
+        small = np.sort(roots[np.isfinite(roots) & (np.abs(roots) < 1.0)])
+        assert len(small) == 4, (solver, roots)
+        np.testing.assert_allclose(small.imag, 0.0, atol=1e-9)
+        np.testing.assert_allclose(np.sort(small.real), np.sort(cluster), rtol=0, atol=1e-9)

@@ -91,7 +91,11 @@ def assert_same(a, b, size):
     np.testing.assert_array_equal(a.valid, b.valid)
     np.testing.assert_array_equal(a.status, b.status)
     both = a.valid & b.valid
-    assert np.max(np.abs(a.mirror_points[both] - b.mirror_points[both]), initial=0.0) <= 1e-12 * size
+    # 1e-12 sizes, and 1e-12 of M's distance from the origin (the two polishes stop at different roundings:
+    # 2.5e-12 for a grazing reflection 65 sizes out, cos 0.023)
+    err = np.linalg.norm(a.mirror_points[both] - b.mirror_points[both], axis=1)
+    tol = 1e-12 * (size + np.linalg.norm(a.mirror_points[both], axis=1))
+    assert np.all(err <= tol), (err - tol).max()
 
 
 @pytest.mark.parametrize("view", ["off-axis", "axial"])

@@ -35,7 +35,8 @@ def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device
     mirror: a ``quadproj.Mirror``.
     device: None (CUDA when present, else "cpu"), "cpu", "cuda" or "cuda:N".
     solver: "aberth" (Aberth-Ehrlich, default: 1.1-1.3x faster here, falls back to QR where it does not
-        converge), "qr" (balanced companion matrix, Francis double-shift QR) or "realroots" (only the real roots
+        converge), "qr" (balanced companion matrix, Francis double-shift QR, its eigenvalues polished by Aberth
+        steps) or "realroots" (only the real roots
         and nearly real pairs, by a derivative cascade certified by Pellet tests, Aberth where not certified;
         kernels/real_roots.py: slower than Aberth on the CPU, meant for the GPU). All give the same points.
     threads: CPU threads (default: all cores, or QUADPROJ_THREADS).
