@@ -18,6 +18,7 @@ from ..core import tables
 from .geometry import make_geometry
 from .parameters import make_projection_parameters
 from .precision import FLOAT32, FLOAT64, func_decorator, kernel_decorator
+from .reflection import make_reflection
 
 FAST_POLISH_ITERATIONS = wp.constant(tables.FAST_POLISH_ITERATIONS)
 # the ``certified`` outcomes (quadproj.core.tables.Certified)
@@ -43,6 +44,11 @@ def make_fast_path(precision):
     surface_tol, clip_tol = tol.surface, tol.clip
     converged_step, rim_slack, farthest_point = tol.converged_step, tol.rim_slack, tol.farthest_point
     func = func_decorator(precision)
+    leaves_position_error = make_reflection(precision).leaves_position_error
+    # float64 certifies only answers the full solve's polish would not refine (F48); float32 keeps its own
+    # accuracy (its answers near grazing go to float64 anyway: FLOAT32_MIN_STIFFNESS)
+    CHECK_POSITION_ERROR = 1 if precision is FLOAT64 else 0
+    GRAZING_COS = 1e-2  # ... checked where the camera ray's cosine to the normal is below this
 
     @func
     def point_with_normal(n: vec3, A: T, B: T, C: T):
@@ -183,6 +189,11 @@ def make_fast_path(precision):
             return int(NOT_CERTIFIED)
         if far_outside:
             return int(CERTIFIED_BEYOND_RIM)
+        # the only reflection, but near grazing Newton may stop short of the accuracy target: the full solve then
+        # (F48: cos 5e-5..9e-5; the test is skipped above cos 1e-2, where it cost the fast path 20-30%)
+        grazing = wp.abs(wp.dot(grad, cop - m)) < T(GRAZING_COS) * wp.length(grad) * wp.length(cop - m)
+        if CHECK_POSITION_ERROR != 0 and grazing and leaves_position_error(m, cop, point, A, B) != 0:
+            return int(NOT_CERTIFIED)
         # implied by convexity (both segments lie in front of the tangent plane), kept so that the answer is the
         # full solve's to the last rule
         if segment_blocked(m, cop, A, B, z_min, z_max) != 0 or segment_blocked(m, point, A, B, z_min, z_max) != 0:

@@ -142,6 +142,16 @@ def make_reflection(precision):
         return wp.sqrt(det / largest)
 
     @func
+    def leaves_position_error(m: vec3, cop: vec3, point: vec3, A: T, B: T):
+        """1 where M's miss (reflection_miss) over the miss's weakest slope (the position error it leaves, sizes)
+        is above REFINE_ERROR: polish_reflection refines such a candidate, and the fast path does not certify one
+        (issue 12, F48: near grazing its Newton stopped 2e-9..1e-8 sizes short)."""
+        miss = wp.length(reflection_miss(m, cop, point, A, B))
+        if miss > T(0.0) and miss > T(REFINE_ERROR) * weakest_miss_slope(m, cop, point, A, B):
+            return int(1)
+        return int(0)
+
+    @func
     def tangent_step(e1: vec3, e2: vec3, j1: vec3, j2: vec3, a11: T, a12: T, a22: T, det: T, miss: vec3):
         """Tangent steps for the miss (miss_jacobian's terms): the least-squares step -[j1 j2]^+ miss, the step
         along the stronger direction alone (the normal matrix's leading eigenvector), and 1 (0 where the slopes
@@ -236,10 +246,10 @@ def make_reflection(precision):
                 break
         # the residual says whether this is a candidate at all (the miss is blind to a ray reflected away from P)
         candidate = reflection_residual(m, cop, point, A, B) < T(REFINE_UP_TO)
-        miss = wp.length(reflection_miss(m, cop, point, A, B))
         near = wp.min(wp.length(cop - m), wp.length(point - m)) <= T(NEAR_DISTANCE)
-        if miss > T(0.0) and candidate and wp.length(m) < T(1e6) and not near:
-            if miss > T(REFINE_FROM) or miss > T(REFINE_ERROR) * weakest_miss_slope(m, cop, point, A, B):
+        if candidate and wp.length(m) < T(1e6) and not near:
+            miss = wp.length(reflection_miss(m, cop, point, A, B))
+            if miss > T(REFINE_FROM) or leaves_position_error(m, cop, point, A, B) != 0:
                 m = refine_reflection(m, cop, point, A, B, C)
         return m
 
@@ -273,7 +283,7 @@ def make_reflection(precision):
                            segment_blocked=geometry.segment_blocked,
                            seeds_on_circle=seeds_on_circle, fermat_system=fermat_system,
                            polish_reflection=polish_reflection, refine_reflection=refine_reflection,
-                           weakest_miss_slope=weakest_miss_slope,
+                           weakest_miss_slope=weakest_miss_slope, leaves_position_error=leaves_position_error,
                            reflection_jacobians=reflection_jacobians)
 
 

@@ -522,8 +522,6 @@ BASELINE_NEAR_POINT = 1e-6  # F16: the numpy baseline with P this close to the s
 # flagged a cone of half angle 1.5 rad (3.4e-9 sizes off at 9.5e3 sizes out), F23's region (docs/reliability.md).
 WIDE_CONE_A = -30.0       # F23: cones wider than this (half angle > 1.39 rad): grazing answers 4e-7 sizes off
 CONE_NEAR_COP = 1e-3      # F28: COP this close to a cone's surface (grazing along a generator)
-NEAR_PARABOLOID_A = 1e-6  # F48: two-sheet hyperboloids with -this < A < 0 (nearly paraboloids, sized by the far
-F48_GRAZING = 1e-3        # vertex): reflections within this cosine of grazing, 2e-9..1e-8 sizes off
 
 
 def surface_distance(frame, x_caller):
@@ -546,19 +544,10 @@ def known_rows(scene, frame, points, mirror_points, valid):
     (F1 normal incidence, F2 COP and P on the axis, F3 P next to the quadric, F4 P near a cylinder and F25 a near
     ring of images were fixed on 2026-12-16, F13 reflection points far out in the sixth session: no longer
     excluded; F21, a near-axial COP inside a concave mirror, and F32, a needle-like hyperboloid with a near-axial
-    COP, were fixed on 2026-12-16, sixth session: no longer excluded.) F48: valid reflections within F48_GRAZING
-    of grazing on a two-sheet hyperboloid with -NEAR_PARABOLOID_A < A < 0.
+    COP, were fixed on 2026-12-16, sixth session: no longer excluded; F48, the fast path near grazing on a
+    near-paraboloid hyperboloid, in the eighth.)
     """
     known = np.zeros(len(points), bool)
-    mirror = frame.mirror
-    if two_sheet(mirror) and -NEAR_PARABOLOID_A < mirror.A < 0.0:  # F48
-        rows = np.flatnonzero(valid & np.all(np.isfinite(mirror_points), axis=-1))
-        if len(rows):
-            m = frame.to_frame(mirror_points[rows])
-            c = frame.to_frame(np.asarray(scene.cop(), float)[None])
-            _, g = frame.value_gradient(m)
-            cos = np.abs(np.einsum("ij,ij->i", _unit(c - m), _unit(g)))
-            known[rows] = cos < F48_GRAZING
     return known
 
 

@@ -37,7 +37,7 @@ F13 reflection points far out (fixed)           F27 COP next to a prolate ellips
                                                 F45 clipped cylinder, far COP (fixed)
                                                 F46 COP at a clipped vertex (fixed)
                                                 F47 QR: a root cluster beside a huge root (fixed)
-                                                F48 near-paraboloid hyperboloid, axial COP, grazing
+                                                F48 near-paraboloid hyperboloid: fast path (fixed)
 """
 
 import decimal
@@ -1084,13 +1084,15 @@ def test_f47_qr_roots_of_a_cluster_beside_a_huge_root():
         np.testing.assert_allclose(np.sort(small.real), np.sort(cluster), rtol=0, atol=1e-9)
 
 
-# F48 (found 2026-12-17, eighth session; long fuzz on efe3834, test (b), solver="qr", all_solutions; Aberth and the
-# baseline polish alike): a two-sheet hyperboloid that is nearly a paraboloid (raw A = -7e-9 at scale 4096: its
-# size, 1.1e12 units, is set by the far vertex), the COP on the axis 8e3 units above the near vertex, points traced
-# "mid" in a meridian plane: M ~1.2 sizes down the sheet, the camera ray 5e-5..9e-5 rad from grazing. The answers
-# are valid (reflection residual 1e-12, the checker's tolerance) but 2e-9..9.5e-9 sizes from the traced M (its
-# residual 1e-16), beyond the 1e-9 target: the polish near grazing stops short and refine_reflection does not
-# finish it here. Open: kept out of the fuzz by fuzz_strategies.known_rows (F48).
+# F48 (found 2026-12-17, eighth session; long fuzz on efe3834, test (b), the default call): a two-sheet hyperboloid
+# that is nearly a paraboloid (raw A = -7e-9 at scale 4096: its size, 1.1e12 units, is set by the far vertex), the
+# COP on the axis 8e3 units above the near vertex, points traced "mid" in a meridian plane: M ~1.2 sizes down the
+# sheet, the camera ray 5e-5..9e-5 rad from grazing. The fast path certified answers (reflection residual 1e-12,
+# within the validity tolerance) 2e-9..9.5e-9 sizes from the traced M (residual 1e-16): its Newton stops short near
+# grazing, and unlike the full solve's polish it had no refinement (fast_path=False and the baseline: exact).
+# Fix: kernels/fast_path.py: is_certified refuses (float64) an M whose miss over the miss's weakest slope leaves
+# more than REFINE_ERROR sizes (kernels/reflection.py: leaves_position_error, polish_reflection's own rule); the
+# full solve then refines it.
 F48_MIRROR = Mirror(-6.9966669799536e-09, -7691.93445501998, -3177358150.4736896, z_max=401379.0716143659)
 F48_COP = [0.0, 0.0, 409600.0]
 F48_PAIRS = [([1127326214.7232664, 0.0, -6526493984922.876], [44196959.8428075, 0.0, -1312142638773.344]),
@@ -1099,13 +1101,13 @@ F48_PAIRS = [([1127326214.7232664, 0.0, -6526493984922.876], [44196959.8428075, 
              ([503729773.1433177, 0.0, -3885874239299.7847], [54141458.86438473, 0.0, -1398868176876.1501])]
 
 
-@pytest.mark.xfail(strict=True, reason="F48: grazing reflections on a near-paraboloid hyperboloid, 2e-9..1e-8 "
-                                       "sizes off")
 def test_f48_near_paraboloid_hyperboloid_axial_cop_grazing():
     points = np.array([p for p, _ in F48_PAIRS])
     truth = np.array([m for _, m in F48_PAIRS])
     frame = fz.Frame(F48_MIRROR, F48_COP)
     assert fz.check_rows(frame, truth, points, F48_COP).ok.all()  # the traced truth passes the independent check
-    result = quadproj.forward_project(points, F48_COP, F48_MIRROR, device="cpu", all_solutions=True)
-    err = np.nanmin(np.linalg.norm(result.mirror_points - truth[:, None], axis=2), axis=1)
-    assert np.all(err <= fz.agreement_tolerance(frame, truth)), err / frame.size
+    for options in ({}, {"all_solutions": True}, {"fast_path": False}):
+        result = quadproj.forward_project(points, F48_COP, F48_MIRROR, device="cpu", **options)
+        found = result.mirror_points if result.mirror_points.ndim == 3 else result.mirror_points[:, None]
+        err = np.nanmin(np.linalg.norm(found - truth[:, None], axis=2), axis=1)
+        assert np.all(err <= fz.agreement_tolerance(frame, truth)), (options, err / frame.size)
