@@ -414,7 +414,9 @@ def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
 @given(scene=scenes(), spec=fz.point_specs())
 def test_numpy_baseline_agrees(scene, spec):
     test = "e_baseline"
-    frame = Frame(scene.mirror())
+    # the call's size (a scale-free cone's: the COP's distance from its apex), as in (a)-(c): with size 1.0 a point
+    # 1e-11 call sizes off a cone 9.4e5 units away measured 1e-5 "sizes", and F16's exemption missed it
+    frame = Frame(scene.mirror(), scene.cop())
     if fz.surface_distance(frame, scene.cop()[None])[0] < fz.BASELINE_NEAR_COP:
         fz.count(test, known_F16=1)  # F16: the baseline calls reflections blocked for a COP this close
         return
