@@ -196,6 +196,17 @@ def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solv
 
 
 # (c) -----------------------------------------------------------------------------------------------------------
+def _near_cone_apex(frame, *results):
+    """Rows where a valid answer of any of ``results`` lies within 1e-3 sizes of a cone's apex (none otherwise)."""
+    near = np.zeros(len(results[0].valid), bool)
+    if frame.mirror.is_cone and frame.working is not None:
+        for result in results:
+            with np.errstate(invalid="ignore"):
+                distance = np.linalg.norm(frame.to_frame(result.mirror_points) - [0, 0, frame.working.apex_z], axis=1)
+            near |= result.valid & (distance <= 1e-3)
+    return near
+
+
 def _same_answers(test, kind, scene, frame, points, a, b, exempt=None, tol=None):
     exempt = np.zeros(len(points), bool) if exempt is None else exempt
     differ = np.flatnonzero((a.valid != b.valid) & ~exempt)
@@ -241,8 +252,13 @@ def test_options_agree(scene, spec):
     axial = (full.status == Status.DEGENERATE) & fast.valid
     _same_answers(test, "fast_vs_full", scene, frame, points, fast, full,
                   exempt=axial | _known_either(scene, frame, points, fast, full, "fast_vs_full"))
+    # within 1e-3 sizes of a cone's apex the reflection is ill-conditioned (as in (b)): QR found valid answers
+    # 4e-5 sizes from the apex of a scale-free cone that Aberth, realroots and the baseline call NOT_A_REFLECTION
+    # (long fuzz, eighth session; checker margins 1.5e-5)
+    apex = _near_cone_apex(frame, full, qr)
+    fz.count(test, near_cone_apex=int(apex.sum()))
     _same_answers(test, "aberth_vs_qr", scene, frame, points, full, qr,
-                  exempt=_known_either(scene, frame, points, full, qr, "qr"))
+                  exempt=apex | _known_either(scene, frame, points, full, qr, "qr"))
     first = quadproj.core.results.ForwardProjection(many.mirror_points[:, 0], many.valid[:, 0], many.status)
     _same_answers(test, "all_solutions_first", scene, frame, points, fast, first)
     # the split schedule (fast-path kernel alone, then the full solve on the rest) gives the fused answers
