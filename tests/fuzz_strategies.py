@@ -311,11 +311,11 @@ class Frame:
         self.B, self.C = float(b_exact / S), float(c_exact / (S * S))
         self.allow_B = float(abs(_frac(centred.B) - b_exact) / S)
         self.allow_C = float(abs(_frac(centred.C) - c_exact) / (S * S))
-        self.centring_bound = 8 * EPS * (float((abs(A) * Z * Z + abs(B * Z) + abs(C)) / (S * S))
-                                         + abs(self.B) + 1.0)  # normalised: an ulp of unit-size terms at least
         # how well float64 coefficients hold an intended quadric this far from the origin (normalised F, about
         # twice the distance in sizes): a scene built anew elsewhere (scaled, shifted) is another such rounding
         self.coefficient_rounding = EPS * float((abs(A) * Z * Z + abs(B * Z) + abs(C)) / (S * S))
+        # normalised: an ulp of unit-size terms at least
+        self.centring_bound = 8 * (self.coefficient_rounding + EPS * (abs(self.B) + 1.0))
         # the bounds that cut something (Mirror.effective_bounds, docs/conventions.md): one within the rounding of
         # a pole cuts nothing (F29), and M may lie that rounding beyond it (long fuzz, seventh session: 7e-6
         # sizes below a z_min 1.3e-6 units above an ellipsoid's pole 9e5 sizes out, flagged 'clip')

@@ -63,6 +63,15 @@ def _known_either(scene, frame, points, a, b, what):
             | known_finding(scene, frame, points, b.mirror_points, b.valid, what))
 
 
+def _near_cone_apex(frame, mirror_points, valid):
+    """Rows whose valid M (N, 3) lies within 1e-3 sizes of a cone's apex (none for other mirrors)."""
+    if not frame.mirror.is_cone or frame.working is None:
+        return np.zeros(len(valid), bool)
+    with np.errstate(invalid="ignore"):
+        distance = np.linalg.norm(frame.to_frame(mirror_points) - [0, 0, frame.working.apex_z], axis=1)
+    return valid & (distance <= 1e-3)
+
+
 # ---------------------------------------------------------------------------------------------------------------
 def _project(points, scene, **options):
     return quadproj.forward_project(points, scene.cop(), scene.mirror(), device="cpu", **options)
@@ -172,8 +181,8 @@ def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solv
     confirmed = check_rows(frame, truth, points, scene.cop()).ok
     fz.count(test, truth_unconfirmed=int((~confirmed).sum()))
     counted &= confirmed
-    if mirror.is_cone:  # within 1e-3 sizes of the apex the reflection is ill-conditioned (test_forward_groundtruth)
-        counted &= np.linalg.norm(frame.to_frame(truth) - [0, 0, frame.working.apex_z], axis=1) > 1e-3
+    # within 1e-3 sizes of a cone's apex the reflection is ill-conditioned (test_forward_groundtruth)
+    counted &= ~_near_cone_apex(frame, truth, np.ones(len(truth), bool))
     tol = agreement_tolerance(frame, truth) + fz.centring_shift(frame, truth, scene.cop())
     m = result.mirror_points if all_solutions else result.mirror_points[:, None]
     valid = result.valid if all_solutions else result.valid[:, None]
@@ -196,17 +205,6 @@ def test_ground_truth_is_recovered(scene, trace, in_plane, seed, fast_path, solv
 
 
 # (c) -----------------------------------------------------------------------------------------------------------
-def _near_cone_apex(frame, *results):
-    """Rows where a valid answer of any of ``results`` lies within 1e-3 sizes of a cone's apex (none otherwise)."""
-    near = np.zeros(len(results[0].valid), bool)
-    if frame.mirror.is_cone and frame.working is not None:
-        for result in results:
-            with np.errstate(invalid="ignore"):
-                distance = np.linalg.norm(frame.to_frame(result.mirror_points) - [0, 0, frame.working.apex_z], axis=1)
-            near |= result.valid & (distance <= 1e-3)
-    return near
-
-
 def _same_answers(test, kind, scene, frame, points, a, b, exempt=None, tol=None):
     exempt = np.zeros(len(points), bool) if exempt is None else exempt
     differ = np.flatnonzero((a.valid != b.valid) & ~exempt)
@@ -255,7 +253,7 @@ def test_options_agree(scene, spec):
     # within 1e-3 sizes of a cone's apex the reflection is ill-conditioned (as in (b)): QR found valid answers
     # 4e-5 sizes from the apex of a scale-free cone that Aberth, realroots and the baseline call NOT_A_REFLECTION
     # (long fuzz, eighth session; checker margins 1.5e-5)
-    apex = _near_cone_apex(frame, full, qr)
+    apex = _near_cone_apex(frame, full.mirror_points, full.valid) | _near_cone_apex(frame, qr.mirror_points, qr.valid)
     fz.count(test, near_cone_apex=int(apex.sum()))
     _same_answers(test, "aberth_vs_qr", scene, frame, points, full, qr,
                   exempt=apex | _known_either(scene, frame, points, full, qr, "qr"))
