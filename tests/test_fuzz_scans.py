@@ -3,9 +3,10 @@
 rule), a convex hyperboloid (Aberth failed where QR found the point), a very flat hyperboloid, and a COP 6e-8 sizes
 inside a concave hyperboloid (2 of 3 images found). (The fifth, a COP near a cylinder, is F4/F5 in
 test_fuzz_findings.py.) The original reproducers were not kept; these scans draw such scenes at random
-(deterministic seeds), trace at least ``QUADPROJ_SCAN_PAIRS`` (default 1e5) pairs per kind and require every one
-recovered, by the default call (or another valid image with a path no longer: the shortest-path rule) and among
-all_solutions, and every valid row to pass the independent check (tests/fuzz_strategies.py: check_rows).
+(deterministic seeds), trace at least ``PAIRS`` pairs per kind (4e4 on CI, 1e5 with ``QUADPROJ_FUZZ=long``) and
+require every one recovered, by the default call (or another valid image with a path no longer: the shortest-path
+rule) and among all_solutions, and every valid row to pass the independent check (tests/fuzz_strategies.py:
+check_rows).
 
 Measured 2026-12-16 (this 2-core VM, 1e5 pairs a kind): no miss seen from inside an ellipsoid or of a convex
 hyperboloid; the very flat hyperboloids (b/a = 3..100) missed 0.065% of pairs by accuracy (valid answers
@@ -43,7 +44,9 @@ from quadproj import Mirror
 from .fuzz_strategies import (EPS, Frame, agreement_tolerance, centring_shift, check_rows, incidence_sine,
                               surface_distance, traced_pairs)
 
-PAIRS = int(float(os.environ.get("QUADPROJ_SCAN_PAIRS", 1e5)))
+# 4e4 pairs a kind on CI (4-8 s each on 2 cores), 1e5 with QUADPROJ_FUZZ=long (the figures above), or
+# QUADPROJ_SCAN_PAIRS. The seeds are fixed, so a CI scan is the first 4e4 pairs of the long one.
+PAIRS = int(float(os.environ.get("QUADPROJ_SCAN_PAIRS", 1e5 if os.environ.get("QUADPROJ_FUZZ") == "long" else 4e4)))
 PER_TRACE = 400  # pairs asked of each trace kind, per configuration
 TRACE_KINDS = [dict(distance=(0.02, 0.5)), dict(distance=(0.5, 5.0)), dict(distance=(5.0, 100.0)),
                dict(min_incidence_deg=70.0, max_incidence_deg=89.5)]
