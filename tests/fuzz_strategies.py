@@ -416,8 +416,8 @@ def check_rows(frame, mirror_points, points, cop):
     - on the surface: |F(M)| <= (ACCURACY + rounding of M) |grad F| + the library's centring allowance;
       in the clip range within ACCURACY + rounding (both normalised: sizes).
     - the law of reflection: |unit(P - M) - R unit(COP - M)| <= REFLECTION_TOL + the rounding of the two
-      directions (eps |X| / |X - M| each, x 8) + the normal's error from the centring allowance; R reflects about
-      the normal. COP and P strictly on the same side of the tangent plane.
+      directions (eps |X| / |X - M| each, |X| here and in the caller's frame, x 8) + the normal's error from the
+      centring allowance; R reflects about the normal. COP and P strictly on the same side of the tangent plane.
     - the first hit of the COP's ray is M, and M -> P is not blocked: ``first_hit`` of the clipped mirror, cast
       from M (RAY_TOL along) towards the COP and towards P, finds no crossing before RAY_TOL short of the end.
       Cast from M rather than from the COP: the crossings near M are roots near 0 there, well conditioned,
@@ -444,8 +444,11 @@ def check_rows(frame, mirror_points, points, cop):
     reflected = 2 * cos_c[:, None] * n - u_c
     residual = np.linalg.norm(u_p - reflected, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        e_c = (round_m + frame.rounding(cop_caller)) / len_cop
-        e_p = (round_m + frame.rounding(p_caller)) / len_p
+        # eps |X| in this (the kernels') frame too, as kernels/geometry.py: reflection_tolerance allows: X is
+        # rounded there when it is moved in (F49, ninth session: P 3.8e-11 sizes from M, 1 size from the centre,
+        # residual 8e-5 against the 4.7e-5 this allowed without it, 9.3e-5 the kernels' own bound)
+        e_c = (round_m + frame.rounding(cop_caller) + EPS * np.linalg.norm(c, axis=1)) / len_cop
+        e_p = (round_m + frame.rounding(p_caller) + EPS * np.linalg.norm(p, axis=1)) / len_p
         dist_allow = allowance / grad
         tol = REFLECTION_TOL + 8 * (e_c + e_p) + 2 * frame.allow_B / grad + 10 * dist_allow
     reflection = residual <= tol
@@ -467,6 +470,9 @@ def check_rows(frame, mirror_points, points, cop):
     margin = np.minimum(rim, np.abs(cos_c))
     margin = np.minimum(margin, _crossing_margin(frame, m, u_c, len_cop))
     margin = np.minimum(margin, _crossing_margin(frame, m, u_p, len_p))
+    # P within BORDERLINE of M: the side of the surface it lies on is decided at the solver's accuracy (eighth
+    # session: P 8.5e-13 sizes behind a far cone near its apex, QR's M 1.4e-12 sizes inside put it in front)
+    margin = np.minimum(margin, len_p)
     cop_r = math.hypot(c[0, 0], c[0, 1]) if len(c) else 0.0
     if cop_r < BORDERLINE:  # the axial equation and DEGENERATE decide by the point's distance to the axis
         margin = np.minimum(margin, np.hypot(p[:, 0], p[:, 1]))
@@ -598,11 +604,18 @@ def scale_free(mirror):
 def call_size(mirror, cop):
     """The length tolerances are fractions of: the centred mirror's size, or, where ``cop`` is given, for a
     scale-free mirror (an unclipped cone) the COP's distance from the apex, as the library takes it since F17's fix
-    (the properties of test_fuzz.py pass no COP and keep such scenes at scales near 1: F17 in known_scene)."""
-    if cop is None or not scale_free(mirror):
-        return float(mirror.centred()[1].size)
+    (the properties of test_fuzz.py pass no COP and keep such scenes at scales near 1: F17 in known_scene), and for
+    an unclipped paraboloid at least 1e-3 of the COP's distance from its vertex (F51)."""
+    z0, centred = mirror.centred()
+    if cop is None:
+        return float(centred.size)
     x, y, z = (float(v) for v in cop)
-    return math.hypot(x, y, z - mirror.apex_z)
+    if scale_free(mirror):
+        return math.hypot(x, y, z - mirror.apex_z)
+    bounds = (centred.z_min, centred.z_max) if centred.A == 0.0 and centred.B != 0.0 else (0.0,)
+    if all(math.isinf(b) for b in bounds):  # an unclipped paraboloid: 1e-3 of the COP's distance from its vertex
+        return max(float(centred.size), 1e-3 * math.hypot(x, y, z - (z0 + centred.C / centred.B)))
+    return float(centred.size)
 
 
 # ---------------------------------------------------------------------------------------------------------------

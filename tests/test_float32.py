@@ -111,3 +111,20 @@ def test_float32_with_the_camera_next_to_the_surface_takes_float64():
     r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
     r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
     assert np.mean(r32.valid == r64.valid) >= 0.999
+
+
+def test_float32_with_the_camera_far_from_the_mirror_takes_float64():
+    """Long fuzz, ninth session: a paraboloid (f = 2, clipped below at z = 25.5: its size) seen from 2.9e5 sizes,
+    float32 1.0e-3 sizes from float64 (17.7 float32 roundings of M's distance from the centre). Beyond
+    FLOAT32_FARTHEST_COP (1e4 sizes) the answers are float64's; within it, float32's own (not bit for bit)."""
+    from quadproj.core.tables import FLOAT32_FARTHEST_COP
+
+    mirror = quadproj.Mirror(0.0, -7.980865491540717, -0.0, z_min=25.529295294459153)
+    far = np.array([5817060.20656904, -3847780.730697111, 2507555.9961402114])
+    assert np.linalg.norm(far) / mirror.size > 10 * FLOAT32_FARTHEST_COP
+    for cop, same in ((far, True), (far * 3e3 / np.linalg.norm(far), False)):
+        points, _ = trace_backward(mirror, cop, 500, seed=25)
+        r64 = quadproj.forward_project(points, cop, mirror, device="cpu")
+        r32 = quadproj.forward_project(points, cop, mirror, device="cpu", precision="float32")
+        assert len(points) > 200 and r64.valid.all()
+        assert np.array_equal(r32.mirror_points, r64.mirror_points, equal_nan=True) == same

@@ -101,7 +101,7 @@ def _basic_contract(test, scene, points, result, all_solutions):
         with np.errstate(invalid="ignore"):
             path = (np.linalg.norm(m - scene.cop(), axis=2) + np.linalg.norm(points[:, None] - m, axis=2))
             longer = np.where(valid[:, 1:], np.diff(path, axis=1) < -agreement_tolerance(
-                Frame(scene.mirror()), points)[:, None], False)
+                Frame(scene.mirror(), scene.cop()), points)[:, None], False)
         order = np.flatnonzero(np.any(longer, axis=1))
         if len(order):
             fail(test, "slots_order", scene, "all_solutions not shortest path first", order, points)
@@ -250,13 +250,8 @@ def test_options_agree(scene, spec):
     axial = (full.status == Status.DEGENERATE) & fast.valid
     _same_answers(test, "fast_vs_full", scene, frame, points, fast, full,
                   exempt=axial | _known_either(scene, frame, points, fast, full, "fast_vs_full"))
-    # within 1e-3 sizes of a cone's apex the reflection is ill-conditioned (as in (b)): QR found valid answers
-    # 4e-5 sizes from the apex of a scale-free cone that Aberth, realroots and the baseline call NOT_A_REFLECTION
-    # (long fuzz, eighth session; checker margins 1.5e-5)
-    apex = _near_cone_apex(frame, full.mirror_points, full.valid) | _near_cone_apex(frame, qr.mirror_points, qr.valid)
-    fz.count(test, near_cone_apex=int(apex.sum()))
     _same_answers(test, "aberth_vs_qr", scene, frame, points, full, qr,
-                  exempt=apex | _known_either(scene, frame, points, full, qr, "qr"))
+                  exempt=_known_either(scene, frame, points, full, qr, "qr"))
     first = quadproj.core.results.ForwardProjection(many.mirror_points[:, 0], many.valid[:, 0], many.status)
     _same_answers(test, "all_solutions_first", scene, frame, points, fast, first)
     # the split schedule (fast-path kernel alone, then the full solve on the rest) gives the fused answers
@@ -348,7 +343,9 @@ TRANSFORMS = ["scale_pow2", "scale", "quarter_turn", "flip_y", "rotate", "shift"
        shift=st.floats(-6.0, 6.0))
 def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
     test = "d_metamorphic"
-    mirror, frame = scene.mirror(), Frame(scene.mirror())
+    # the call's size (a scale-free cone's, an unclipped paraboloid's from far: set by the COP), as in (a)-(c) and
+    # (e) (ninth session: a far cone's quarter turn judged in size 1.0 flagged a point 1.5e-15 call sizes off)
+    mirror, frame = scene.mirror(), Frame(scene.mirror(), scene.cop())
     points = make_points(scene, spec, PER_KIND)
     a = _project(points, scene)
     fz.count(test, examples=1)
@@ -384,7 +381,7 @@ def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
         t = math.copysign(10.0 ** abs(shift), shift) * frame.size
         other = scene.replace(offset=scene.offset + t)
         try:
-            moved = Frame(other.mirror())
+            moved = Frame(other.mirror(), other.cop())
         except ValueError:
             return
         cop_distance = fz.surface_distance(frame, cop[None])[0]
@@ -399,7 +396,7 @@ def test_metamorphic(scene, spec, transform, k, factor, angle, shift):
         b = quadproj.forward_project(b_points, b_cop, b_mirror, device="cpu")
     except ValueError:
         return  # the transformed COP came within 1e-9 sizes of the surface
-    frame_b = Frame(b_mirror)
+    frame_b = Frame(b_mirror, b_cop)
     if transform == "scale_pow2" and abs(k) <= 30:
         # exact: every input scales by a power of two, so the normalised problem is bit for bit the same
         exact = np.flatnonzero((a.valid != b.valid) | (a.status != b.status))

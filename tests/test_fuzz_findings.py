@@ -1111,3 +1111,141 @@ def test_f48_near_paraboloid_hyperboloid_axial_cop_grazing():
         found = result.mirror_points if result.mirror_points.ndim == 3 else result.mirror_points[:, None]
         err = np.nanmin(np.linalg.norm(found - truth[:, None], axis=2), axis=1)
         assert np.all(err <= fz.agreement_tolerance(frame, truth)), (options, err / frame.size)
+
+
+# The cone-apex lead of the eighth session (long fuzz, test (c) aberth_vs_qr, settled in the ninth with a 60-digit
+# check): an upper nappe clipped at its apex, seen from 2.9e5 units (its size: the COP's distance), two points 13
+# units from the apex and 2.3e-7 / 5.9e-7 units (8e-13 / 2e-12 sizes) *behind* the mirror as seen from the COP (the
+# segment COP -> P crosses it; its only stationary path on the surface is that crossing). Exactly, no reflection:
+# Aberth, realroots and the baseline say NOT_A_REFLECTION; QR's polished M lies 1.4e-12 sizes inside the surface,
+# which puts P in front, and passes the checker. Both are right to the library's accuracy (1e-9 sizes): for a P
+# that close to its M the side is decided at that accuracy, and check_rows calls such a row borderline (its margin
+# is at most |P - M| in sizes). Test (c) used to leave out all answers within 1e-3 sizes of a cone's apex for it.
+APEX_MIRROR = Mirror(-7.840551358604206, 3136.2927584198023, 313636.49750607525, z_min=200.0046052232054)
+APEX_COP = [-118579.18555937072, 98714.96244845513, -247430.67563299913]
+APEX_POINTS = [[-10.350806351303236, -6.967160063404994, 204.46059148561335],
+               [4.669619686714638, 10.78135248882841, 204.20058904813249]]
+
+
+@pytest.mark.parametrize("solver", ["aberth", "qr", "realroots"])
+def test_points_a_trillionth_behind_a_far_cone_are_never_placed_far_from_themselves(solver):
+    points, cop = np.array(APEX_POINTS), np.array(APEX_COP)
+    frame = Frame(APEX_MIRROR, cop)
+    # behind: the straight segment COP -> P crosses the clipped mirror just short of P
+    direction = _unit(points - cop)
+    hit = first_hit(np.broadcast_to(cop, points.shape), direction, APEX_MIRROR)
+    assert (hit < np.linalg.norm(points - cop, axis=1)).all()
+    result = quadproj.forward_project(points, cop, APEX_MIRROR, device="cpu", fast_path=False, solver=solver)
+    assert set(result.status[~result.valid]) <= {Status.NOT_A_REFLECTION}
+    if result.valid.any():
+        m, p = result.mirror_points[result.valid], points[result.valid]
+        assert (np.linalg.norm(m - p, axis=1) <= 4e-12 * frame.size).all()
+        check = check_rows(frame, m, p, cop)
+        assert check.ok.all() and (check.margin < fz.BORDERLINE).all()
+
+
+# F49 (ninth session, long fuzz, test (a)): a raw prolate ellipsoid (A = 6e-8 at scale 0.034: size 7e4 units, the
+# kernels' frame at its centre, M and P 1 size from it), a near-axial COP, P 3.8e-11 / 1.4e-11 sizes from its M:
+# the kernels' reflection residual (8e-5, 1.3e-4 rad) is within their own bound, 8 eps (|M| + |X|) / |X - M| in
+# their frame (kernels/geometry.py: reflection_tolerance; 9.3e-5, 2.5e-4), but the checker allowed eps |X| only in
+# the caller's frame, where P lies near the origin (4.7e-5, 1.3e-4). The checker was fixed, not the kernels: M is
+# 9-14 ulps of its working coordinates from the exact reflection, as the numpy baseline's and QR's are.
+F49_MIRROR = Mirror(5.960464477539063e-08, 0.008295157269701555, -0.000310346117541899)
+F49_CASES = [([1.2874343594973917e-10, 0.0, -0.18886774767201736],
+              [0.009067082725220395, 0.00718786253205699, -0.05355232724988996]),
+             ([3.387037337633741e-12, 0.0, -0.18886774767201736],
+              [0.0009957849260014485, -0.014632556297995876, -0.06333402740498965])]
+
+
+@pytest.mark.parametrize("case", range(len(F49_CASES)))
+def test_f49_point_next_to_a_far_centred_ellipsoid_passes_the_reflection_check(case):
+    cop, point = (np.array(v) for v in F49_CASES[case])
+    frame = Frame(F49_MIRROR, cop)
+    result = quadproj.forward_project(point[None], cop, F49_MIRROR, device="cpu")
+    assert result.valid[0]
+    assert np.linalg.norm(result.mirror_points[0] - point) <= 1e-10 * frame.size  # P next to the mirror
+    assert check_rows(frame, result.mirror_points, point[None], cop).ok.all()
+
+
+# F50 (ninth session, long fuzz, test (c) fast_vs_full): an ellipsoid's lower cap (clipped at its pole and 0.8
+# of the way up) 4.3e3 sizes up the axis (B = -3.5e9, C = -8.2e16), the COP 9.5e-9 sizes inside the solid at
+# the pole. Mirror.solid_contains evaluated F in the caller's frame, |F(COP)| = 13 against a rounding of ~20:
+# "outside", so the certified fast path ran for a camera inside the solid and certified NOT_A_REFLECTION for every
+# point (20 of 20; fast_path=False, QR and the numpy baseline: all valid, M 6e-9 sizes from the COP). Fix:
+# solid_contains decides in the kernels' frame (Mirror.centred).
+F50_MIRROR = Mirror(37.693120623001995, -3505876798.265951, -8.15213220863706e+16, z_min=46503764.80000886,
+                    z_max=46505110.173941866)
+F50_COP = [9.590412109958626e-05, 5.7163310706368904e-12, 46503764.80000886]
+F50_POINTS = [[8002.08103809919, 807.7895676866954, 46514057.09289016],
+              [-4088.9754897717785, -2680.128067559793, 46512384.75221729],
+              [1545.1509800067302, -6549.978056628999, 46511003.43256575]]
+
+
+def test_f50_cop_just_inside_a_far_ellipsoid_is_inside_and_the_default_equals_the_full_solve():
+    assert F50_MIRROR.solid_contains(F50_COP) and not F50_MIRROR.sees_only_the_outside(F50_COP)
+    points = np.array(F50_POINTS)
+    frame = Frame(F50_MIRROR, F50_COP)
+    default = quadproj.forward_project(points, F50_COP, F50_MIRROR, device="cpu")
+    full = quadproj.forward_project(points, F50_COP, F50_MIRROR, device="cpu", fast_path=False)
+    assert full.valid.all() and check_rows(frame, full.mirror_points, points, F50_COP).ok.all()
+    np.testing.assert_array_equal(default.valid, full.valid)
+    np.testing.assert_allclose(default.mirror_points, full.mirror_points, rtol=0, atol=2 * ACCURACY * frame.size)
+
+
+# F51 (ninth session, long fuzz, test (e); fixed): a slim paraboloid, rho^2 = 2.62 + 0.0026 z (its size |B| =
+# 0.0026, the vertex 994 units = 3.8e5 sizes below; where the camera is it is nearly a cylinder of radius 1.62 =
+# 614 sizes), the COP inside, points 0.6 sizes inside the wall. Each point has three images; the nearest (the
+# shortest path, the default's answer) lies 1e-3 units from P. The kernels (every solver) missed it for one of
+# these points and the numpy baseline for the other, so the default returned another true reflection with a
+# longer path (5.68 for 4.09, 7.39 for 5.57). Clipped at z = -990 (size 4.1, the same vertex frame) every image
+# was found: the length scale, not the frame, lost them. Fix: an unclipped paraboloid's call takes at least 1e-3
+# of the COP's distance from its vertex as its length scale (Mirror.working_frame: FAR_COP_SCALE; here 0.99).
+F51_MIRROR = Mirror(0.0, -0.0026378121098327156, 2.6223709705361142)
+F51_COP = [-0.5656377045281724, 0.0, -1.7363243764153626]
+F51_POINTS = [[-0.1606309297924181, 1.6142886572027964, 3.5741948902086476],
+              [1.4921384206855068, -0.6288144347261646, 1.7456237537440358]]
+# the kernels' answer for the first, the baseline's for the second
+F51_NEAREST = [[-0.1606406359956424, 1.614308960744042, 3.574122698252836],
+               [1.4935217087522012, -0.6295726767655537, 1.7430655089441416]]
+
+
+def test_f51_slim_paraboloid_far_from_its_vertex_nearest_images():
+    points, nearest = np.array(F51_POINTS), np.array(F51_NEAREST)
+    frame = Frame(F51_MIRROR, F51_COP)
+    assert check_rows(frame, nearest, points, F51_COP).ok.all()  # true reflections
+    kernel = quadproj.forward_project(points, F51_COP, F51_MIRROR, device="cpu")
+    baseline = forward_project_numpy(points, F51_COP, F51_MIRROR)
+    for result in (kernel, baseline):
+        assert result.valid.all()
+        assert (np.linalg.norm(result.mirror_points - nearest, axis=1) <= fz.agreement_tolerance(frame, nearest)).all()
+
+
+# F52 (ninth session, long fuzz, test (c) fast_vs_full and aberth_vs_qr; open): the lower sheet of a two-sheet
+# hyperboloid that is nearly a paraboloid (raw A = -1e-9; the upper sheet's vertex at z = 101 is clipped away at
+# z = 100), its kept vertex 3.2e8 units below, seen from 100 units up the axis (3e-7 sizes off it), points within
+# 2e4 units of the COP (6e-5 sizes): every reflection lies at the far vertex, within 5e-15 sizes of the axis. The
+# fast path, QR and the numpy baseline find it (checked); Aberth says OFF_MIRROR for all 15 points of the example,
+# the real-roots solver for 13: the roots near the vertex form a cluster 1e-12 sizes wide (near-axial) beside the
+# upper vertex's, F44's neighbourhood (a kept vertex 9e5 units out, fixed by the composite deflation).
+F52_MIRROR = Mirror(-1e-09, -0.3239894169643259, -32.723687335652706, z_max=100.02178498544554)
+F52_COP = [0.0, 100.00195560391214, 99.73885809041042]
+F52_POINTS = [[6295.036191240734, -3517.937834201462, -6364.75420591719],
+              [98.36320158746864, -370.09608900812464, 2638.5870991190804]]
+
+
+def test_f52_far_vertex_of_a_near_paraboloid_hyperboloid_qr_and_the_fast_path():
+    points = np.array(F52_POINTS)
+    frame = Frame(F52_MIRROR, F52_COP)
+    default = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu")
+    qr = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu", fast_path=False, solver="qr")
+    for result in (default, qr):
+        assert result.valid.all() and check_rows(frame, result.mirror_points, points, F52_COP).ok.all()
+    np.testing.assert_allclose(qr.mirror_points, default.mirror_points, rtol=0,
+                               atol=fz.agreement_tolerance(frame, default.mirror_points).max())
+
+
+@pytest.mark.xfail(strict=True, reason="F52: Aberth loses a near-axial far vertex's reflection (open)")
+def test_f52_far_vertex_of_a_near_paraboloid_hyperboloid_aberth():
+    points = np.array(F52_POINTS)
+    result = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu", fast_path=False)
+    assert result.valid.all(), result.status

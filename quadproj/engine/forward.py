@@ -10,9 +10,9 @@ from ..core.device import resolve_device, warp
 from ..core.errors import as_points, as_positive_int
 from ..core.results import MAX_SOLUTIONS, ForwardProjection
 from ..core.rows import DEFAULT_CHUNK_POINTS, row_chunks
-from ..core.tables import COP_CLEARANCE_FLOAT32, FLOAT32_TO_FLOAT64, SOLVER_NAMES
+from ..core.tables import COP_CLEARANCE_FLOAT32, FLOAT32_FARTHEST_COP, FLOAT32_TO_FLOAT64, SOLVER_NAMES
 from ..geometry.mirror import Mirror
-from .parameters import check_cop, distance_to_surface, fast_path_side, projection_parameters
+from .parameters import check_cop, cop_distance, distance_to_surface, fast_path_side, projection_parameters
 from .transfer import Field, Job, copy_into, copy_rows, run_job
 
 JACOBIAN_NAMES = ("d_m_d_points", "d_m_d_cop", "d_m_d_mirror")
@@ -50,7 +50,8 @@ def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device
         in float32, relative to the centred mirror (within ~1e-5 mirror sizes and 1e-3 px at 2000 px of
         float64's, and within a few float32 roundings of M's distance from the mirror's centre: ~6e-4 sizes for
         a reflection 5e3 sizes out on an unclipped mirror; docs/perf.md has the figures per mirror family), the
-        float64 solve elsewhere (float32 roots pick wrong images on concave mirrors). mirror_points are float64
+        float64 solve elsewhere (float32 roots pick wrong images on concave mirrors) and for a COP farther than
+        FLOAT32_FARTHEST_COP (1e4) sizes from the mirror's centre. mirror_points are float64
         either way, in the caller's frame, so the error does not grow with the mirror's distance from the origin.
         Not with all_solutions, jacobians or fast_path=False.
     Returns a ``ForwardProjection``.
@@ -73,10 +74,12 @@ def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device
         raise ValueError("jacobians=True needs all_solutions=False (derivatives are of the returned point)")
     device = resolve_device(device)
     # float32 only where its answers agree with float64's (docs/perf.md): a convex solid seen from outside, the
-    # COP not next to the surface; elsewhere the float64 solve. Either way float64 coordinates in the caller's
-    # frame: float32 works relative to the centred mirror, so its error does not grow with the mirror's offset
+    # COP not next to the surface nor far from the mirror; elsewhere the float64 solve. Either way float64
+    # coordinates in the caller's frame: float32 works relative to the centred mirror, so its error does not grow
+    # with the mirror's offset
     if precision == "float32" and sheet_side is not None and \
-            distance_to_surface(cop, mirror) >= COP_CLEARANCE_FLOAT32:
+            distance_to_surface(cop, mirror) >= COP_CLEARANCE_FLOAT32 and \
+            cop_distance(cop, mirror) <= FLOAT32_FARTHEST_COP:
         from .float32 import project_float32
 
         mirror_points, valid, status = project_float32(points, cop, mirror, sheet_side, device, solver, threads)

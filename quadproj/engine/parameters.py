@@ -29,14 +29,18 @@ def check_cop(cop, mirror):
     """cop as a finite (3,) array off the (clipped) mirror surface (farther than COP_ON_SURFACE length scales of
     the call, kernel_frame, to first order), for a length scale the kernels can square; ValueError otherwise."""
     cop = as_finite_vector3(cop, "cop")
-    z0, _, scale = kernel_frame(cop, mirror)
+    z0, centred, scale = kernel_frame(cop, mirror)
     if scale == 0.0 and mirror.is_scale_free:  # the COP at the apex of a cone with no length of its own
         raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
-    if not MIN_MIRROR_SIZE <= scale <= MAX_MIRROR_SIZE:
+    # the mirror's own size too where the call's scale is larger (an unclipped paraboloid seen from far): its
+    # coefficients are divided by the scale and squared
+    size = scale if mirror.is_scale_free else min(scale, centred.size)
+    if not (MIN_MIRROR_SIZE <= size and scale <= MAX_MIRROR_SIZE):
         what = ("the COP's distance from the apex (the length scale of a cone with no length of its own)"
                 if mirror.is_scale_free else "the mirror's size (its length scale, Mirror.size)")
+        bad = size if size < MIN_MIRROR_SIZE else scale
         raise ValueError(f"{what} must lie within {MIN_MIRROR_SIZE:g}..{MAX_MIRROR_SIZE:g} (squared lengths must "
-                         f"neither underflow nor overflow); got {scale:g}: express the scene in other units")
+                         f"neither underflow nor overflow); got {bad:g}: express the scene in other units")
     if mirror.is_scale_free and np.finfo(np.float64).eps * abs(z0) > COP_ON_SURFACE * scale:
         # the apex's height -B/2A is known to an ulp of z0: a COP that close to it (relative to its distance,
         # the call's length) is on the surface as far as float64 can tell (issue 12: a COP 1.8e-10 from an apex
@@ -83,6 +87,13 @@ def distance_to_surface(cop, mirror):
     if gradient > 0:
         return abs(value) / gradient
     return 0.0 if value == 0 else np.inf
+
+
+def cop_distance(cop, mirror):
+    """|COP| in the normalised, centred frame of the kernels (length scales of the call: kernel_frame)."""
+    z0, _, scale = kernel_frame(cop, mirror)
+    x, y, z = np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]
+    return float(np.hypot(np.hypot(x, y), z) / scale)
 
 
 def _float32(value):

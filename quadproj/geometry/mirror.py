@@ -10,6 +10,9 @@ from ..core.array_types import FloatOrArray, Vector3
 from ..core.errors import as_finite_float
 
 _EPS = 2.220446049250313e-16
+# An unclipped paraboloid's one length, 4f, is no length of the scene seen from a COP far from its vertex: a call
+# takes at least this fraction of the COP's distance from the vertex (Mirror.working_frame, F51)
+FAR_COP_SCALE = 1e-3
 
 
 def _bound(value: float, name: str) -> float:
@@ -223,6 +226,11 @@ class Mirror:
         return size if size > 0.0 else 1.0
 
     @property
+    def is_unclipped_paraboloid(self) -> bool:
+        """True for a paraboloid (A = 0, B != 0) whose clip bounds cut nothing (effective_bounds)."""
+        return self.A == 0.0 and self.B != 0.0 and not any(math.isfinite(b) for b in self.effective_bounds())
+
+    @property
     def is_scale_free(self) -> bool:
         """True for a mirror with no length of its own: a cone clipped nowhere but at its apex (centred, it is
         x^2 + y^2 + A z^2 = 0 with bounds 0 or +-inf, the same surface in any unit). Its ``size`` is 1.0 in any
@@ -346,10 +354,17 @@ class Mirror:
         (``is_scale_free``: a cone clipped only at its apex) takes the distance of ``cop`` from its apex (the
         scene seen from the COP is then the same in any unit, F17). A mirror with no place along its axis (a
         cylinder clipped nowhere) stays put: the kernels solve each point at its reflection's height (issue 12,
-        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). ``cop`` may be None only for
-        a mirror with a length."""
+        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). An unclipped paraboloid takes
+        the larger of its size (|B| = 4f) and FAR_COP_SCALE x the COP's distance from its vertex (F51, ninth
+        session: seen from 3.8e5 sizes inside a slim one, the nearest of three reflections was lost by every
+        solver; within 1e3 sizes of the vertex nothing changes). ``cop`` may be None only for a mirror with a
+        length."""
         z0, centred = self.centred()
         if not self.is_scale_free:
+            if cop is not None and centred.is_unclipped_paraboloid:
+                vertex = z0 + centred.C / centred.B
+                far = FAR_COP_SCALE * math.hypot(float(cop[0]), float(cop[1]), float(cop[2]) - vertex)
+                return z0, centred, max(centred.size, far) if math.isfinite(far) else centred.size
             return z0, centred, centred.size
         if cop is None:
             raise ValueError("a mirror with no length of its own (Mirror.is_scale_free) takes its length scale "
@@ -400,14 +415,19 @@ class Mirror:
 
     def solid_contains(self, point: Vector3) -> bool:
         """True where ``point`` (3,) lies in the convex solid of ``convex_solid_side`` (boundary included);
-        False where it does not or there is no such solid."""
+        False where it does not or there is no such solid. Decided in the kernels' frame (``centred``), where
+        the mirror keeps its precision: far from the origin F's terms cancel in the caller's (F50, ninth
+        session: a COP 9.5e-9 sizes inside an ellipsoid 4.3e3 sizes up the axis, |F| 13 against a rounding of
+        ~20, was taken as outside and the fast path ran for a camera inside the solid)."""
         side = self.convex_solid_side()
         if side is None:
             return False
-        x, y, z = (float(c) for c in point)
-        if x * x + y * y + self.A * z * z + self.B * z - self.C > 0.0:
+        z0, centred = self.centred()
+        x, y, z = float(point[0]), float(point[1]), float(point[2]) - z0
+        A, B, C = centred.A, centred.B, centred.C
+        if x * x + y * y + A * z * z + B * z - C > 0.0:
             return False
-        return self.A >= 0.0 or side * (z + self.B / (2.0 * self.A)) > 0.0
+        return A >= 0.0 or side * (z + B / (2.0 * A)) > 0.0
 
     def inner_focus_z(self) -> float | None:
         """Height of a point inside the convex solid of ``convex_solid_side`` (None where there is none): the
