@@ -73,6 +73,7 @@ def make_forward(precision):
     normalise, plane_coefficients = polynomial.normalise, polynomial.plane_coefficients
     poly1, poly2, poly_mul = polynomial.poly1, polynomial.poly2, polynomial.poly_mul
     aberth_roots, companion_qr_roots, real_roots = roots.aberth_roots, roots.companion_qr_roots, roots.real_roots
+    roots_match_coefficients = roots.roots_match_coefficients
     mirror_gradient, mirror_value = reflection.mirror_gradient, reflection.mirror_value
     polish_reflection, reflection_residual = reflection.polish_reflection, reflection.reflection_residual
     reflection_tolerance = reflection.reflection_tolerance
@@ -492,6 +493,8 @@ def make_forward(precision):
             if solver == SOLVER_ABERTH or (solver == SOLVER_REAL_ROOTS and real_ok == 0):
                 root_count = degree
                 roots_re, roots_im, solver_ok = aberth_roots(poly, degree)
+                if solver_ok != 0:  # F52: converged, but not to the polynomial's roots
+                    solver_ok = roots_match_coefficients(poly, degree, roots_re, roots_im)
             if solver == SOLVER_COMPANION_QR or solver_ok == 0:  # QR is also the fallback when Aberth did not converge
                 roots_re, roots_im, solver_ok = companion_qr_roots(poly, degree)
             if solver_ok != 0:

@@ -33,6 +33,9 @@ def make_roots(precision):
     EPS, RADIX, TWO_PI = precision.tolerances.eps, 2.0, 6.283185307179586
     # LAPACK dlahqr's smallest subdiagonal kept, safmin x n / ulp for n = 8 (float64 8e-292, float32 8e-31)
     SAFE_MIN = (2.2250738585072014e-308 if T == wp.float64 else 1.1754944e-38) * 8.0 / EPS
+    # roots_match_coefficients: a cluster of k roots errs by ~eps^(1/k) a member (float64, k = 6: 2.5e-3)
+    ROOT_SUM_TOL = 1e-2 if T == wp.float64 else 1e-1
+    E_SQUARED = 7.38905609893065
     func = func_decorator(precision)
     real = make_real_roots(precision)
 
@@ -329,6 +332,35 @@ def make_roots(precision):
         return wr, wi, ok
 
     @func
+    def roots_match_coefficients(coeffs: vec11, degree: int, re: vec8, im: vec8):
+        """1 where the roots' sum and the modulus of their product agree with the coefficients' (Vieta: -c[n-1]
+        / c[n] and |c0 / cn|), loosely: the sum within ROOT_SUM_TOL of sum |z| (|re| + |im|), the product's
+        squared modulus within a factor e^2 of (c0 / cn)^2 (each well conditioned even for a cluster, whose
+        members err by ~eps^(1/k) but not all one way; no sqrt or log). 0 flags a root set that is not the
+        polynomial's: Aberth settled two approximations in a 6-root cluster, each converged to rounding there,
+        and lost the root at 0 (long fuzz, ninth session, F52: the far vertex of a near-paraboloid two-sheet
+        hyperboloid, OFF_MIRROR for every point)."""
+        n = degree
+        sum_re = T(0.0)
+        sum_im = T(0.0)
+        sum_abs = T(0.0)
+        product2 = T(1.0)
+        for k in range(MAX_DEGREE):
+            if k < n:
+                sum_re += re[k]
+                sum_im += im[k]
+                sum_abs += wp.abs(re[k]) + wp.abs(im[k])
+                product2 *= re[k] * re[k] + im[k] * im[k]
+        ok = int(1)
+        if wp.abs(sum_re + coeffs[n - 1] / coeffs[n]) + wp.abs(sum_im) > T(ROOT_SUM_TOL) * sum_abs:
+            ok = int(0)
+        target = coeffs[0] / coeffs[n]
+        target2 = target * target
+        if coeffs[0] != T(0.0) and not (product2 <= T(E_SQUARED) * target2 and target2 <= T(E_SQUARED) * product2):
+            ok = int(0)
+        return ok
+
+    @func
     def aberth_roots(coeffs: vec11, degree: int):
         """All complex roots by the Aberth-Ehrlich iteration (aberth_iterate), from a circle of radius
         |c0/cn|^(1/n). ``ok`` is 0 when some root did not converge in MAX_ABERTH_ITERATIONS (the caller then
@@ -357,6 +389,7 @@ def make_roots(precision):
                            newton_ratio=newton_ratio,
                            aberth_iterate=aberth_iterate,
                            aberth_roots=aberth_roots,
+                           roots_match_coefficients=roots_match_coefficients,
                            real_roots=real.real_roots)
 
 

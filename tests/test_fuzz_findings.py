@@ -1220,32 +1220,59 @@ def test_f51_slim_paraboloid_far_from_its_vertex_nearest_images():
         assert (np.linalg.norm(result.mirror_points - nearest, axis=1) <= fz.agreement_tolerance(frame, nearest)).all()
 
 
-# F52 (ninth session, long fuzz, test (c) fast_vs_full and aberth_vs_qr; open): the lower sheet of a two-sheet
+# F52 (ninth session, long fuzz, test (c) fast_vs_full and aberth_vs_qr; fixed): the lower sheet of a two-sheet
 # hyperboloid that is nearly a paraboloid (raw A = -1e-9; the upper sheet's vertex at z = 101 is clipped away at
 # z = 100), its kept vertex 3.2e8 units below, seen from 100 units up the axis (3e-7 sizes off it), points within
 # 2e4 units of the COP (6e-5 sizes): every reflection lies at the far vertex, within 5e-15 sizes of the axis. The
-# fast path, QR and the numpy baseline find it (checked); Aberth says OFF_MIRROR for all 15 points of the example,
-# the real-roots solver for 13: the roots near the vertex form a cluster 1e-12 sizes wide (near-axial) beside the
-# upper vertex's, F44's neighbourhood (a kept vertex 9e5 units out, fixed by the composite deflation).
+# fast path, QR and the numpy baseline found it; Aberth said OFF_MIRROR for all 15 points of the example, the
+# real-roots solver (falling back to Aberth) for 13. FP's roots: one at -3e-20 (the vertex), one at 1.96 and a
+# cluster of six within 5e-3 of 1 (the COP's height); Aberth converged (every approximation at rounding level)
+# with seven approximations in the cluster and none at 0. Fix: kernels/roots.py: roots_match_coefficients
+# (Vieta: the roots' sum and product against the coefficients'; here the sum was 1.0 off) sends such a root set
+# to the QR fallback (kernels/forward.py).
 F52_MIRROR = Mirror(-1e-09, -0.3239894169643259, -32.723687335652706, z_max=100.02178498544554)
 F52_COP = [0.0, 100.00195560391214, 99.73885809041042]
 F52_POINTS = [[6295.036191240734, -3517.937834201462, -6364.75420591719],
               [98.36320158746864, -370.09608900812464, 2638.5870991190804]]
 
 
-def test_f52_far_vertex_of_a_near_paraboloid_hyperboloid_qr_and_the_fast_path():
+@pytest.mark.parametrize("options", [{}, {"fast_path": False}, {"fast_path": False, "solver": "qr"},
+                                     {"fast_path": False, "solver": "realroots"}],
+                         ids=["default", "aberth", "qr", "realroots"])
+def test_f52_far_vertex_of_a_near_paraboloid_hyperboloid(options):
     points = np.array(F52_POINTS)
     frame = Frame(F52_MIRROR, F52_COP)
-    default = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu")
-    qr = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu", fast_path=False, solver="qr")
-    for result in (default, qr):
-        assert result.valid.all() and check_rows(frame, result.mirror_points, points, F52_COP).ok.all()
-    np.testing.assert_allclose(qr.mirror_points, default.mirror_points, rtol=0,
-                               atol=fz.agreement_tolerance(frame, default.mirror_points).max())
-
-
-@pytest.mark.xfail(strict=True, reason="F52: Aberth loses a near-axial far vertex's reflection (open)")
-def test_f52_far_vertex_of_a_near_paraboloid_hyperboloid_aberth():
-    points = np.array(F52_POINTS)
-    result = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu", fast_path=False)
+    result = quadproj.forward_project(points, F52_COP, F52_MIRROR, device="cpu", **options)
     assert result.valid.all(), result.status
+    assert check_rows(frame, result.mirror_points, points, F52_COP).ok.all()
+    baseline = forward_project_numpy(points, F52_COP, F52_MIRROR)
+    np.testing.assert_allclose(result.mirror_points, baseline.mirror_points, rtol=0,
+                               atol=fz.agreement_tolerance(frame, baseline.mirror_points).max())
+
+
+def test_f52_a_root_set_that_lost_a_root_fails_the_vieta_check():
+    """The F52 polynomial (the numpy baseline's coefficients for its first point): numpy's roots pass
+    roots_match_coefficients, the same set with the root at 0 moved into the cluster fails it."""
+    wp = quadproj.core.device.warp()
+    from quadproj.kernels.roots import make_roots
+    from quadproj.kernels.precision import FLOAT64
+
+    check = make_roots(FLOAT64).roots_match_coefficients
+    vec8, vec11 = FLOAT64.vec8, FLOAT64.vec11
+
+    @wp.kernel(enable_backward=False)
+    def run(c: wp.array(dtype=vec11), re: wp.array(dtype=vec8), im: wp.array(dtype=vec8), out: wp.array(dtype=int)):
+        i = wp.tid()
+        out[i] = check(c[0], 8, re[i], im[i])
+
+    poly = [1.1040695416100646e-21, 0.036137750451194856, -0.235309502014973, 0.652964252886555, -1.0,
+            0.9117262456420973, -0.49407149504233044, 0.14703574765707234, -0.01848299957961528]
+    roots = np.roots(poly[::-1])
+    lost = roots.copy()
+    lost[np.argmin(np.abs(roots))] = 1.0
+    c = wp.array([poly + [0.0, 0.0]], dtype=vec11, device="cpu")
+    re = wp.array(np.stack([roots.real, lost.real]), dtype=vec8, device="cpu")
+    im = wp.array(np.stack([roots.imag, lost.imag]), dtype=vec8, device="cpu")
+    out = wp.zeros(2, dtype=int, device="cpu")
+    wp.launch(run, 2, inputs=[c, re, im, out], device="cpu")
+    assert out.numpy().tolist() == [1, 0]
