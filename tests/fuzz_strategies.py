@@ -612,9 +612,9 @@ def call_size(mirror, cop):
     x, y, z = (float(v) for v in cop)
     if scale_free(mirror):
         return math.hypot(x, y, z - mirror.apex_z)
-    bounds = (centred.z_min, centred.z_max) if centred.A == 0.0 and centred.B != 0.0 else (0.0,)
-    if all(math.isinf(b) for b in bounds):  # an unclipped paraboloid: 1e-3 of the COP's distance from its vertex
-        return max(float(centred.size), 1e-3 * math.hypot(x, y, z - (z0 + centred.C / centred.B)))
+    paraboloid = centred.A == 0.0 and centred.B != 0.0
+    if paraboloid and math.isinf(centred.z_min) and math.isinf(centred.z_max):  # unclipped: 1e-3 of the COP's
+        return max(float(centred.size), 1e-3 * math.hypot(x, y, z - (z0 + centred.C / centred.B)))  # distance
     return float(centred.size)
 
 

@@ -32,13 +32,13 @@ def check_cop(cop, mirror):
     z0, centred, scale = kernel_frame(cop, mirror)
     if scale == 0.0 and mirror.is_scale_free:  # the COP at the apex of a cone with no length of its own
         raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
-    # the mirror's own size too where the call's scale is larger (an unclipped paraboloid seen from far): its
+    # the mirror's own size too, which the call's scale may exceed (an unclipped paraboloid seen from far): its
     # coefficients are divided by the scale and squared
-    size = scale if mirror.is_scale_free else min(scale, centred.size)
-    if not (MIN_MIRROR_SIZE <= size and scale <= MAX_MIRROR_SIZE):
+    own = scale if mirror.is_scale_free else centred.size
+    if not (MIN_MIRROR_SIZE <= own and scale <= MAX_MIRROR_SIZE):
         what = ("the COP's distance from the apex (the length scale of a cone with no length of its own)"
                 if mirror.is_scale_free else "the mirror's size (its length scale, Mirror.size)")
-        bad = size if size < MIN_MIRROR_SIZE else scale
+        bad = own if own < MIN_MIRROR_SIZE else scale
         raise ValueError(f"{what} must lie within {MIN_MIRROR_SIZE:g}..{MAX_MIRROR_SIZE:g} (squared lengths must "
                          f"neither underflow nor overflow); got {bad:g}: express the scene in other units")
     if mirror.is_scale_free and np.finfo(np.float64).eps * abs(z0) > COP_ON_SURFACE * scale:
