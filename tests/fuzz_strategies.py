@@ -605,16 +605,23 @@ def call_size(mirror, cop):
     """The length tolerances are fractions of: the centred mirror's size, or, where ``cop`` is given, for a
     scale-free mirror (an unclipped cone) the COP's distance from the apex, as the library takes it since F17's fix
     (the properties of test_fuzz.py pass no COP and keep such scenes at scales near 1: F17 in known_scene), and for
-    an unclipped paraboloid at least 1e-3 of the COP's distance from its vertex (F51)."""
+    a mirror whose kept surface is unbounded (a paraboloid open on its open side, a hyperboloid or cone with an
+    infinite bound) at least 1e-3 of the COP's distance from the centred frame's origin (F51, tenth session)."""
     z0, centred = mirror.centred()
     if cop is None:
         return float(centred.size)
     x, y, z = (float(v) for v in cop)
     if scale_free(mirror):
         return math.hypot(x, y, z - mirror.apex_z)
-    paraboloid = centred.A == 0.0 and centred.B != 0.0
-    if paraboloid and math.isinf(centred.z_min) and math.isinf(centred.z_max):  # unclipped: 1e-3 of the COP's
-        return max(float(centred.size), 1e-3 * math.hypot(x, y, z - (z0 + centred.C / centred.B)))  # distance
+    lo, hi = centred.effective_bounds()
+    if centred.A < 0.0:  # hyperboloid or cone: both ends open
+        unbounded = math.isinf(lo) or math.isinf(hi)
+    elif centred.A == 0.0 and centred.B != 0.0:  # paraboloid: rho^2 = C - B z opens upwards where B < 0
+        unbounded = math.isinf(hi) if centred.B < 0.0 else math.isinf(lo)
+    else:  # sphere, ellipsoid, cylinder
+        unbounded = False
+    if unbounded:
+        return max(float(centred.size), 1e-3 * math.hypot(x, y, z - z0))
     return float(centred.size)
 
 

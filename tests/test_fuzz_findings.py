@@ -1276,3 +1276,47 @@ def test_f52_a_root_set_that_lost_a_root_fails_the_vieta_check():
     out = wp.zeros(2, dtype=int, device="cpu")
     wp.launch(run, 2, inputs=[c, re, im, out], device="cpu")
     assert out.numpy().tolist() == [1, 0]
+
+
+# F54 (tenth session, a scan of the F51 geometry beyond paraboloids; fixed): a COP 1e6 sizes up inside an unbounded
+# hyperboloid or a cone cut below its apex, 0.3 of the wall's radius off the axis, points 0.02-0.5 sizes from their
+# reflections near the COP's height. In the mirror's own size the degree-8 polynomial's roots there (the heights of
+# the reflections, all within a few sizes of one another 1e6 sizes from the frame's origin) came out as a cluster
+# spread by the coefficients' rounding, and every solver and the numpy baseline lost the nearest reflection of
+# 73-100% of the points (returning a reflection off the far wall, VALID). Fix: the F51 rule for every mirror that
+# reaches infinity (Mirror.reaches_infinity): the call's length scale is at least 1e-3 of the COP's distance from
+# the centred frame's origin. The scan (tests/test_fuzz_scans.py, docs/reliability.md F54): 703 of 100,238 pairs
+# lost before, 185 after, mostly on slim sheets and paraboloids, points within ~1% of the wall's radius (open).
+F54_MIRRORS = {  # raw (A, b, c): x^2 + y^2 + A z^2 + b z - c = 0, and its clip (canonical)
+    "two_sheet_b_over_a_1": ((-1.0, 0.0, -1.0), (0.0, np.inf)),
+    "two_sheet_b_over_a_0.1": ((-0.01, 0.0, -0.01), (0.0, np.inf)),
+    "one_sheet": ((-1.0, 0.0, 1.0), (-np.inf, np.inf)),
+    "cone_cut_below": ((-np.tan(0.5) ** 2, 0.0, 0.0), (1.0, np.inf)),
+}
+
+
+@pytest.mark.parametrize("name", sorted(F54_MIRRORS))
+def test_f54_a_cop_far_inside_an_unbounded_mirror_keeps_the_nearest_reflection(name):
+    params, clip = F54_MIRRORS[name]
+    scene = fz.Scene("raw", params, clip, 1.0, 0.0, "inside", (0.0, 0.0, 0.0))
+    mirror = scene.mirror()
+    assert mirror.reaches_infinity
+    size = mirror.centred()[1].size  # the unit of traced_pairs (the mirror's own size)
+    height = 1e6 * size
+    scene = scene.replace(cop_canonical=(0.3 * np.sqrt(mirror.radius_squared(height)), 0.0, height))
+    frame = Frame(mirror, scene.cop())
+    assert frame.size == pytest.approx(1e-3 * np.linalg.norm(scene.cop() - [0.0, 0.0, mirror.centred()[0]]))
+    points, truth = fz.traced_pairs(scene, 100, 0, distance=(0.02, 0.5),
+                                    z_range=(0.9 * height / size, 1.1 * height / size))
+    assert len(points) >= 50
+    assert check_rows(frame, truth, points, scene.cop()).ok.all()
+    tol = fz.agreement_tolerance(frame, truth)
+    every = quadproj.forward_project(points, scene.cop(), mirror, device="cpu", all_solutions=True)
+    error = np.where(every.valid, np.linalg.norm(every.mirror_points - truth[:, None], axis=2), np.inf).min(axis=1)
+    assert (error <= tol).all(), f"{(error > tol).sum()} of {len(points)} lost"
+    # the default's answer is the shortest path: the traced one or another no longer
+    default = quadproj.forward_project(points, scene.cop(), mirror, device="cpu")
+    assert default.valid.all()
+    checked = check_rows(frame, default.mirror_points, points, scene.cop())
+    assert checked.ok.all()
+    assert (checked.path <= check_rows(frame, truth, points, scene.cop()).path + tol).all()

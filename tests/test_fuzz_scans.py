@@ -30,6 +30,12 @@ axial and the general equation are both solved since F21's fix) and COPs 1e-7..1
 Seventh session (2026-12-17): the cylinders are also traced out to 1e5 radii along the reflected ray (F42): 5 valid
 rows failed the check before the refinement's miss dropped its rounding along the rays (M 5e-14 radii outside, a
 ray grazing at 7e-6 rad), none since.
+Tenth session (2026-12-17): COPs 1e2..1e6 own sizes up inside hyperboloids, cones cut below the apex and
+paraboloids (F51's geometry; F54), traced near the COP's height: 703 of 100,238 pairs lost (every solver returning
+the far wall's reflection) until the call's length scale grew with the COP's distance for every mirror that
+reaches infinity, 185 since (103 on one-sheet and 29 on two-sheet hyperboloids, mostly asymptote slopes <= 0.3,
+51 on paraboloids, 2 on cones: the roots of reflections within a few sizes of one another, 1e2+ sizes from the
+frame's origin, come out as one cluster), ~15 s.
 """
 import math
 import os
@@ -162,6 +168,29 @@ def needle_sheet_clipped_far(rng):
                                              side * rng.uniform(0.0, 3.0)]))
         if cop is not None:
             return mirror, cop
+
+
+def cop_far_inside_an_unbounded_mirror(rng):
+    """F51 / F54: an upper two-sheet hyperboloid sheet (b/a = 0.1..3), a one-sheet hyperboloid (asymptote slope
+    0.1..1), a cone cut 1 unit above its apex (half angle 0.2..1.2 rad) or an upward paraboloid (focal length
+    0.1..2), none with a rim, the COP 1e2..1e6 own sizes up inside, 0..0.8 of the wall's radius off the axis;
+    traced around the COP's height (``around_cop`` in TRACES_AROUND_COP), points next to the wall."""
+    family = rng.integers(4)
+    if family == 0:
+        k = _log_uniform(rng, 0.1, 3.0)
+        mirror = Mirror(-k * k, 0.0, -k * k, z_min=0.0)
+    elif family == 1:
+        k = _log_uniform(rng, 0.1, 1.0)
+        mirror = Mirror(-k * k, 0.0, 1.0)
+    elif family == 2:
+        mirror = Mirror(-math.tan(rng.uniform(0.2, 1.2)) ** 2, 0.0, 0.0, z_min=1.0)  # the upper nappe above z = 1
+    else:
+        mirror = Mirror.paraboloid(_log_uniform(rng, 0.1, 2.0))
+    z0, centred = mirror.centred()
+    height = z0 + 10 ** rng.uniform(2, 6) * centred.size
+    radius = math.sqrt(mirror.radius_squared(height)) * rng.uniform(0.0, 0.8)
+    phi = rng.uniform(0, 2 * np.pi)
+    return mirror, np.array([radius * math.cos(phi), radius * math.sin(phi), height])
 
 
 def _clipped_quadric(rng):
@@ -303,16 +332,21 @@ KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": c
          "cop_on_a_clip_plane": cop_on_a_clip_plane, "cop_on_the_cut_away_quadric": cop_on_the_cut_away_quadric,
          "needle_sheet_clipped_far": needle_sheet_clipped_far, "cop_near_an_equator_fold": cop_near_an_equator_fold,
          "axial_cop_inside_a_concave_mirror": axial_cop_inside_a_concave_mirror,
-         "cop_just_outside_a_paraboloid": cop_just_outside_a_paraboloid}
+         "cop_just_outside_a_paraboloid": cop_just_outside_a_paraboloid,
+         "cop_far_inside_an_unbounded_mirror": cop_far_inside_an_unbounded_mirror}
 SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
          "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17, "cop_on_a_clip_plane": 18,
          "cop_on_the_cut_away_quadric": 19, "needle_sheet_clipped_far": 20, "cop_near_an_equator_fold": 21,
-         "axial_cop_inside_a_concave_mirror": 22, "cop_just_outside_a_paraboloid": 23}
+         "axial_cop_inside_a_concave_mirror": 22, "cop_just_outside_a_paraboloid": 23,
+         "cop_far_inside_an_unbounded_mirror": 24}
 EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3)),  # F36: points next to the mirror
                                      dict(distance=(1e3, 1e5))],  # F42: far along the ray, rays nearly axial
                 "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))],  # F35: M far out
                 "cop_near_an_equator_fold": [dict(distance=(1e2, 1e5))],  # F39: P far away
                 "axial_cop_inside_a_concave_mirror": [dict(distance=(0.02, 5.0), azimuths=[0.0, math.pi])] * 3}
+# kinds traced only around the COP's height (heights within 10% of the COP's, in the mirror's own size)
+TRACES_AROUND_COP = {"cop_far_inside_an_unbounded_mirror": [dict(distance=(0.02, 0.5), around_cop=True),
+                                                            dict(distance=(0.5, 5.0), around_cop=True)]}
 
 
 def _tolerance(frame, truth, points, cop):
@@ -341,6 +375,11 @@ def scan_configuration(mirror, cop, seed, traces=TRACE_KINDS):
     scene = SimpleNamespace(mirror=lambda: mirror, cop=lambda: np.asarray(cop, float))
     pairs, misses = 0, []
     for k, trace in enumerate(traces):
+        trace = dict(trace)
+        if trace.pop("around_cop", False):  # traced_pairs works in the mirror's own size, centred
+            z0, centred = mirror.centred()
+            height = (float(cop[2]) - z0) / centred.size
+            trace["z_range"] = (0.9 * height, 1.1 * height)
         points, truth = traced_pairs(scene, PER_TRACE, seed * len(traces) + k, **trace)
         keep = ~_camera_ray_in_the_mirror(frame, cop, truth)
         points, truth = points[keep], truth[keep]
@@ -381,7 +420,12 @@ MISSES_ALLOWED = {  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-
                   "cop_on_the_cut_away_quadric": 1e-5,
                   # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
                   # seeds_from_every_root), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
-                  "cop_near_an_equator_fold": 1e-4}
+                  "cop_near_an_equator_fold": 1e-4,
+                  # F54 (open): COPs 1e2..1e6 own sizes up inside slim unbounded mirrors, points next to the wall:
+                  # 703 of 100,238 pairs lost in the mirror's own size, 185 since the call's scale grows with the
+                  # COP's distance (Mirror.working_frame); 61 of the first 40,238 (CI) (2026-12-17, tenth session).
+                  # A lost pair counts twice (all_solutions and the default)
+                  "cop_far_inside_an_unbounded_mirror": 6e-3}
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
@@ -390,7 +434,8 @@ def test_traced_pairs_of_the_issue_12_misses_are_all_recovered(kind):
     pairs, misses, configuration = 0, [], 0
     while pairs < PAIRS:
         mirror, cop = KINDS[kind](rng)
-        n, found = scan_configuration(mirror, cop, configuration, TRACE_KINDS + EXTRA_TRACES.get(kind, []))
+        traces = TRACES_AROUND_COP.get(kind, TRACE_KINDS + EXTRA_TRACES.get(kind, []))
+        n, found = scan_configuration(mirror, cop, configuration, traces)
         pairs, configuration = pairs + n, configuration + 1
         misses += [(mirror, cop.tolist(), *miss) for miss in found]
     assert pairs >= PAIRS

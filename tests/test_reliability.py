@@ -237,12 +237,15 @@ def test_an_unclipped_paraboloid_seen_from_far_takes_its_scale_from_the_cop():
     from quadproj.geometry.mirror import FAR_COP_SCALE
 
     mirror = Mirror(0.0, -4.0, 8.0)  # x^2 + y^2 = 4 (z + 2): f = 1, the vertex at z = -2
-    assert mirror.is_unclipped_paraboloid and mirror.centred()[1].size == 4.0
+    assert mirror.reaches_infinity and mirror.centred()[1].size == 4.0
     assert kernel_frame([0.0, 0.0, 3.0], mirror)[2] == 4.0
     assert kernel_frame([3e5, 0.0, 4e5 - 2.0], mirror)[2] == pytest.approx(FAR_COP_SCALE * 5e5)
     assert kernel_frame(None, mirror)[2] == 4.0
     rimmed = Mirror(0.0, -4.0, 8.0, z_max=10.0)
-    assert not rimmed.is_unclipped_paraboloid and kernel_frame([3e5, 0.0, 4e5], rimmed)[2] == rimmed.centred()[1].size
+    assert not rimmed.reaches_infinity and kernel_frame([3e5, 0.0, 4e5], rimmed)[2] == rimmed.centred()[1].size
+    # clipped below only, it still opens upwards without end
+    ring = Mirror(0.0, -4.0, 8.0, z_min=0.0)
+    assert ring.reaches_infinity and kernel_frame([3e5, 0.0, 4e5 - 2.0], ring)[2] == pytest.approx(FAR_COP_SCALE * 5e5)
     # the mirror's own size is still checked: a focal length of 4e-262 has no square (F10)
     with pytest.raises(ValueError, match="size"):
         quadproj.forward_project([[1.0, 2.0, 3.0]], [0.0, 0.0, 1.0], Mirror(0.0, 1.6e-261, 0.0), device="cpu")

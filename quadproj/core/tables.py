@@ -136,7 +136,7 @@ COP_CLEARANCE_FLOAT32 = 1e-3
 """A COP closer than this (x mirror size) to the mirror surface takes the float64 solve in precision="float32":
 float32's blocking tolerance would otherwise call camera rays blocked (measured: 54% of points at 1e-6)."""
 FLOAT32_FARTHEST_COP = 1e4
-"""A COP farther than this (x the call's length scale) from the centred mirror takes the float64 solve in
-precision="float32": float32's answers there erred by ~0.01-0.03 float32 roundings of the COP's distance (long
+"""A COP farther than this (x the centred mirror's own size: engine.parameters.cop_distance) from the centred
+mirror takes the float64 solve in precision="float32": float32's answers there erred by ~0.01-0.03 float32 roundings of the COP's distance (long
 fuzz, ninth session: 1e-3 sizes for a COP 2.9e5 sizes away, 17.7 float32 roundings of M's distance from the
 centre; the eighth session's 9e-4 at 7e5), beyond float32's 1e-4 sizes."""

@@ -51,7 +51,7 @@ def forward_project(points: ArrayLike, cop: ArrayLike, mirror: Mirror, *, device
         float64's, and within a few float32 roundings of M's distance from the mirror's centre: ~6e-4 sizes for
         a reflection 5e3 sizes out on an unclipped mirror; docs/perf.md has the figures per mirror family), the
         float64 solve elsewhere (float32 roots pick wrong images on concave mirrors) and for a COP farther than
-        FLOAT32_FARTHEST_COP (1e4) sizes from the mirror's centre. mirror_points are float64
+        FLOAT32_FARTHEST_COP (1e4) of its own sizes from the mirror's centre. mirror_points are float64
         either way, in the caller's frame, so the error does not grow with the mirror's distance from the origin.
         Not with all_solutions, jacobians or fast_path=False.
     Returns a ``ForwardProjection``.

@@ -90,10 +90,12 @@ def distance_to_surface(cop, mirror):
 
 
 def cop_distance(cop, mirror):
-    """|COP| in the normalised, centred frame of the kernels (length scales of the call: kernel_frame)."""
-    z0, _, scale = kernel_frame(cop, mirror)
+    """|COP| from the centred frame's origin in the centred mirror's own size (a scale-free cone: the call's
+    length scale): float32 holds the geometry to eps32 of that unit, however large the call's scale is (a mirror
+    that reaches infinity seen from far takes a larger one, Mirror.working_frame)."""
+    z0, centred, scale = kernel_frame(cop, mirror)
     x, y, z = np.asarray(cop, dtype=np.float64) - [0.0, 0.0, z0]
-    return float(np.hypot(np.hypot(x, y), z) / scale)
+    return float(np.hypot(np.hypot(x, y), z) / (scale if mirror.is_scale_free else centred.size))
 
 
 def _float32(value):

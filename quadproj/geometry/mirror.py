@@ -10,8 +10,9 @@ from ..core.array_types import FloatOrArray, Vector3
 from ..core.errors import as_finite_float
 
 _EPS = 2.220446049250313e-16
-# An unclipped paraboloid's one length, 4f, is no length of the scene seen from a COP far from its vertex: a call
-# takes at least this fraction of the COP's distance from the vertex (Mirror.working_frame, F51)
+# The size of a mirror that reaches infinity (a paraboloid, a hyperboloid or a cone without a rim on an open side)
+# is no length of the scene seen from a COP far from its centre: a call takes at least this fraction of the COP's
+# distance from the centred frame's origin (Mirror.working_frame; F51, and the tenth session's far-inside scan)
 FAR_COP_SCALE = 1e-3
 
 
@@ -226,9 +227,16 @@ class Mirror:
         return size if size > 0.0 else 1.0
 
     @property
-    def is_unclipped_paraboloid(self) -> bool:
-        """True for a paraboloid (A = 0, B != 0) whose clip bounds cut nothing (effective_bounds)."""
-        return self.A == 0.0 and self.B != 0.0 and not any(math.isfinite(b) for b in self.effective_bounds())
+    def reaches_infinity(self) -> bool:
+        """True where the kept surface is unbounded: a paraboloid (A = 0, B != 0) with no effective bound on the
+        side it opens to, or a hyperboloid or cone (A < 0) with an infinite effective bound (effective_bounds).
+        False for spheres and ellipsoids (A > 0) and cylinders (A = B = 0: solved at each point's height)."""
+        z_min, z_max = self.effective_bounds()
+        if self.A < 0.0:
+            return math.isinf(z_min) or math.isinf(z_max)
+        if self.A == 0.0 and self.B != 0.0:  # rho^2 = C - B z grows upwards where B < 0
+            return math.isinf(z_max) if self.B < 0.0 else math.isinf(z_min)
+        return False
 
     @property
     def is_scale_free(self) -> bool:
@@ -354,16 +362,17 @@ class Mirror:
         (``is_scale_free``: a cone clipped only at its apex) takes the distance of ``cop`` from its apex (the
         scene seen from the COP is then the same in any unit, F17). A mirror with no place along its axis (a
         cylinder clipped nowhere) stays put: the kernels solve each point at its reflection's height (issue 12,
-        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). An unclipped paraboloid takes
-        the larger of its size (|B| = 4f) and FAR_COP_SCALE x the COP's distance from its vertex (F51, ninth
-        session: seen from 3.8e5 sizes inside a slim one, the nearest of three reflections was lost by every
-        solver; within 1e3 sizes of the vertex nothing changes). ``cop`` may be None only for a mirror with a
-        length."""
+        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). A mirror that reaches infinity (``reaches_infinity``) takes the larger of its size and FAR_COP_SCALE x the
+        COP's distance from the centred frame's origin (its vertex, centre or apex): F51, ninth session, a COP 3.8e5
+        sizes inside a slim paraboloid, and the tenth session's scan of COPs 1e4..1e6 sizes up inside
+        hyperboloids, cones and paraboloids (F54): in their own size every solver lost the nearest reflection of 703
+        of 100,238 points near the wall, with this scale 185 (docs/reliability.md); within 1e3 sizes nothing
+        changes.
+        ``cop`` may be None only for a mirror with a length."""
         z0, centred = self.centred()
         if not self.is_scale_free:
-            if cop is not None and centred.is_unclipped_paraboloid:
-                vertex = z0 + centred.C / centred.B
-                far = FAR_COP_SCALE * math.hypot(float(cop[0]), float(cop[1]), float(cop[2]) - vertex)
+            if cop is not None and centred.reaches_infinity:
+                far = FAR_COP_SCALE * math.hypot(float(cop[0]), float(cop[1]), float(cop[2]) - z0)
                 return z0, centred, max(centred.size, far) if math.isfinite(far) else centred.size
             return z0, centred, centred.size
         if cop is None:
