@@ -47,6 +47,7 @@ POLISH_ITERATIONS = wp.constant(tables.POLISH_ITERATIONS)
 FOLD_WINDOW = tables.FOLD_WINDOW  # seeds_from_every_root: only roots near a fold (core/tables.py)
 NORMAL_INCIDENCE_SINE = 1e-6  # found_at_normal_incidence: COP, M and P on one line to this sine
 CLUSTER_SEEDS = wp.constant(tables.CLUSTER_SEEDS)
+NEAR_FRACTION = tables.NEAR_FRACTION  # seeds_next_to_surface: P this near the mirror, x |P - COP|
 
 
 @lru_cache(maxsize=None)
@@ -256,15 +257,19 @@ def make_forward(precision):
         polish converges from there. The seeds of the roots do not reach it: they err by the root's rounding
         times a large condition number, and from a seed many times |X - M| away the polish heads away from X,
         where the mirror's curvature outweighs the path length's (issue 12, F3: P 1e-10..1e-8 sizes from the
-        mirror; the COP's side by the symmetry of COP and P). One check_and_insert call site (stack space)."""
+        mirror; the COP's side by the symmetry of COP and P). P is also seeded where it lies within NEAR_FRACTION
+        of |P - COP| of the mirror (F54: a COP far inside a slim unbounded mirror, P next to the wall, the roots
+        of its reflections one inaccurate cluster). One check_and_insert call site (stack space)."""
         for k in range(2):
             x = point
+            reach = wp.max(T(NEAR_DISTANCE), T(NEAR_FRACTION) * wp.length(point - cop))
             if k == 1:
                 x = cop
+                reach = T(NEAR_DISTANCE)
             g = mirror_gradient(x, A, B)
             g2 = wp.dot(g, g)
             value = mirror_value(x, A, B, C)
-            if g2 > T(0.0) and wp.abs(value) <= T(NEAR_DISTANCE) * wp.sqrt(g2):
+            if g2 > T(0.0) and wp.abs(value) <= reach * wp.sqrt(g2):
                 sols, lens, count, fail = check_and_insert(x - (value / g2) * g, cop, point, A, B, C, z_min, z_max,
                                                            sols, lens, count, fail, 0)
         return sols, lens, count, fail

@@ -1286,7 +1286,8 @@ def test_f52_a_root_set_that_lost_a_root_fails_the_vieta_check():
 # 73-100% of the points (returning a reflection off the far wall, VALID). Fix: the F51 rule for every mirror that
 # reaches infinity (Mirror.reaches_infinity): the call's length scale is at least 1e-3 of the COP's distance from
 # the centred frame's origin. The scan (tests/test_fuzz_scans.py, docs/reliability.md F54): 703 of 100,238 pairs
-# lost before, 185 after, mostly on slim sheets and paraboloids, points within ~1% of the wall's radius (open).
+# lost before, 185 after, mostly on slim sheets and paraboloids, points within ~1% of the wall's radius: none since
+# P's foot point is seeded (the next test).
 F54_MIRRORS = {  # raw (A, b, c): x^2 + y^2 + A z^2 + b z - c = 0, and its clip (canonical)
     "two_sheet_b_over_a_1": ((-1.0, 0.0, -1.0), (0.0, np.inf)),
     "two_sheet_b_over_a_0.1": ((-0.01, 0.0, -0.01), (0.0, np.inf)),
@@ -1320,3 +1321,27 @@ def test_f54_a_cop_far_inside_an_unbounded_mirror_keeps_the_nearest_reflection(n
     checked = check_rows(frame, default.mirror_points, points, scene.cop())
     assert checked.ok.all()
     assert (checked.path <= check_rows(frame, truth, points, scene.cop()).path + tol).all()
+
+
+# F54's rest (fixed by a seed): a paraboloid (f = 0.25) seen from 1e3 sizes up inside it, 9.5 units off the axis
+# (the wall's radius there: 31.6), P 0.42 units inside the wall. The polynomial's roots near the COP's height came
+# out as six on a circle of radius 2.7 around z = 999.3 (the traced reflection at 999.44), and the kernels and the
+# numpy baseline returned only the far wall's two reflections (60 and 1000 units away). Fix: P's foot point on the
+# mirror is seeded where P lies within NEAR_FRACTION of |P - COP| of it (kernels/forward.py: seeds_next_to_surface).
+F54_PARABOLOID = Mirror(0.0, -1.0, 0.0)
+F54_COP = [0.3 * np.sqrt(1000.0), 0.0, 1000.0]
+F54_POINT = [-20.238321159305457, 23.737258986097004, 999.4921078216647]
+F54_NEAREST = [-20.44910962427863, 24.11054654444314, 999.4845390975238]
+
+
+@pytest.mark.parametrize("project", ["kernels", "baseline"])
+def test_f54_a_point_next_to_the_wall_far_inside_a_paraboloid_keeps_its_reflection(project):
+    frame = Frame(F54_PARABOLOID, F54_COP)
+    points, nearest = np.array([F54_POINT]), np.array([F54_NEAREST])
+    assert check_rows(frame, nearest, points, F54_COP).ok.all()  # a true reflection, the shortest path
+    if project == "kernels":
+        result = quadproj.forward_project(points, F54_COP, F54_PARABOLOID, device="cpu")
+    else:
+        result = forward_project_numpy(points, F54_COP, F54_PARABOLOID)
+    assert result.valid.all()
+    assert np.linalg.norm(result.mirror_points - nearest) <= fz.agreement_tolerance(frame, nearest)[0]

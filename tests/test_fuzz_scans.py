@@ -33,9 +33,10 @@ ray grazing at 7e-6 rad), none since.
 Tenth session (2026-12-17): COPs 1e2..1e6 own sizes up inside hyperboloids, cones cut below the apex and
 paraboloids (F51's geometry; F54), traced near the COP's height: 703 of 100,238 pairs lost (every solver returning
 the far wall's reflection) until the call's length scale grew with the COP's distance for every mirror that
-reaches infinity, 185 since (103 on one-sheet and 29 on two-sheet hyperboloids, mostly asymptote slopes <= 0.3,
-51 on paraboloids, 2 on cones: the roots of reflections within a few sizes of one another, 1e2+ sizes from the
-frame's origin, come out as one cluster), ~15 s.
+reaches infinity, 185 (103 on one-sheet and 29 on two-sheet hyperboloids, mostly asymptote slopes <= 0.3, 51 on
+paraboloids, 2 on cones: the roots of reflections within a few sizes of one another, 1e2+ sizes from the frame's
+origin, come out as one cluster), none since P's foot point on the mirror is also seeded where P lies within
+NEAR_FRACTION (5%) of |P - COP| of it (kernels/forward.py: seeds_next_to_surface), ~15 s.
 """
 import math
 import os
@@ -420,12 +421,9 @@ MISSES_ALLOWED = {  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-
                   "cop_on_the_cut_away_quadric": 1e-5,
                   # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
                   # seeds_from_every_root), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
-                  "cop_near_an_equator_fold": 1e-4,
-                  # F54 (open): COPs 1e2..1e6 own sizes up inside slim unbounded mirrors, points next to the wall:
-                  # 703 of 100,238 pairs lost in the mirror's own size, 185 since the call's scale grows with the
-                  # COP's distance (Mirror.working_frame); 61 of the first 40,238 (CI) (2026-12-17, tenth session).
-                  # A lost pair counts twice (all_solutions and the default)
-                  "cop_far_inside_an_unbounded_mirror": 6e-3}
+                  "cop_near_an_equator_fold": 1e-4}
+# (F54, cop_far_inside_an_unbounded_mirror: 703 of 100,238 pairs lost in the mirror's own size, 185 after the call's
+# scale grew with the COP's distance, none since P's foot point is seeded within NEAR_FRACTION of |P - COP|)
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))

@@ -68,6 +68,14 @@ POLISH_ITERATIONS = 30
 """Newton steps of the full solve's geometric polish of each seed."""
 CLUSTER_SEEDS = 12
 """Seeds around the circle of a root cluster (multi-start)."""
+NEAR_FRACTION = 0.05
+"""The full solve also seeds P's foot point on the mirror (kernels/forward.py: seeds_next_to_surface) where P lies
+within this fraction of its distance from the COP of the mirror (and, as before, within near_distance sizes): its
+nearest reflection then lies next to it, and the polish converges from there. The roots do not always lead there:
+a COP 1e2..1e6 sizes up inside a slim unbounded mirror, points within ~1% of the wall's radius (F54, tenth
+session): the heights of the reflections, a few sizes apart 1e2+ sizes from the frame's origin, came out as one
+cluster, and 185 of 100,238 traced pairs were lost. Measured on the numpy baseline (47,438 pairs of that scan):
+6 lost with 0.005, 2 with 0.01, none with 0.02..0.1."""
 FOLD_WINDOW = 0.3
 """The F39 fallback (kernels/forward.py: seeds_from_every_root) seeds only roots with another root this close (x
 (1 + |z|)) or a complex pair: two reflections about to merge at a fold of the reflection map are two close roots,

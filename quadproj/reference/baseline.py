@@ -12,7 +12,7 @@ import numpy as np
 from ..core.array_types import ArrayLike
 from ..core.errors import as_finite_vector3, as_points
 from ..core.results import ForwardProjection
-from ..core.tables import CLUSTER_SEEDS, FLOAT64, FOLD_WINDOW, MAX_SOLUTIONS, POLISH_ITERATIONS, Status
+from ..core.tables import CLUSTER_SEEDS, FLOAT64, FOLD_WINDOW, MAX_SOLUTIONS, NEAR_FRACTION, POLISH_ITERATIONS, Status
 from ..geometry.mirror import Mirror
 from .baseline_polynomial import (_evaluate, _normalise, deflate_linear, e3_coefficients, foot_point_quartic,
                                   forward_polynomial, plane_coefficients, polynomial_roots, ring_quartic)
@@ -427,14 +427,17 @@ def _every_root_seeds(roots, lost, plane, cop_r, p_r, A, B, C, z_min, z_max):
 
 def _seeds_next_to_surface(cop, point, A, B, C):
     """Seeds (n, 2, 3) (NaN: none): the foot points, to first order, of the point and of the COP where either lies
-    within the near distance of the mirror (kernels/forward.py: seeds_next_to_surface). cop, point (n, 3)."""
+    within the near distance of the mirror, P also within NEAR_FRACTION of |P - COP| (kernels/forward.py:
+    seeds_next_to_surface; F54). cop, point (n, 3). Polished without the precheck."""
     seeds = np.full((len(point), 2, 3), np.nan)
+    p_reach = np.maximum(_NEAR_DISTANCE, NEAR_FRACTION * np.linalg.norm(point - cop, axis=1))
     for k, x in enumerate((point, cop)):
         g = _gradient(x, A, B)
         g2 = _dot(g, g)
         value = _mirror_value(x, A, B, C)
+        reach = p_reach if k == 0 else _NEAR_DISTANCE
         with np.errstate(invalid="ignore", divide="ignore"):
-            near = (g2 > 0) & (np.abs(value) <= _NEAR_DISTANCE * np.sqrt(g2))
+            near = (g2 > 0) & (np.abs(value) <= reach * np.sqrt(g2))
             seeds[near, k] = (x - (value / g2)[:, None] * g)[near]
     return seeds
 
@@ -668,7 +671,8 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
         extra[rows] = _seeds_from_e3(-c1[rows, 0] / c1[rows, 1], A, B, C, d_y_poly[rows], d_z[rows], v[rows],
                                       w[rows])
         groups.append(extra)
-    groups.append(_seeds_next_to_surface(cop_r, p_r, A, B, C))  # no precheck is made near the COP or P anyway
+    next_to_surface = _seeds_next_to_surface(cop_r, p_r, A, B, C)  # no precheck (kernels/forward.py)
+    groups.append(next_to_surface)
     # a cluster: start the polish all around the circle (no precheck),
     # led by its first member that is seeded (one beyond a vertex or off the rim is not; kernels/forward.py)
     first_of_cluster = ~np.any(np.tril(np.ones((MAX_SOLUTIONS, MAX_SOLUTIONS), bool), -1) & close & real[:, None, :],
@@ -684,7 +688,8 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
         for j in range(_CLUSTER_SEEDS):
             ring[rows, cols * _CLUSTER_SEEDS + j] = ring_seeds[:, j]
         groups.append(ring)
-    precheck = np.concatenate([np.full(g.shape[:2], not (cluster.any() and g is groups[-1])) for g in groups], axis=1)
+    precheck = np.concatenate([np.full(g.shape[:2], not ((cluster.any() and g is groups[-1]) or g is next_to_surface))
+                               for g in groups], axis=1)
     seeds = np.concatenate(groups, axis=1)  # (n, S, 3)
     used = np.any(np.isfinite(seeds[..., 0]), axis=0)  # drop seed slots no point uses
     seeds, precheck = seeds[:, used], precheck[:, used]
