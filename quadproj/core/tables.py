@@ -69,8 +69,8 @@ POLISH_ITERATIONS = 30
 CLUSTER_SEEDS = 12
 """Seeds around the circle of a root cluster (multi-start)."""
 NEAR_FRACTION = 0.05
-"""The full solve also seeds P's foot point on the mirror (kernels/forward.py: seeds_next_to_surface) where P lies
-within this fraction of its distance from the COP of the mirror (and, as before, within near_distance sizes): its
+"""The full solve also seeds P's foot point on the mirror (kernels/forward.py: seeds_next_to_surface) where P's
+distance from the mirror is at most this fraction of |P - COP| (as before, also within near_distance sizes): its
 nearest reflection then lies next to it, and the polish converges from there. The roots do not always lead there:
 a COP 1e2..1e6 sizes up inside a slim unbounded mirror, points within ~1% of the wall's radius (F54, tenth
 session): the heights of the reflections, a few sizes apart 1e2+ sizes from the frame's origin, came out as one
@@ -145,6 +145,6 @@ COP_CLEARANCE_FLOAT32 = 1e-3
 float32's blocking tolerance would otherwise call camera rays blocked (measured: 54% of points at 1e-6)."""
 FLOAT32_FARTHEST_COP = 1e4
 """A COP farther than this (x the centred mirror's own size: engine.parameters.cop_distance) from the centred
-mirror takes the float64 solve in precision="float32": float32's answers there erred by ~0.01-0.03 float32 roundings of the COP's distance (long
-fuzz, ninth session: 1e-3 sizes for a COP 2.9e5 sizes away, 17.7 float32 roundings of M's distance from the
-centre; the eighth session's 9e-4 at 7e5), beyond float32's 1e-4 sizes."""
+mirror takes the float64 solve in precision="float32": float32's answers there erred by ~0.01-0.03 float32
+roundings of the COP's distance (long fuzz, ninth session: 1e-3 sizes for a COP 2.9e5 sizes away, 17.7 float32
+roundings of M's distance from the centre; the eighth session's 9e-4 at 7e5), beyond float32's 1e-4 sizes."""

@@ -362,13 +362,13 @@ class Mirror:
         (``is_scale_free``: a cone clipped only at its apex) takes the distance of ``cop`` from its apex (the
         scene seen from the COP is then the same in any unit, F17). A mirror with no place along its axis (a
         cylinder clipped nowhere) stays put: the kernels solve each point at its reflection's height (issue 12,
-        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). A mirror that reaches infinity (``reaches_infinity``) takes the larger of its size and FAR_COP_SCALE x the
-        COP's distance from the centred frame's origin (its vertex, centre or apex): F51, ninth session, a COP 3.8e5
-        sizes inside a slim paraboloid, and the tenth session's scan of COPs 1e4..1e6 sizes up inside
-        hyperboloids, cones and paraboloids (F54): in their own size every solver lost the nearest reflection of 703
-        of 100,238 points near the wall, with this scale 185 (docs/reliability.md); within 1e3 sizes nothing
-        changes.
-        ``cop`` may be None only for a mirror with a length."""
+        F36: at the COP's height, F8's fix, points 1e5 sizes below lost 1e5 ulps). A mirror that reaches infinity
+        (``reaches_infinity``) takes the larger of its size and FAR_COP_SCALE x the COP's distance from the centred
+        frame's origin (its vertex, centre or apex): F51, ninth session, a COP 3.8e5 sizes inside a slim
+        paraboloid, and the tenth session's scan of COPs 1e2..1e6 sizes up inside hyperboloids, cones and
+        paraboloids (F54): in their own size every solver lost the nearest reflection of 703 of 100,238 points
+        near the wall, with this scale 185 (and none since P's foot point is seeded, core/tables.py:
+        NEAR_FRACTION); within 1e3 sizes nothing changes. ``cop`` may be None only for a mirror with a length."""
         z0, centred = self.centred()
         if not self.is_scale_free:
             if cop is not None and centred.reaches_infinity:
