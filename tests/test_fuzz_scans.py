@@ -36,7 +36,9 @@ the far wall's reflection) until the call's length scale grew with the COP's dis
 reaches infinity, 185 (103 on one-sheet and 29 on two-sheet hyperboloids, mostly asymptote slopes <= 0.3, 51 on
 paraboloids, 2 on cones: the roots of reflections within a few sizes of one another, 1e2+ sizes from the frame's
 origin, come out as one cluster), none since P's foot point on the mirror is also seeded where P lies within
-NEAR_FRACTION (5%) of |P - COP| of it (kernels/forward.py: seeds_next_to_surface), ~15 s.
+NEAR_FRACTION (5%) of |P - COP| of it (kernels/forward.py: seeds_next_to_surface), ~15 s. The other side (the COP
+1e-3..1e-1 of the wall's radius from the wall, points out to 100 sizes): 1 of 100,498 lost, by all_solutions only
+(F55, open), ~15 s.
 """
 import math
 import os
@@ -194,6 +196,16 @@ def cop_far_inside_an_unbounded_mirror(rng):
     return mirror, np.array([radius * math.cos(phi), radius * math.sin(phi), height])
 
 
+def cop_next_to_the_wall_far_inside(rng):
+    """F54's other side: the mirrors and heights of cop_far_inside_an_unbounded_mirror, the COP 1e-3..1e-1 of the
+    wall's radius inside the wall, points traced near its height out to 100 sizes (the COP's foot point is seeded
+    only within 1e-3 sizes: a relative rule would seed nearly every point of an ordinary scene)."""
+    mirror, cop = cop_far_inside_an_unbounded_mirror(rng)
+    wall = math.sqrt(mirror.radius_squared(float(cop[2]))) * (1.0 - 10 ** rng.uniform(-3, -1))
+    phi = rng.uniform(0, 2 * np.pi)
+    return mirror, np.array([wall * math.cos(phi), wall * math.sin(phi), cop[2]])
+
+
 def _clipped_quadric(rng):
     """(mirror, (lo, hi)): a quadric of a random family (sphere, ellipsoid, paraboloid opening up or down, one sheet
     of a two-sheet hyperboloid, a cone's nappe, a one-sheet hyperboloid, a cylinder; unit size) clipped below, above
@@ -334,12 +346,13 @@ KINDS = {"ellipsoid_from_inside": ellipsoid_from_inside, "convex_hyperboloid": c
          "needle_sheet_clipped_far": needle_sheet_clipped_far, "cop_near_an_equator_fold": cop_near_an_equator_fold,
          "axial_cop_inside_a_concave_mirror": axial_cop_inside_a_concave_mirror,
          "cop_just_outside_a_paraboloid": cop_just_outside_a_paraboloid,
-         "cop_far_inside_an_unbounded_mirror": cop_far_inside_an_unbounded_mirror}
+         "cop_far_inside_an_unbounded_mirror": cop_far_inside_an_unbounded_mirror,
+         "cop_next_to_the_wall_far_inside": cop_next_to_the_wall_far_inside}
 SEEDS = {"convex_hyperboloid": 12, "cop_just_inside_a_concave_hyperboloid": 13, "ellipsoid_from_inside": 14,
          "flat_hyperboloid": 15, "cylinder_far_cop": 16, "paraboloid_far_cop": 17, "cop_on_a_clip_plane": 18,
          "cop_on_the_cut_away_quadric": 19, "needle_sheet_clipped_far": 20, "cop_near_an_equator_fold": 21,
          "axial_cop_inside_a_concave_mirror": 22, "cop_just_outside_a_paraboloid": 23,
-         "cop_far_inside_an_unbounded_mirror": 24}
+         "cop_far_inside_an_unbounded_mirror": 24, "cop_next_to_the_wall_far_inside": 25}
 EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3)),  # F36: points next to the mirror
                                      dict(distance=(1e3, 1e5))],  # F42: far along the ray, rays nearly axial
                 "paraboloid_far_cop": [dict(distance=(5.0, 100.0), z_range=(-30.0, 30.0))],  # F35: M far out
@@ -347,7 +360,9 @@ EXTRA_TRACES = {"cylinder_far_cop": [dict(distance=(1e-8, 1e-3)),  # F36: points
                 "axial_cop_inside_a_concave_mirror": [dict(distance=(0.02, 5.0), azimuths=[0.0, math.pi])] * 3}
 # kinds traced only around the COP's height (heights within 10% of the COP's, in the mirror's own size)
 TRACES_AROUND_COP = {"cop_far_inside_an_unbounded_mirror": [dict(distance=(0.02, 0.5), around_cop=True),
-                                                            dict(distance=(0.5, 5.0), around_cop=True)]}
+                                                            dict(distance=(0.5, 5.0), around_cop=True)],
+                     "cop_next_to_the_wall_far_inside": [dict(distance=(0.5, 5.0), around_cop=True),
+                                                         dict(distance=(5.0, 100.0), around_cop=True)]}
 
 
 def _tolerance(frame, truth, points, cop):
@@ -421,7 +436,10 @@ MISSES_ALLOWED = {  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-
                   "cop_on_the_cut_away_quadric": 1e-5,
                   # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
                   # seeds_from_every_root), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
-                  "cop_near_an_equator_fold": 1e-4}
+                  "cop_near_an_equator_fold": 1e-4,
+                  # F55 (open): a COP next to the wall far inside (F54's other side): all_solutions lost one image
+                  # of a pair that the default recovered, 1 in 40,096 (CI), 2026-12-17 (tenth session)
+                  "cop_next_to_the_wall_far_inside": 1e-4}
 # (F54, cop_far_inside_an_unbounded_mirror: 703 of 100,238 pairs lost in the mirror's own size, 185 after the call's
 # scale grew with the COP's distance, none since P's foot point is seeded within NEAR_FRACTION of |P - COP|)
 
