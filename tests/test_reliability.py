@@ -249,6 +249,9 @@ def test_an_unclipped_paraboloid_seen_from_far_takes_its_scale_from_the_cop():
     # the mirror's own size is still checked: a focal length of 4e-262 has no square (F10)
     with pytest.raises(ValueError, match="size"):
         quadproj.forward_project([[1.0, 2.0, 3.0]], [0.0, 0.0, 1.0], Mirror(0.0, 1.6e-261, 0.0), device="cpu")
+    # and so is the call's: a COP 1e200 away gives a scale of 1e197, which the error names as the call's
+    with pytest.raises(ValueError, match="the call's length scale .* got 1e"):
+        quadproj.forward_project([[1.0, 2.0, 3.0]], [0.0, 0.0, 1e200], Mirror.hyperboloid(1.0, 1.0), device="cpu")
 
 
 @pytest.mark.parametrize("cop, match", [([0.0, 0.0, 2.0], "apex"), ([1e-200, 0.0, 2.0], "distance from the apex")])

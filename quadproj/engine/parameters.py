@@ -38,6 +38,9 @@ def check_cop(cop, mirror):
     if not (MIN_MIRROR_SIZE <= own and scale <= MAX_MIRROR_SIZE):
         what = ("the COP's distance from the apex (the length scale of a cone with no length of its own)"
                 if mirror.is_scale_free else "the mirror's size (its length scale, Mirror.size)")
+        if not mirror.is_scale_free and own >= MIN_MIRROR_SIZE and scale > own:
+            what = ("the call's length scale (FAR_COP_SCALE x the COP's distance from the mirror, which reaches "
+                    "infinity: Mirror.working_frame)")
         bad = own if own < MIN_MIRROR_SIZE else scale
         raise ValueError(f"{what} must lie within {MIN_MIRROR_SIZE:g}..{MAX_MIRROR_SIZE:g} (squared lengths must "
                          f"neither underflow nor overflow); got {bad:g}: express the scene in other units")
