@@ -234,7 +234,7 @@ def test_an_unclipped_paraboloid_seen_from_far_takes_its_scale_from_the_cop():
     """F51: at least FAR_COP_SCALE (1e-3) of the COP's distance from the vertex; its own size (|B| = 4f) within
     1e3 sizes, and wherever a clip bound gives it another length."""
     from quadproj.engine.parameters import kernel_frame
-    from quadproj.geometry.mirror import FAR_COP_SCALE
+    from quadproj.core.tables import FAR_COP_SCALE
 
     mirror = Mirror(0.0, -4.0, 8.0)  # x^2 + y^2 = 4 (z + 2): f = 1, the vertex at z = -2
     assert mirror.reaches_infinity and mirror.centred()[1].size == 4.0

@@ -68,6 +68,11 @@ POLISH_ITERATIONS = 30
 """Newton steps of the full solve's geometric polish of each seed."""
 CLUSTER_SEEDS = 12
 """Seeds around the circle of a root cluster (multi-start)."""
+FAR_COP_SCALE = 1e-3
+"""The size of a mirror that reaches infinity (a paraboloid, a hyperboloid or a cone without a rim on an open side,
+Mirror.reaches_infinity) is no length of the scene seen from a COP far from its centre: a call takes at least this
+fraction of the COP's distance from the centred frame's origin as its length scale (Mirror.working_frame; F51,
+ninth session, and F54, tenth: every solver lost the nearest reflection from 1e4..1e6 sizes inside)."""
 NEAR_FRACTION = 0.05
 """The full solve also seeds P's foot point on the mirror (kernels/forward.py: seeds_next_to_surface) where P's
 distance from the mirror is at most this fraction of |P - COP| (as before, also within near_distance sizes): its

@@ -32,16 +32,16 @@ def check_cop(cop, mirror):
     z0, centred, scale = kernel_frame(cop, mirror)
     if scale == 0.0 and mirror.is_scale_free:  # the COP at the apex of a cone with no length of its own
         raise ValueError(f"cop must not lie on the mirror surface (it is the cone's apex); got {cop.tolist()}")
-    # the mirror's own size too, which the call's scale may exceed (an unclipped paraboloid seen from far): its
-    # coefficients are divided by the scale and squared
-    own = scale if mirror.is_scale_free else centred.size
-    if not (MIN_MIRROR_SIZE <= own and scale <= MAX_MIRROR_SIZE):
-        what = ("the COP's distance from the apex (the length scale of a cone with no length of its own)"
-                if mirror.is_scale_free else "the mirror's size (its length scale, Mirror.size)")
-        if not mirror.is_scale_free and own >= MIN_MIRROR_SIZE and scale > own:
-            what = ("the call's length scale (FAR_COP_SCALE x the COP's distance from the mirror, which reaches "
-                    "infinity: Mirror.working_frame)")
-        bad = own if own < MIN_MIRROR_SIZE else scale
+    # the mirror's own size is checked, and the call's scale, which may exceed it (a mirror that reaches infinity
+    # seen from far): the coefficients are divided by both and squared
+    if mirror.is_scale_free:
+        what, bad = "the COP's distance from the apex (the length scale of a cone with no length of its own)", scale
+    elif not MIN_MIRROR_SIZE <= centred.size <= MAX_MIRROR_SIZE:
+        what, bad = "the mirror's size (its length scale, Mirror.size)", centred.size
+    else:
+        what, bad = ("the call's length scale (FAR_COP_SCALE x the COP's distance from the mirror, which reaches "
+                     "infinity: Mirror.working_frame)"), scale
+    if not MIN_MIRROR_SIZE <= bad <= MAX_MIRROR_SIZE:
         raise ValueError(f"{what} must lie within {MIN_MIRROR_SIZE:g}..{MAX_MIRROR_SIZE:g} (squared lengths must "
                          f"neither underflow nor overflow); got {bad:g}: express the scene in other units")
     if mirror.is_scale_free and np.finfo(np.float64).eps * abs(z0) > COP_ON_SURFACE * scale:

@@ -8,12 +8,9 @@ from typing import Literal, Self
 
 from ..core.array_types import FloatOrArray, Vector3
 from ..core.errors import as_finite_float
+from ..core.tables import FAR_COP_SCALE
 
 _EPS = 2.220446049250313e-16
-# The size of a mirror that reaches infinity (a paraboloid, a hyperboloid or a cone without a rim on an open side)
-# is no length of the scene seen from a COP far from its centre: a call takes at least this fraction of the COP's
-# distance from the centred frame's origin (Mirror.working_frame; F51, and the tenth session's far-inside scan)
-FAR_COP_SCALE = 1e-3
 
 
 def _bound(value: float, name: str) -> float:
