@@ -10,6 +10,10 @@
 #     bash bench/gpu_session.sh dask OUTDIR      # issue 16/17: dask-cuda workers (needs dask, distributed,
 #                                                # dask-cuda, cupy importable: see ../shared/tools/GPU.md)
 #     bash bench/gpu_session.sh dask-cpu OUTDIR  # issue 16: 1e8 points from Zarr on 4 CPU workers vs one process
+#     bash bench/gpu_session.sh first OUTDIR     # issues 13 + 16 in one call of <= 560 s, most wanted first:
+#                                                # transfers 1e7, dense, renders, Dask GPU workers 3e7, full solve
+#     bash bench/gpu_session.sh second OUTDIR    # the rest, <= 560 s: transfers 2e7, Dask 1e8, plane sweep,
+#                                                # float64 / float32 end to end, register budget
 #
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
 # installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel
@@ -63,6 +67,21 @@ dask)
 dask-cpu)  # issue 16 item 5 on the GPU machine's CPU cores: 1e8 points from Zarr, 4 workers against one process
     step dask_cpu 420 python3 -m bench.bench_dask_gpu --cpu-workers 4 --gpus 4 --points 1e8 --sources zarr \
         --zarr /tmp --baseline --json "$out/dask_cpu.json"
+    ;;
+first)  # one device call (<= 560 s) for issues 13 and 16, most wanted first
+    step transfer 130 python3 -m bench.bench_transfer --device cuda --points 1e7 --json "$out/transfer.json"
+    step dense 120 python3 -m bench.bench_dense --device cuda --repeats 3 --json "$out/dense.json"
+    step render 90 python3 -m bench.bench_render --device cuda --repeats 3 --json "$out/render.json"
+    step dask 130 python3 -m bench.bench_dask_gpu --points 3e7 --zarr /tmp --json "$out/dask.json"
+    step full_solve 80 python3 -m bench.bench_full_solve --device cuda --points 2e6 --json "$out/full_solve.json"
+    ;;
+second)  # the rest of the GPU figures, one call (<= 560 s)
+    step transfer_2e7 150 python3 -m bench.bench_transfer --device cuda --points 2e7 --json "$out/transfer_2e7.json"
+    step dask_1e8 170 python3 -m bench.bench_dask_gpu --points 1e8 --sources memory,memory-cupy --json "$out/dask_1e8.json"
+    step stereo 80 python3 -m bench.bench_stereo --device cuda:0 --width 640 --height 480 --depths 128 \
+        --loop-depths 8 --json "$out/stereo.json"
+    step endtoend 120 python3 -m bench --device cuda --sizes 1e6 1e7 --numpy-max 1e5 --no-cold-compile \
+        --methods warp-cuda warp-cuda-f32 numpy --out "$out/endtoend"
     ;;
 *) echo "unknown part $part"; exit 2 ;;
 esac
