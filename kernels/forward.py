@@ -259,17 +259,40 @@ def make_forward(precision):
         where the mirror's curvature outweighs the path length's (issue 12, F3: P 1e-10..1e-8 sizes from the
         mirror; the COP's side by the symmetry of COP and P). P is also seeded where it lies within NEAR_FRACTION
         of |P - COP| of the mirror (F54: a COP far inside a slim unbounded mirror, P next to the wall, the roots
-        of its reflections one inaccurate cluster). One check_and_insert call site (stack space)."""
-        for k in range(2):
+        of its reflections one inaccurate cluster), and the midpoint of COP and P where both lie within that
+        distance of the mirror and the midpoint within NEAR_FRACTION of |grad F| / 2 (the scale of the mirror's
+        radius of curvature: there the mirror is nearly flat between them; F55: the COP next to that wall too, the
+        reflection between them; a cylinder seen from 5e5 radii down its axis, where COP and P are "near" only
+        against their distance, gave grazing answers 5e-5 radii off without that bound). The loop is not unrolled
+        (its trip count is a variable): one check_and_insert call site, for stack space and compile time."""
+        reach_of_point = wp.max(T(NEAR_DISTANCE), T(NEAR_FRACTION) * wp.length(point - cop))
+        along = int(1)  # P and the COP both within reach_of_point of the mirror
+        trips = int(3)
+        for k in range(trips):
             x = point
-            reach = wp.max(T(NEAR_DISTANCE), T(NEAR_FRACTION) * wp.length(point - cop))
+            reach = reach_of_point
             if k == 1:
                 x = cop
                 reach = T(NEAR_DISTANCE)
+            if k == 2:
+                x = T(0.5) * (point + cop)
             g = mirror_gradient(x, A, B)
             g2 = wp.dot(g, g)
             value = mirror_value(x, A, B, C)
-            if g2 > T(0.0) and wp.abs(value) <= reach * wp.sqrt(g2):
+            seed = int(0)
+            if g2 > T(0.0):
+                offset = wp.abs(value)
+                root = wp.sqrt(g2)
+                if k < 2:
+                    if offset > reach_of_point * root:
+                        along = int(0)
+                    if offset <= reach * root:
+                        seed = int(1)
+                elif along == 1 and T(2.0) * offset <= T(NEAR_FRACTION) * g2:
+                    seed = int(1)  # the midpoint within NEAR_FRACTION of |grad F| / 2 (the radius of curvature)
+            else:
+                along = int(0)
+            if seed == 1:
                 sols, lens, count, fail = check_and_insert(x - (value / g2) * g, cop, point, A, B, C, z_min, z_max,
                                                            sols, lens, count, fail, 0)
         return sols, lens, count, fail

@@ -1345,3 +1345,29 @@ def test_f54_a_point_next_to_the_wall_far_inside_a_paraboloid_keeps_its_reflecti
         result = forward_project_numpy(points, F54_COP, F54_PARABOLOID)
     assert result.valid.all()
     assert np.linalg.norm(result.mirror_points - nearest) <= fz.agreement_tolerance(frame, nearest)[0]
+
+
+# F55 (F54's other side): a paraboloid seen from 300 sizes up inside it, the COP 0.1 units from the wall (radius
+# 80), P 1.1% of |P - COP| from the wall. Of its five images the kernels and the numpy baseline found four (one next
+# to the COP and one next to P, from their foot points), not the one between them (the roots near the COP's height
+# one cluster again). Fix: where P and the COP both lie within NEAR_FRACTION of |P - COP| of the mirror, the
+# midpoint's foot point is seeded too (kernels/forward.py: seeds_next_to_surface).
+F55_PARABOLOID = Mirror(0.0, -4.642229296853912, 0.0)
+F55_COP = [-0.9276938964743362, 79.89846435828836, 1379.915618759037]
+F55_POINT = [41.16417537302087, 68.04899779145315, 1379.657225244761]
+F55_BETWEEN = [22.468676214634716, 76.81113199882878, 1379.680106305862]
+
+
+@pytest.mark.parametrize("project", ["kernels", "baseline"])
+def test_f55_all_solutions_finds_the_reflection_between_a_cop_and_a_point_next_to_the_wall(project):
+    frame = Frame(F55_PARABOLOID, F55_COP)
+    points, between = np.array([F55_POINT]), np.array([F55_BETWEEN])
+    assert check_rows(frame, between, points, F55_COP).ok.all()  # a true reflection
+    if project == "kernels":
+        every = quadproj.forward_project(points, F55_COP, F55_PARABOLOID, device="cpu", all_solutions=True)
+    else:
+        every = forward_project_numpy(points, F55_COP, F55_PARABOLOID, all_solutions=True)
+    found = every.mirror_points[every.valid]
+    assert len(found) == 5
+    assert np.linalg.norm(found - between, axis=1).min() <= fz.agreement_tolerance(frame, between)[0]
+    assert check_rows(frame, found, np.repeat(points, len(found), axis=0), F55_COP).ok.all()

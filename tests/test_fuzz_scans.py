@@ -38,7 +38,8 @@ paraboloids, 2 on cones: the roots of reflections within a few sizes of one anot
 origin, come out as one cluster), none since P's foot point on the mirror is also seeded where P lies within
 NEAR_FRACTION (5%) of |P - COP| of it (kernels/forward.py: seeds_next_to_surface), ~15 s. The other side (the COP
 1e-3..1e-1 of the wall's radius from the wall, points out to 100 sizes): 1 of 100,498 lost, by all_solutions only
-(F55, open), ~15 s.
+(F55), none since the midpoint of COP and P is seeded too where both lie within NEAR_FRACTION (10% now) of
+|P - COP| of the mirror (13 of 500,429 before, eleventh session), ~15 s.
 """
 import math
 import os
@@ -436,10 +437,9 @@ MISSES_ALLOWED = {  # F30's kind: a COP on a cylinder's cut-away part, a ray 3e-
                   "cop_on_the_cut_away_quadric": 1e-5,
                   # F39's kind: 142 traced pairs of 1e5 missed before the fallback seeds (kernels/forward.py:
                   # seeds_from_every_root), 2 since (NO_REAL_ROOT, two scenes), 2026-12-16 (sixth session)
-                  "cop_near_an_equator_fold": 1e-4,
-                  # F55 (open): a COP next to the wall far inside (F54's other side): all_solutions lost one image
-                  # of a pair that the default recovered, 1 in 40,096 (CI), 2026-12-17 (tenth session)
-                  "cop_next_to_the_wall_far_inside": 1e-4}
+                  "cop_near_an_equator_fold": 1e-4}
+# (F55, cop_next_to_the_wall_far_inside: all_solutions lost 1 image in 40,096 pairs (CI) and 13 in 500,429, each of
+# a pair that the default recovered, none since the midpoint of COP and P is seeded and NEAR_FRACTION is 10%)
 # (F54, cop_far_inside_an_unbounded_mirror: 703 of 100,238 pairs lost in the mirror's own size, 185 after the call's
 # scale grew with the COP's distance, none since P's foot point is seeded within NEAR_FRACTION of |P - COP|)
 

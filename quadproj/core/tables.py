@@ -73,14 +73,20 @@ FAR_COP_SCALE = 1e-3
 Mirror.reaches_infinity) is no length of the scene seen from a COP far from its centre: a call takes at least this
 fraction of the COP's distance from the centred frame's origin as its length scale (Mirror.working_frame; F51,
 ninth session, and F54, tenth: every solver lost the nearest reflection from 1e4..1e6 sizes inside)."""
-NEAR_FRACTION = 0.05
+NEAR_FRACTION = 0.1
 """The full solve also seeds P's foot point on the mirror (kernels/forward.py: seeds_next_to_surface) where P's
 distance from the mirror is at most this fraction of |P - COP| (as before, also within near_distance sizes): its
-nearest reflection then lies next to it, and the polish converges from there. The roots do not always lead there:
-a COP 1e2..1e6 sizes up inside a slim unbounded mirror, points within ~1% of the wall's radius (F54, tenth
+nearest reflection then lies next to it, and the polish converges from there; and, where the COP lies that near
+too and the midpoint of COP and P within this fraction of |grad F| / 2 there (the scale of the radius of
+curvature), the midpoint's foot point (the reflection between them). The roots do not always lead
+there: a COP 1e2..1e6 sizes up inside a slim unbounded mirror, points within ~1% of the wall's radius (F54, tenth
 session): the heights of the reflections, a few sizes apart 1e2+ sizes from the frame's origin, came out as one
 cluster, and 185 of 100,238 traced pairs were lost. Measured on the numpy baseline (47,438 pairs of that scan):
-6 lost with 0.005, 2 with 0.01, none with 0.02..0.1."""
+6 lost with 0.005, 2 with 0.01, none with 0.02..0.1. The COP next to that wall too (F55, eleventh session; 5e5
+pairs of tests/test_fuzz_scans.py's cop_next_to_the_wall_far_inside, kernels): 13 lost with 0.05 and no midpoint
+seed, 3 with 0.05 and the midpoint (each P 5.1-5.6% of |P - COP| from the wall), none with 0.1; the curvature
+bound keeps the midpoint away from a cylinder seen from 5e5 radii down its axis (cylinder_far_cop: 34 wrong valid
+rows of 42,196 without it, grazing answers 5e-5 radii from the traced M; none in 500,975 with it)."""
 FOLD_WINDOW = 0.3
 """The F39 fallback (kernels/forward.py: seeds_from_every_root) seeds only roots with another root this close (x
 (1 + |z|)) or a complex pair: two reflections about to merge at a fold of the reflection map are two close roots,
