@@ -313,6 +313,27 @@ def make_forward(precision):
         return int(0)
 
     @func
+    def has_sharp_vertex(A: T, B: T, C: T):
+        """1 where a vertex of the quadric (on the axis, A z^2 + B z - C = 0) has a radius of curvature
+        |2 A z + B| / 2 of at most NEAR_DISTANCE max(1, |A|), the bound of seed_angles_trusted, else 0: the tip of a
+        needle-like sheet. There the roots of a reflection next to the tip are a near double pair whose rounding
+        puts their seed circle several radii of curvature out, and the polish from there diverges (F56: a COP on
+        the axis between two needle sheets, the nearer tip's reflection lost by the QR solver and the numpy
+        baseline); from the vertex itself it converges."""
+        bound = T(2.0 * NEAR_DISTANCE) * wp.max(T(1.0), wp.abs(A))
+        if A == T(0.0):
+            if B != T(0.0) and wp.abs(B) <= bound:
+                return int(1)
+            return int(0)
+        disc = B * B + T(4.0) * A * C
+        if disc < T(0.0):
+            return int(0)
+        # |2 A z + B| at the two vertices z = (-B -+ sqrt(disc)) / (2 A) is sqrt(disc) for both
+        if wp.sqrt(disc) <= bound:
+            return int(1)
+        return int(0)
+
+    @func
     def seeds_at_normal_incidence(cop: vec3, point: vec3, A: T, B: T, C: T,
                                   z_min: T, z_max: T, sols: mat83, lens: vec8, count: int, fail: int):
         """Reflections where the camera ray meets the mirror along its normal, so that COP, M and P lie on one
@@ -594,9 +615,11 @@ def make_forward(precision):
                                                     z_min, z_max, sols, lens, count, fail)
 
         sols, lens, count, fail = seeds_next_to_surface(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count, fail)
-        if (count == 0 or found_at_normal_incidence(sols, count, cop_r, p_r) != 0) and (in_plane or axial):
+        sharp = axial and has_sharp_vertex(A, B, C) != 0
+        if (count == 0 or found_at_normal_incidence(sols, count, cop_r, p_r) != 0 or sharp) and (in_plane or axial):
             # COP and P in one meridian plane: they may lie on one normal line (normal incidence), where FP vanishes;
-            # where one image is there, so may be the other crossing of that line (F43: a COP at a sphere's centre)
+            # where one image is there, so may be the other crossing of that line (F43: a COP at a sphere's centre);
+            # a COP on the axis of a needle-like sheet: its tip's reflection is seeded at the vertex (F56)
             sols, lens, count, fail = seeds_at_normal_incidence(cop_r, p_r, A, B, C, z_min, z_max, sols, lens, count,
                                                                 fail)
         code = int(STATUS_VALID)

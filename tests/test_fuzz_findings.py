@@ -1371,3 +1371,36 @@ def test_f55_all_solutions_finds_the_reflection_between_a_cop_and_a_point_next_t
     assert len(found) == 5
     assert np.linalg.norm(found - between, axis=1).min() <= fz.agreement_tolerance(frame, between)[0]
     assert check_rows(frame, found, np.repeat(points, len(found), axis=0), F55_COP).ok.all()
+
+
+# F56 (eleventh session's long fuzz, test (e)): a two-sheet hyperboloid of needle-like sheets (A = -1e-9; the tips
+# 1698 units either side of the centre, radius of curvature 1.7e-6 units) seen from a COP on the axis near the
+# centre. Each point reflects at both tips; the lower one is the shorter path. The roots of its reflection are a near
+# double pair whose rounding (QR's, and numpy's in the baseline) put their seed circle four radii of curvature out,
+# and the polish diverged: the QR solver and the numpy baseline returned the upper tip (the longer path) as the
+# answer. Fix: a COP on the axis of a mirror with a sharp vertex (kernels/forward.py: has_sharp_vertex) also gets
+# the vertices as seeds (seeds_at_normal_incidence).
+F56_NEEDLES = Mirror(-1e-09, 0.0, -0.0028835084509394324)
+F56_COP = [0.0, 0.0, -0.09518501646705887]
+F56_POINTS = [[-79.38417874243204, 547.4919488437744, -236.33818388590228],
+              [247.19790333972534, 578.5047398439827, -65.93002426031042],
+              [-179.36020646608225, -353.3005857667792, -113.66640180816977]]
+
+
+@pytest.mark.parametrize("project", ["aberth", "qr", "realroots", "baseline"])
+def test_f56_a_cop_on_the_axis_between_needle_tips_sees_the_nearer_tip(project):
+    points = np.array(F56_POINTS)
+    frame = Frame(F56_NEEDLES, F56_COP)
+    if project == "baseline":
+        every = forward_project_numpy(points, F56_COP, F56_NEEDLES, all_solutions=True)
+        default = forward_project_numpy(points, F56_COP, F56_NEEDLES)
+    else:
+        every = quadproj.forward_project(points, F56_COP, F56_NEEDLES, device="cpu", all_solutions=True,
+                                         solver=project, fast_path=False)
+        default = quadproj.forward_project(points, F56_COP, F56_NEEDLES, device="cpu", solver=project,
+                                           fast_path=False)
+    assert every.valid.sum(axis=1).tolist() == [2, 2, 2]  # one reflection at each tip
+    tips = every.mirror_points[:, :2, 2]
+    assert np.allclose(np.sort(tips, axis=1), [[-1698.0896475, 1698.0896475]] * 3, rtol=1e-9)
+    assert default.valid.all() and np.allclose(default.mirror_points[:, 2], -1698.0896475, rtol=1e-9)
+    assert check_rows(frame, default.mirror_points, points, F56_COP).ok.all()

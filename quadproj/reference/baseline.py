@@ -447,6 +447,16 @@ def _seeds_next_to_surface(cop, point, A, B, C):
     return seeds
 
 
+def _has_sharp_vertex(A, B, C):
+    """True where a vertex of the quadric has a radius of curvature |2 A z + B| / 2 of at most NEAR_DISTANCE
+    max(1, |A|) (kernels/forward.py: has_sharp_vertex; F56, the tip of a needle-like sheet)."""
+    bound = 2 * _NEAR_DISTANCE * max(1.0, abs(A))
+    if A == 0.0:
+        return B != 0.0 and abs(B) <= bound
+    disc = B * B + 4 * A * C
+    return disc >= 0 and math.sqrt(disc) <= bound  # |2 A z + B| at either vertex
+
+
 def _normal_incidence_seeds(cop, point, A, B, C):
     """Seeds (n, 6, 3) (NaN: none) of reflections at normal incidence, where COP, M and P lie on one normal line and
     FP vanishes (kernels/forward.py: seeds_at_normal_incidence). cop, point (n, 3) in the rotated frame (COP at
@@ -727,7 +737,8 @@ def _forward_project_numpy(points, cop, mirror, *, all_solutions=False, axial_to
     normal_found = np.zeros(n, bool)
     normal_found[valid_rows[across <= _NORMAL_INCIDENCE_SINE * np.linalg.norm(to_cop, axis=1)
                             * np.linalg.norm(to_point, axis=1)]] = True
-    need = np.nonzero(finite & ~degenerate & (~found | normal_found) & (in_plane | axial))[0]
+    sharp = axial and _has_sharp_vertex(A, B, C)  # F56: the vertex seeds a needle tip's reflection
+    need = np.nonzero(finite & ~degenerate & (~found | normal_found | sharp) & (in_plane | axial))[0]
     if len(need):
         normal = _normal_incidence_seeds(cop_r[need], p_r[need], A, B, C)
         rows_n, m_n, code_n, fail_n = _check_seeds(normal, np.zeros(normal.shape[:2], bool), cop_r[need], p_r[need],
