@@ -18,7 +18,8 @@
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
 # installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel
 # cache built here beforehand (`WARP_CACHE_PATH=.gpu/cudacache python -m bench.compile_cuda --into-cache` and
-# `... -m bench.bench_gpu_registers --compile-only 90`) is used when present, so the device does not compile.
+# `... -m bench.bench_gpu_registers --compile-only 90`) is used when present, so the device does not compile;
+# bench/gpu_prepare.sh builds it and everything else a session carries, and lists the device calls.
 set -u
 part=${1:?part: kernels or suite}
 out=${2:?output folder}
