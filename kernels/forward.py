@@ -260,7 +260,7 @@ def make_forward(precision):
         mirror; the COP's side by the symmetry of COP and P). P is also seeded where it lies within NEAR_FRACTION
         of |P - COP| of the mirror (F54: a COP far inside a slim unbounded mirror, P next to the wall, the roots
         of its reflections one inaccurate cluster), and the midpoint of COP and P where both lie within that
-        distance of the mirror and the midpoint within NEAR_FRACTION of |grad F| / 2 (the scale of the mirror's
+        distance of the mirror (but beyond NEAR_DISTANCE) and the midpoint within NEAR_FRACTION of |grad F| / 2 (the scale of the mirror's
         radius of curvature: there the mirror is nearly flat between them; F55: the COP next to that wall too, the
         reflection between them; a cylinder seen from 5e5 radii down its axis, where COP and P are "near" only
         against their distance, gave grazing answers 5e-5 radii off without that bound). The loop is not unrolled
@@ -284,7 +284,9 @@ def make_forward(precision):
                 offset = wp.abs(value)
                 root = wp.sqrt(g2)
                 if k < 2:
-                    if offset > reach_of_point * root:
+                    # beyond NEAR_DISTANCE too: nearer, the foot point's polish finds the image next to X, and
+                    # the midpoint's polish finds rounding-level variants of it whose validity is a coin toss
+                    if offset > reach_of_point * root or offset <= T(NEAR_DISTANCE) * root:
                         along = int(0)
                     if offset <= reach * root:
                         seed = int(1)

@@ -1404,3 +1404,49 @@ def test_f56_a_cop_on_the_axis_between_needle_tips_sees_the_nearer_tip(project):
     assert np.allclose(np.sort(tips, axis=1), [[-1698.0896475, 1698.0896475]] * 3, rtol=1e-9)
     assert default.valid.all() and np.allclose(default.mirror_points[:, 2], -1698.0896475, rtol=1e-9)
     assert check_rows(frame, default.mirror_points, points, F56_COP).ok.all()
+
+
+# F57 (eleventh session's long fuzz, test (a), found before it landed): the midpoint seed of F55 polished, next to a
+# point 1e-8 from the mirror, into rounding-level variants of the image at P whose validity is a coin toss. Here a
+# hyperboloid's upper sheet, its vertex cut away by 1e-15, seen from a COP 5.6e-5 below the vertex: the camera ray
+# to the image next to P enters the sheet 7e-4 units from the COP (CAMERA_RAY_BLOCKED before the midpoint seed),
+# and the midpoint's variant came out VALID with its camera ray blocked. Fix: COP and P must also lie beyond
+# NEAR_DISTANCE from the mirror for the midpoint to be seeded (their foot points cover what lies nearer).
+F57_SHEET = Mirror(-111.56737100582788, 0.0, -111.56737100582788, z_min=1.000000000000001, z_max=5.935184206157977)
+F57_COP = [5.057624379356062e-07, 0.0, 0.9999435713488933]
+F57_POINTS = [[38.25019634426566, -27.19378496345405, 4.554354749168974],
+              [-35.55445434178908, -18.74600569164807, 3.934504597008972]]
+
+
+@pytest.mark.parametrize("project", ["fast_path", "aberth", "qr", "baseline"])
+def test_f57_no_valid_answer_with_a_blocked_camera_ray_next_to_a_point_on_the_mirror(project):
+    points = np.array(F57_POINTS)
+    if project == "baseline":
+        result = forward_project_numpy(points, F57_COP, F57_SHEET, all_solutions=True)
+    else:
+        options = dict(fast_path=True) if project == "fast_path" else dict(fast_path=False, solver=project)
+        result = quadproj.forward_project(points, F57_COP, F57_SHEET, device="cpu", all_solutions=True, **options)
+    rows, slots = np.nonzero(result.valid)
+    checked = check_rows(Frame(F57_SHEET, F57_COP), result.mirror_points[rows, slots], points[rows], F57_COP)
+    assert checked.ok.all(), checked.failures()
+    assert (result.status == Status.CAMERA_RAY_BLOCKED).all()  # as before the midpoint seed
+
+
+# F58 (open, eleventh session's long fuzz, test (b)): a raw prolate ellipsoid 1.08e9 units long and ~1.7e4 wide
+# (A = 1e-9; the call's size 5.4e8 units, the wall ~1e-5 sizes from the axis) seen from its upper vertex's end, P
+# near the lower vertex: the traced reflection on the wall 9.9e8 units down is lost by every solver and the numpy
+# baseline alike (all_solutions finds the two near the vertices only). A slim mirror seen lengthwise, F54's kind.
+F58_ELLIPSOID = Mirror(1e-09, 1.0785772010008345, 3.150345227099357)
+F58_COP = [0.0, 0.0, 1.9208342403722352]
+F58_POINT = [-1.9905998117706079, 2.5662503623892965, -1078545946.387045]
+F58_TRACED = [-5822.904891217937, 7506.798553320893, -987143433.9986541]
+
+
+@pytest.mark.xfail(strict=True, reason="F58: a slim ellipsoid seen lengthwise, its wall's reflection lost")
+def test_f58_all_solutions_finds_the_wall_of_a_slim_ellipsoid_seen_lengthwise():
+    frame = Frame(F58_ELLIPSOID, F58_COP)
+    points, traced = np.array([F58_POINT]), np.array([F58_TRACED])
+    assert check_rows(frame, traced, points, F58_COP).ok.all()  # a true reflection
+    every = quadproj.forward_project(points, F58_COP, F58_ELLIPSOID, device="cpu", all_solutions=True)
+    error = np.linalg.norm(every.mirror_points[0][every.valid[0]] - traced, axis=1)
+    assert error.min() <= fz.agreement_tolerance(frame, traced)[0]

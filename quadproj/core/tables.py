@@ -77,8 +77,9 @@ NEAR_FRACTION = 0.1
 """The full solve also seeds P's foot point on the mirror (kernels/forward.py: seeds_next_to_surface) where P's
 distance from the mirror is at most this fraction of |P - COP| (as before, also within near_distance sizes): its
 nearest reflection then lies next to it, and the polish converges from there; and, where the COP lies that near
-too and the midpoint of COP and P within this fraction of |grad F| / 2 there (the scale of the radius of
-curvature), the midpoint's foot point (the reflection between them). The roots do not always lead
+too (both beyond near_distance: nearer, their foot points cover it; F57) and the midpoint of COP and P within
+this fraction of |grad F| / 2 there (the scale of the radius of curvature), the midpoint's foot point (the
+reflection between them). The roots do not always lead
 there: a COP 1e2..1e6 sizes up inside a slim unbounded mirror, points within ~1% of the wall's radius (F54, tenth
 session): the heights of the reflections, a few sizes apart 1e2+ sizes from the frame's origin, came out as one
 cluster, and 185 of 100,238 traced pairs were lost. Measured on the numpy baseline (47,438 pairs of that scan):

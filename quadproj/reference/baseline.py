@@ -429,7 +429,7 @@ def _seeds_next_to_surface(cop, point, A, B, C):
     """Seeds (n, 3, 3) (NaN: none): the foot points, to first order, of the point and of the COP where either lies
     within the near distance of the mirror, P also within NEAR_FRACTION of |P - COP| (kernels/forward.py:
     seeds_next_to_surface; F54), and of the midpoint of COP and P where both lie within NEAR_FRACTION of |P - COP|
-    of the mirror and the midpoint within NEAR_FRACTION of |grad F| / 2 (F55). cop, point (n, 3). Polished
+    of the mirror (beyond the near distance) and the midpoint within NEAR_FRACTION of |grad F| / 2 (F55). cop, point (n, 3). Polished
     without the precheck."""
     seeds = np.full((len(point), 3, 3), np.nan)
     p_reach = np.maximum(_NEAR_DISTANCE, NEAR_FRACTION * np.linalg.norm(point - cop, axis=1))
@@ -439,8 +439,9 @@ def _seeds_next_to_surface(cop, point, A, B, C):
         g2 = _dot(g, g)
         value = _mirror_value(x, A, B, C)
         with np.errstate(invalid="ignore", divide="ignore"):
-            if k < 2:
-                along &= (g2 > 0) & (np.abs(value) <= p_reach * np.sqrt(g2))
+            if k < 2:  # beyond the near distance too (kernels/forward.py)
+                along &= (g2 > 0) & (np.abs(value) <= p_reach * np.sqrt(g2)) & (np.abs(value) > _NEAR_DISTANCE
+                                                                                  * np.sqrt(g2))
             near = (g2 > 0) & (np.abs(value) <= (p_reach if k == 0 else _NEAR_DISTANCE) * np.sqrt(g2))
             near = (g2 > 0) & along & (2 * np.abs(value) <= NEAR_FRACTION * g2) if k == 2 else near
             seeds[near, k] = (x - (value / g2)[:, None] * g)[near]
