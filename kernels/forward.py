@@ -260,13 +260,14 @@ def make_forward(precision):
         mirror; the COP's side by the symmetry of COP and P). P is also seeded where it lies within NEAR_FRACTION
         of |P - COP| of the mirror (F54: a COP far inside a slim unbounded mirror, P next to the wall, the roots
         of its reflections one inaccurate cluster), and the midpoint of COP and P where both lie within that
-        distance of the mirror (but beyond NEAR_DISTANCE) and the midpoint within NEAR_FRACTION of |grad F| / 2 (the scale of the mirror's
-        radius of curvature: there the mirror is nearly flat between them; F55: the COP next to that wall too, the
-        reflection between them; a cylinder seen from 5e5 radii down its axis, where COP and P are "near" only
-        against their distance, gave grazing answers 5e-5 radii off without that bound). The loop is not unrolled
-        (its trip count is a variable): one check_and_insert call site, for stack space and compile time."""
+        distance of the mirror (but beyond NEAR_DISTANCE: F57) and the midpoint within NEAR_FRACTION of
+        |grad F| / 2, the scale of the mirror's radius of curvature, so that the mirror is nearly flat between them
+        (F55: the COP next to that wall too, the reflection between them; a cylinder seen from 5e5 radii down its
+        axis, where COP and P are "near" only against their distance, gave grazing answers 5e-5 radii off without
+        that bound). The loop is not unrolled (its trip count is a variable): one check_and_insert call site, for
+        stack space and compile time."""
         reach_of_point = wp.max(T(NEAR_DISTANCE), T(NEAR_FRACTION) * wp.length(point - cop))
-        along = int(1)  # P and the COP both within reach_of_point of the mirror
+        along = int(1)  # P and the COP both within reach_of_point of the mirror, beyond NEAR_DISTANCE
         trips = int(3)
         for k in range(trips):
             x = point

@@ -1450,3 +1450,27 @@ def test_f58_all_solutions_finds_the_wall_of_a_slim_ellipsoid_seen_lengthwise():
     every = quadproj.forward_project(points, F58_COP, F58_ELLIPSOID, device="cpu", all_solutions=True)
     error = np.linalg.norm(every.mirror_points[0][every.valid[0]] - traced, axis=1)
     assert error.min() <= fz.agreement_tolerance(frame, traced)[0]
+
+
+# F59 (open, the same kind as F58; a 3000-example run on 305f6f5, test (b)): a raw two-sheet hyperboloid whose lower
+# sheet is a tube narrowing over 1.7e4 units from radius 0.87 to a needle tip (A = -1e-9), seen from a COP on its
+# axis at the open end, P 2.7e-4 units off the axis 35 units short of the tip: every solver and the baseline (on
+# the kernels of 38ff6a0 too) return the tip's reflection, a path of 17,220 units, where the traced one on the wall
+# 596 units before P is 17,149: the shortest-path rule broken because the wall's reflection is lost.
+F59_TUBE = Mirror(-1e-09, 6.103213757513969e-05, 0.7535687467322921, z_min=-3.604722970294277)
+F59_COP = [0.0, 0.0, 2.4832891812875277]
+F59_POINT = [-0.00024401025881865476, 0.0001096524824733301, 17151.822402471407]
+F59_TRACED = [0.11974888124922292, -0.05381233627616052, 16555.507566353077]
+
+
+@pytest.mark.xfail(strict=True, reason="F59: a slim tube seen lengthwise from its axis, its wall's reflection lost")
+def test_f59_the_default_is_no_longer_than_the_wall_reflection_of_a_slim_tube():
+    frame = Frame(F59_TUBE, F59_COP)
+    points, traced = np.array([F59_POINT]), np.array([F59_TRACED])
+    truth = check_rows(frame, traced, points, F59_COP)
+    assert truth.ok.all()  # a true reflection
+    default = quadproj.forward_project(points, F59_COP, F59_TUBE, device="cpu")
+    assert default.valid.all()
+    answer = check_rows(frame, default.mirror_points, points, F59_COP)
+    assert answer.ok.all()
+    assert answer.path[0] <= truth.path[0] + fz.agreement_tolerance(frame, traced)[0]

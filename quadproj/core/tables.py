@@ -79,10 +79,10 @@ distance from the mirror is at most this fraction of |P - COP| (as before, also 
 nearest reflection then lies next to it, and the polish converges from there; and, where the COP lies that near
 too (both beyond near_distance: nearer, their foot points cover it; F57) and the midpoint of COP and P within
 this fraction of |grad F| / 2 there (the scale of the radius of curvature), the midpoint's foot point (the
-reflection between them). The roots do not always lead
-there: a COP 1e2..1e6 sizes up inside a slim unbounded mirror, points within ~1% of the wall's radius (F54, tenth
-session): the heights of the reflections, a few sizes apart 1e2+ sizes from the frame's origin, came out as one
-cluster, and 185 of 100,238 traced pairs were lost. Measured on the numpy baseline (47,438 pairs of that scan):
+reflection between them). The roots do not always lead there: a COP 1e2..1e6 sizes up inside a slim unbounded
+mirror, points within ~1% of the wall's radius (F54, tenth session): the heights of the reflections, a few sizes
+apart 1e2+ sizes from the frame's origin, came out as one cluster, and 185 of 100,238 traced pairs were lost.
+Measured on the numpy baseline (47,438 pairs of that scan):
 6 lost with 0.005, 2 with 0.01, none with 0.02..0.1. The COP next to that wall too (F55, eleventh session; 5e5
 pairs of tests/test_fuzz_scans.py's cop_next_to_the_wall_far_inside, kernels): 13 lost with 0.05 and no midpoint
 seed, 3 with 0.05 and the midpoint (each P 5.1-5.6% of |P - COP| from the wall), none with 0.1; the curvature

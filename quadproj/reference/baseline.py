@@ -429,19 +429,19 @@ def _seeds_next_to_surface(cop, point, A, B, C):
     """Seeds (n, 3, 3) (NaN: none): the foot points, to first order, of the point and of the COP where either lies
     within the near distance of the mirror, P also within NEAR_FRACTION of |P - COP| (kernels/forward.py:
     seeds_next_to_surface; F54), and of the midpoint of COP and P where both lie within NEAR_FRACTION of |P - COP|
-    of the mirror (beyond the near distance) and the midpoint within NEAR_FRACTION of |grad F| / 2 (F55). cop, point (n, 3). Polished
-    without the precheck."""
+    of the mirror (beyond the near distance) and the midpoint within NEAR_FRACTION of |grad F| / 2 (F55, F57).
+    cop, point (n, 3). Polished without the precheck."""
     seeds = np.full((len(point), 3, 3), np.nan)
     p_reach = np.maximum(_NEAR_DISTANCE, NEAR_FRACTION * np.linalg.norm(point - cop, axis=1))
-    along = np.ones(len(point), bool)  # P and the COP both within p_reach of the mirror so far
+    along = np.ones(len(point), bool)  # P and the COP both within p_reach of the mirror (beyond the near distance)
     for k, x in enumerate((point, cop, 0.5 * (point + cop))):
         g = _gradient(x, A, B)
         g2 = _dot(g, g)
         value = _mirror_value(x, A, B, C)
         with np.errstate(invalid="ignore", divide="ignore"):
-            if k < 2:  # beyond the near distance too (kernels/forward.py)
-                along &= (g2 > 0) & (np.abs(value) <= p_reach * np.sqrt(g2)) & (np.abs(value) > _NEAR_DISTANCE
-                                                                                  * np.sqrt(g2))
+            if k < 2:  # as the kernel compares: |F| against a distance times |grad F|
+                root = np.sqrt(g2)
+                along &= (g2 > 0) & (np.abs(value) <= p_reach * root) & (np.abs(value) > _NEAR_DISTANCE * root)
             near = (g2 > 0) & (np.abs(value) <= (p_reach if k == 0 else _NEAR_DISTANCE) * np.sqrt(g2))
             near = (g2 > 0) & along & (2 * np.abs(value) <= NEAR_FRACTION * g2) if k == 2 else near
             seeds[near, k] = (x - (value / g2)[:, None] * g)[near]
