@@ -1474,3 +1474,25 @@ def test_f59_the_default_is_no_longer_than_the_wall_reflection_of_a_slim_tube():
     answer = check_rows(frame, default.mirror_points, points, F59_COP)
     assert answer.ok.all()
     assert answer.path[0] <= truth.path[0] + fz.agreement_tolerance(frame, traced)[0]
+
+
+# F60 (open, minor; the last 3000-example run, test (d)): a cone whose coefficients sit near underflow (B = -6.3e-154,
+# C = 5.2e-306: B^2 + 4 A C is 0 to rounding, a cone) stops being one when every length is scaled by 2^-18: C s^2 is
+# subnormal (7.6e-317), B^2 + 4 A C no longer cancels, is_cone turns False, and a point with no reflection changes
+# status, NOT_A_REFLECTION -> OFF_MIRROR. Only the status of a point with no valid reflection changes.
+F60_CONE = (-0.018866333896361265, -6.275838361396401e-154, 5.219104484572256e-306, -2868.3631146496386,
+            -78.71610652658362)
+F60_COP = [0.0, -4261.265975153585, -9534.351065555615]
+F60_POINT = [54297.04392032836, 63843.8323501742, -73771.68253212137]
+
+
+@pytest.mark.xfail(strict=True, reason="F60: a cone's coefficients made subnormal by a scaling: no longer a cone")
+def test_f60_a_scaling_near_underflow_keeps_a_cone_a_cone():
+    A, B, C, z_min, z_max = F60_CONE
+    statuses = []
+    for s in (1.0, 2.0 ** -18):
+        mirror = Mirror(A, B * s, C * s * s, z_min=z_min * s, z_max=z_max * s)
+        assert mirror.is_cone
+        result = quadproj.forward_project(np.array([F60_POINT]) * s, np.array(F60_COP) * s, mirror, device="cpu")
+        statuses.append(int(result.status[0]))
+    assert statuses[0] == statuses[1]
