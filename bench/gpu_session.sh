@@ -13,7 +13,7 @@
 #     bash bench/gpu_session.sh first OUTDIR     # issues 13 + 16 in one call of <= 560 s, most wanted first:
 #                                                # transfers 1e7, dense, renders, Dask GPU workers 3e7, full solve
 #     bash bench/gpu_session.sh second OUTDIR    # the rest, <= 560 s: transfers 2e7, Dask 1e8, plane sweep,
-#                                                # float64 / float32 end to end, register budget
+#                                                # float64 / float32 end to end
 #
 # The package is copied to /tmp/qp (kernels/ as quadproj/kernels in place of the checkout's stand-in, as an
 # installed wheel lays it out); the scripts run as modules (python3 -m bench.NAME) from there. A Warp kernel

@@ -438,12 +438,13 @@ def _seeds_next_to_surface(cop, point, A, B, C):
         g = _gradient(x, A, B)
         g2 = _dot(g, g)
         value = _mirror_value(x, A, B, C)
+        offset, root = np.abs(value), np.sqrt(g2)  # as the kernel compares: |F| against a distance x |grad F|
         with np.errstate(invalid="ignore", divide="ignore"):
-            if k < 2:  # as the kernel compares: |F| against a distance times |grad F|
-                root = np.sqrt(g2)
-                along &= (g2 > 0) & (np.abs(value) <= p_reach * root) & (np.abs(value) > _NEAR_DISTANCE * root)
-            near = (g2 > 0) & (np.abs(value) <= (p_reach if k == 0 else _NEAR_DISTANCE) * np.sqrt(g2))
-            near = (g2 > 0) & along & (2 * np.abs(value) <= NEAR_FRACTION * g2) if k == 2 else near
+            if k < 2:
+                along &= (g2 > 0) & (offset <= p_reach * root) & (offset > _NEAR_DISTANCE * root)
+                near = (g2 > 0) & (offset <= (p_reach if k == 0 else _NEAR_DISTANCE) * root)
+            else:  # the midpoint: within NEAR_FRACTION of |grad F| / 2, the radius of curvature's scale
+                near = (g2 > 0) & along & (2 * offset <= NEAR_FRACTION * g2)
             seeds[near, k] = (x - (value / g2)[:, None] * g)[near]
     return seeds
 
